@@ -1,0 +1,81 @@
+"""Argument checks that raise ValueError/TypeError naming the parameter."""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+
+def real(value, name: str) -> float:
+    """A finite real scalar."""
+    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+        if isinstance(value, np.ndarray) and value.ndim == 0:
+            value = value.item()
+        else:
+            raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name}: must be finite, got {v}")
+    return v
+
+
+def positive(value, name: str) -> float:
+    v = real(value, name)
+    if v <= 0.0:
+        raise ValueError(f"{name}: must be > 0, got {v}")
+    return v
+
+
+def damping(value, name: str = "zeta") -> float:
+    v = real(value, name)
+    if not 0.0 <= v < 1.0:
+        raise ValueError(f"{name}: must lie in [0, 1), got {v}")
+    return v
+
+
+def open_unit(value, name: str) -> float:
+    v = real(value, name)
+    if not 0.0 < v < 1.0:
+        raise ValueError(f"{name}: must lie in (0, 1), got {v}")
+    return v
+
+
+def integer(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)):
+        raise TypeError(f"{name}: expected an integer, got {type(value).__name__}")
+    v = int(value)
+    if v < minimum:
+        raise ValueError(f"{name}: must be >= {minimum}, got {v}")
+    return v
+
+
+def vector(value, name: str, length: int | None = None) -> np.ndarray:
+    """A finite 1-D float64 array (a copy)."""
+    try:
+        a = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected an array of real numbers") from exc
+    if a.ndim == 0:
+        a = a.reshape(1)
+    if a.ndim != 1:
+        raise ValueError(f"{name}: expected a 1-D array, got shape {a.shape}")
+    if length is not None and a.size != length:
+        raise ValueError(f"{name}: expected length {length}, got {a.size}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: must be finite")
+    return a
+
+
+def frequencies(value, name: str = "wn") -> np.ndarray:
+    """Positive finite frequencies, any shape."""
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected real numbers") from exc
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: must be finite")
+    if np.any(a <= 0.0):
+        raise ValueError(f"{name}: must be > 0")
+    return a

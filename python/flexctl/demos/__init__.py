@@ -1,0 +1,20 @@
+"""Demos: each module has ``NAME``, ``SUMMARY``, ``run() -> dict`` (JSON-ready metrics),
+``report(metrics) -> str`` and ``plot(metrics, path)``."""
+
+from __future__ import annotations
+
+import importlib
+
+_MODULES = {
+    "shaping": "flexctl.demos.shaping",
+}
+
+
+def names() -> list[str]:
+    return list(_MODULES)
+
+
+def load(name: str):
+    if name not in _MODULES:
+        raise ValueError(f"demo: unknown demo {name!r}; available: {', '.join(_MODULES)}")
+    return importlib.import_module(_MODULES[name])

@@ -1,0 +1,10 @@
+"""Plain-Python/numpy reference implementations, written from the equations.
+
+Each class mirrors the API of its :mod:`flexctl._core` counterpart but shares no code or algorithm
+structure with the C++ (for example, the reference shaper interpolates an unbounded input history
+instead of running a precomputed FIR on a ring buffer), so that agreement means something.
+"""
+
+from .impulse_shaper import ImpulseShaper
+
+__all__ = ["ImpulseShaper"]
