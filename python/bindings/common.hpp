@@ -29,5 +29,6 @@ inline double finite(double v, const char* name) {
 using DArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 void bind_impulse_shaper(py::module_& m);
+void bind_smcpe(py::module_& m);
 
 }  // namespace flexctl_py

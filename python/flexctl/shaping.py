@@ -19,6 +19,8 @@ Designs
   vibration curve rises exactly to ``vtol`` (with zero slope) and the curve touches zero between and
   beside the humps. Undamped, the designs have the closed forms of those papers (checked in the tests);
   with damping they are found by solving the same defining equations (Newton, continued from zeta = 0).
+  Solutions exist for light to moderate damping (all three for zeta <= 0.2 at vtol <= 0.1, tested); beyond
+  that the multi-hump curves lose their outer zeros and a ValueError naming zeta is raised.
 * ``custom`` and ``convolve`` (several modes: the product of the shapers' transforms).
 
 Robustness
@@ -275,7 +277,9 @@ def _ei_design(humps: int, zeta: float, vtol: float) -> tuple[np.ndarray, np.nda
     err = np.max(np.abs(equations(x, zeta)))
     a, t, _, _ = unpack(x)
     if not (err < 1e-9 and np.all(np.diff(t) > 0) and np.all(a > 0)):
-        raise ValueError(f"zeta/vtol: no {humps}-hump EI design found for zeta={zeta}, vtol={vtol}")
+        # With heavy damping the outer zeros of the curve disappear and the design ceases to exist.
+        raise ValueError(f"zeta: no {humps}-hump EI design exists near zeta={zeta} for vtol={vtol} "
+                         "(the defining equations have no solution; use a lower-order EI or ZVD)")
     return a, t
 
 

@@ -18,9 +18,10 @@ enum class Status : std::uint8_t {
   InvalidAmplitudes,      ///< an amplitude is not finite, or they do not sum to a finite non-zero value
   InvalidTimes,           ///< a time is negative, not finite, or the times are not ascending
   TooLong,                ///< the longest delay does not fit the compile-time ring buffer
-  InvalidLimits,          ///< output limits not finite-ordered (min >= max, or NaN)
+  InvalidLimits,          ///< limits not ordered (min >= max) or NaN; actuator limits must also be finite
   InvalidSurface,         ///< sliding-surface polynomial not Hurwitz, or not finite
-  InvalidGain,            ///< a gain is negative or not finite
+  InvalidGainP,           ///< linear reaching gain P negative or not finite
+  InvalidGain,            ///< switching gain k negative or not finite
   InvalidBoundaryLayer,   ///< boundary-layer width <= 0 or not finite
   SingularInputMatrix,    ///< nominal input matrix not invertible (or not finite)
   InvalidTrajectory,      ///< trajectory distance / inertia / limit out of range
@@ -38,7 +39,8 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::TooLong: return "longest delay exceeds the delay-line capacity";
     case Status::InvalidLimits: return "limits must be finite-ordered: min < max";
     case Status::InvalidSurface: return "sliding-surface polynomial must be finite and Hurwitz";
-    case Status::InvalidGain: return "gains must be finite and >= 0";
+    case Status::InvalidGainP: return "P must be finite and >= 0";
+    case Status::InvalidGain: return "k must be finite and >= 0";
     case Status::InvalidBoundaryLayer: return "boundary layer must be finite and > 0";
     case Status::SingularInputMatrix: return "input matrix must be finite and invertible";
     case Status::InvalidTrajectory: return "trajectory parameters out of range";
@@ -58,6 +60,7 @@ constexpr const char* parameter(Status s) noexcept {
     case Status::TooLong: return "times";
     case Status::InvalidLimits: return "limits";
     case Status::InvalidSurface: return "surface";
+    case Status::InvalidGainP: return "P";
     case Status::InvalidGain: return "k";
     case Status::InvalidBoundaryLayer: return "eps";
     case Status::SingularInputMatrix: return "B";

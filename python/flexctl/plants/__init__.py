@@ -1,5 +1,6 @@
 """Plant models of the source papers, simulated at a fixed step."""
 
+from .hub_beam import HubBeam
 from .two_mass import TwoMass
 
-__all__ = ["TwoMass"]
+__all__ = ["HubBeam", "TwoMass"]

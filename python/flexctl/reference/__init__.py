@@ -6,5 +6,6 @@ instead of running a precomputed FIR on a ring buffer), so that agreement means 
 """
 
 from .impulse_shaper import ImpulseShaper
+from .smcpe import Smcpe
 
-__all__ = ["ImpulseShaper"]
+__all__ = ["ImpulseShaper", "Smcpe"]

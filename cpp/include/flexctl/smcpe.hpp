@@ -1,0 +1,220 @@
+// flexctl/smcpe.hpp - sliding mode control with perturbation estimation
+// (seed 000 sec. 3; Elmali & Olgac 1992; ALGORITHMS.md section 1).
+//
+// Plant: M coordinates of order N,  x^(N) = f(X) + B(X) u + Psi.
+// Surface (Hurwitz, C_{j,N-1} = 1):  s_j = sum_{k=0}^{N-1} C_{j,k} e_j^(k),  e = x - x_d.
+// Control (eq. 12 with the estimate of eq. 9/15 substituted, f cancels):
+//   Psi_hat(t) = xhat^(N)(t) - B u(t - dt),  xhat^(N) = [x^(N-1)(t) - x^(N-1)(t - dt)] / dt
+//   u(t) = sat_u( B^-1 [ -P s - k sat(s / eps) - Psi_hat + x_d^(N) - xi ] ),  xi_j = sum_{k=0}^{N-2} C_{j,k} e_j^(k+1)
+// u(t - dt) is the value actually applied (after the actuator clamp).
+// First step after reset(): no previous sample, Psi_hat = 0 (the full law with f = 0).
+// After a faulted step the estimate is not refreshed on the next step (no valid previous
+// sample): the last finite Psi_hat is reused once, then the backward difference resumes.
+// Estimator-loop stability: u_k = (I - B_true B^-1) u_{k-1} + ..., so every eigenvalue of
+// B_true B^-1 must lie in (0, 2).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <array>
+#include <cstdint>
+#include <limits>
+
+#include "flexctl/numeric.hpp"
+#include "flexctl/status.hpp"
+
+namespace flexctl {
+
+/// True when the monic polynomial lambda^d + c[d-1] lambda^(d-1) + ... + c[0] is
+/// strictly Hurwitz (Routh: every first-column entry > 0). d = 0 is trivially Hurwitz.
+template <typename Scalar, int D>
+bool monic_hurwitz(const std::array<Scalar, (D > 0 ? D : 1)>& c) noexcept {
+  if constexpr (D == 0) {
+    (void)c;
+    return true;
+  } else {
+  constexpr int W = D / 2 + 2;
+  std::array<std::array<Scalar, W>, D + 1> r{};
+  // a_0 = 1 (lambda^D), a_i = c[D - i]
+  for (int i = 0; i <= D; ++i) {
+    const Scalar a = i == 0 ? Scalar(1) : c[D - i];
+    if (!is_finite(a)) return false;
+    r[i % 2][i / 2] = a;
+  }
+  for (int i = 2; i <= D; ++i) {
+    const Scalar p = r[i - 1][0];
+    if (!(p > Scalar(0))) return false;
+    for (int j = 0; j + 1 < W; ++j) r[i][j] = (p * r[i - 2][j + 1] - r[i - 2][0] * r[i - 1][j + 1]) / p;
+  }
+  for (int i = 0; i <= D; ++i)
+    if (!(r[i][0] > Scalar(0))) return false;
+  return true;
+  }
+}
+
+/// SMCPE for M coordinates of order N.
+///
+/// @tparam Scalar float or double
+/// @tparam M      number of coordinates (inputs)
+/// @tparam N      order of each coordinate (x^(N) is driven by u)
+template <typename Scalar, int M, int N>
+class Smcpe {
+  static_assert(M >= 1 && M <= 4 && N >= 1, "Smcpe needs 1 <= M <= 4 and N >= 1");
+
+ public:
+  using Vector = Eigen::Matrix<Scalar, M, 1>;            ///< one value per coordinate
+  using Matrix = Eigen::Matrix<Scalar, M, M>;            ///< input matrix
+  using Surface = Eigen::Matrix<Scalar, M, N - 1>;       ///< C_{j,0..N-2} (C_{j,N-1} = 1 implied)
+  using Measured = Eigen::Matrix<Scalar, M, N>;          ///< x: column i is the i-th derivative
+  using Desired = Eigen::Matrix<Scalar, M, N + 1>;       ///< x_d: derivatives 0..N
+
+  /// Controller parameters (per-axis vectors; B is the nominal input matrix).
+  struct Config {
+    Scalar dt = Scalar(0);                       ///< sample period tau, s
+    Surface C = Surface::Zero();                 ///< surface coefficients, each row a Hurwitz polynomial
+    Vector P = Vector::Zero();                   ///< linear reaching gain (s' = -P s - ...), >= 0
+    Vector k = Vector::Zero();                   ///< switching gain, >= 0
+    Vector eps = Vector::Ones();                 ///< boundary-layer width, > 0
+    Matrix B = Matrix::Identity();               ///< nominal input matrix, invertible
+    Vector u_min = Vector::Constant(Scalar(-1)); ///< actuator lower limit
+    Vector u_max = Vector::Constant(Scalar(1));  ///< actuator upper limit
+  };
+
+  /// Run-time state.
+  struct State {
+    Vector u = Vector::Zero();         ///< last applied (clamped) input u(t - dt)
+    Vector s = Vector::Zero();         ///< last sliding variable
+    Vector psi = Vector::Zero();       ///< last perturbation estimate Psi_hat
+    Vector x_last = Vector::Zero();    ///< x^(N-1) at the previous step
+    bool primed = false;               ///< x_last holds a valid previous sample
+    bool fault = false;                ///< the last step had a non-finite input
+    std::uint32_t fault_count = 0;     ///< faulted steps since reset (saturates)
+  };
+
+  /// Check a configuration without touching the instance.
+  static Status validate(const Config& c) noexcept {
+    Matrix inv;
+    return check(c, inv);
+  }
+
+  /// Accept a configuration (B^-1 computed here, once); on failure nothing changes.
+  /// A successful configure() is followed by reset().
+  Status configure(const Config& c) noexcept {
+    Matrix inv;
+    const Status s = check(c, inv);
+    if (s != Status::Ok) return s;
+    cfg_ = c;
+    b_inv_ = inv;
+    configured_ = true;
+    reset();
+    return Status::Ok;
+  }
+
+  /// Replace the nominal input matrix (state-dependent B(X)); keeps the state.
+  Status set_input_matrix(const Matrix& b) noexcept {
+    Matrix inv;
+    const Status s = invert(b, inv);
+    if (s != Status::Ok) return s;
+    cfg_.B = b;
+    b_inv_ = inv;
+    return Status::Ok;
+  }
+
+  /// Forget the past: u(t - dt) = 0, no previous sample, Psi_hat = 0.
+  void reset() noexcept { st_ = State{}; }
+
+  /// One control step. x: measured derivatives 0..N-1, xd: desired derivatives 0..N.
+  /// Returns the clamped input; a non-finite input holds the last one and sets fault().
+  const Vector& step(const Measured& x, const Desired& xd) noexcept {
+    if (!configured_ || !x.allFinite() || !xd.allFinite()) return hold();
+    const Measured e = x - xd.template leftCols<N>();
+    Vector s, xi;
+    for (int j = 0; j < M; ++j) {
+      Scalar sj = e(j, N - 1), xij = Scalar(0);
+      for (int i = 0; i < N - 1; ++i) {
+        sj += cfg_.C(j, i) * e(j, i);
+        xij += cfg_.C(j, i) * e(j, i + 1);
+      }
+      s(j) = sj;
+      xi(j) = xij;
+    }
+    // eq. 9/15 without f: the backward difference needs the previous sample.
+    const Vector psi = st_.primed ? Vector((x.col(N - 1) - st_.x_last) / cfg_.dt - cfg_.B * st_.u) : st_.psi;
+    Vector v;
+    for (int j = 0; j < M; ++j)
+      v(j) = -cfg_.P(j) * s(j) - cfg_.k(j) * sat(s(j) / cfg_.eps(j)) - psi(j) + xd(j, N) - xi(j);
+    Vector u = b_inv_ * v;
+    for (int j = 0; j < M; ++j) u(j) = clamp(u(j), cfg_.u_min(j), cfg_.u_max(j));
+    if (!u.allFinite() || !psi.allFinite() || !s.allFinite()) return hold();
+    st_.u = u;
+    st_.s = s;
+    st_.psi = psi;
+    st_.x_last = x.col(N - 1);
+    st_.primed = true;
+    st_.fault = false;
+    return st_.u;
+  }
+
+  /// Last applied input.
+  const Vector& u() const noexcept { return st_.u; }
+  /// Last sliding variable s.
+  const Vector& s() const noexcept { return st_.s; }
+  /// Last perturbation estimate Psi_hat = xhat^(N) - B u(t - dt).
+  const Vector& perturbation() const noexcept { return st_.psi; }
+  /// True when the last step() saw a non-finite input (its output was held).
+  bool fault() const noexcept { return st_.fault; }
+  /// Faulted steps since the last reset().
+  std::uint32_t fault_count() const noexcept { return st_.fault_count; }
+  /// True once configure() succeeded.
+  bool configured() const noexcept { return configured_; }
+  /// The accepted configuration.
+  const Config& config() const noexcept { return cfg_; }
+  /// Read-only view of the run-time state.
+  const State& state() const noexcept { return st_; }
+
+ private:
+  const Vector& hold() noexcept {
+    st_.fault = true;
+    st_.primed = false;
+    if (st_.fault_count < std::numeric_limits<std::uint32_t>::max()) ++st_.fault_count;
+    return st_.u;
+  }
+
+  // Closed-form inverse (M <= 4); singular when |det| is below a relative
+  // threshold of the matrix scale, so near-singular B are rejected too.
+  static Status invert(const Matrix& b, Matrix& inv) noexcept {
+    if (!b.allFinite()) return Status::SingularInputMatrix;
+    Scalar scale = b.cwiseAbs().maxCoeff();
+    if (!(scale > Scalar(0))) return Status::SingularInputMatrix;
+    Scalar tiny = Scalar(1);
+    for (int j = 0; j < M; ++j) tiny *= scale;
+    tiny *= Scalar(16) * std::numeric_limits<Scalar>::epsilon();
+    Scalar det = Scalar(0);
+    bool ok = false;
+    b.computeInverseAndDetWithCheck(inv, det, ok, tiny);
+    if (!ok || !inv.allFinite()) return Status::SingularInputMatrix;
+    return Status::Ok;
+  }
+
+  static Status check(const Config& c, Matrix& inv) noexcept {
+    if (!is_finite(c.dt) || !(c.dt > Scalar(0))) return Status::InvalidDt;
+    for (int j = 0; j < M; ++j) {
+      std::array<Scalar, (N > 1 ? N - 1 : 1)> poly{};
+      for (int i = 0; i < N - 1; ++i) poly[i] = c.C(j, i);
+      if (!monic_hurwitz<Scalar, N - 1>(poly)) return Status::InvalidSurface;
+      if (!is_finite(c.P(j)) || c.P(j) < Scalar(0)) return Status::InvalidGainP;
+      if (!is_finite(c.k(j)) || c.k(j) < Scalar(0)) return Status::InvalidGain;
+      if (!is_finite(c.eps(j)) || !(c.eps(j) > Scalar(0))) return Status::InvalidBoundaryLayer;
+      if (!is_finite(c.u_min(j)) || !is_finite(c.u_max(j)) || !(c.u_min(j) < c.u_max(j)))
+        return Status::InvalidLimits;
+    }
+    return invert(c.B, inv);
+  }
+
+  Config cfg_{};
+  Matrix b_inv_ = Matrix::Identity();
+  State st_{};
+  bool configured_ = false;
+};
+
+}  // namespace flexctl

@@ -1,0 +1,32 @@
+"""Shared fixtures: the repository root and a once-per-session C++ test build."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pytest
+from hypothesis import settings
+
+from flexctl import _devtools
+
+ROOT = Path(__file__).resolve().parents[1]
+
+settings.register_profile("flexctl", deadline=None, derandomize=True, print_blob=True)
+settings.load_profile("flexctl")
+
+
+@pytest.fixture(scope="session")
+def root() -> Path:
+    return ROOT
+
+
+@pytest.fixture(scope="session")
+def cpp_build(tmp_path_factory) -> Path:
+    """cpp/ configured with FLEXCTL_BUILD_TESTS=ON and built (tests + strict header checks)."""
+    build = tmp_path_factory.mktemp("cpp-build")
+    try:
+        _devtools.cmake_build(ROOT / "cpp", build, {"FLEXCTL_BUILD_TESTS": "ON"})
+    except subprocess.CalledProcessError as exc:
+        pytest.fail(f"C++ build failed:\n{exc.output[-6000:]}")
+    return build

@@ -1,0 +1,197 @@
+"""Shaper design: closed forms, seed 003's ZV^n equivalence, residual-vibration properties, bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy import optimize
+
+from flexctl import shaping
+
+ZETAS = [0.0, 0.02, 0.1, 0.2]
+
+
+def test_zv_closed_form():
+    wn, zeta = 3.0, 0.1
+    s = shaping.zv(wn, zeta)
+    big_k = math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2))
+    np.testing.assert_allclose(s.amplitudes, [1 / (1 + big_k), big_k / (1 + big_k)], rtol=1e-15)
+    np.testing.assert_allclose(s.times, [0.0, math.pi / (wn * math.sqrt(1 - zeta**2))], rtol=1e-15)
+    assert s.duration == s.times[-1]
+
+
+@pytest.mark.parametrize("n", range(1, 7))
+@pytest.mark.parametrize("zeta", [0.0, 0.05, 0.4])
+def test_zv_n_is_convolution_of_n_zv(n, zeta):
+    """Seed 003: a PPMD controller with n delays ((1 + K e^{-s dT})/(1 + K))^n is the (n+1)-impulse ZV^n."""
+    direct = shaping.zv_n(2.5, zeta, n)
+    conv = shaping.convolve(*[shaping.zv(2.5, zeta)] * n)
+    assert len(direct) == len(conv) == n + 1
+    np.testing.assert_allclose(conv.amplitudes, direct.amplitudes, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(conv.times, direct.times, rtol=1e-12, atol=1e-15)
+
+
+def test_named_family_members():
+    for n, f in ((1, shaping.zv), (2, shaping.zvd), (3, shaping.zvdd), (4, shaping.zvddd)):
+        np.testing.assert_array_equal(f(1.3, 0.07).amplitudes, shaping.zv_n(1.3, 0.07, n).amplitudes)
+    np.testing.assert_allclose(shaping.zvd(1.0).amplitudes, [0.25, 0.5, 0.25])
+
+
+def test_mzv_undamped_values():
+    s = shaping.mzv(2 * math.pi)  # 1 Hz: damped period 1 s
+    np.testing.assert_allclose(s.amplitudes, [1 - 1 / math.sqrt(2), math.sqrt(2) - 1, 1 - 1 / math.sqrt(2)], rtol=1e-14)
+    np.testing.assert_allclose(s.times, [0.0, 0.375, 0.75], rtol=1e-14)
+
+
+@pytest.mark.parametrize("zeta", ZETAS)
+@pytest.mark.parametrize("design", [shaping.zv, shaping.zvd, shaping.zvdd, shaping.zvddd, shaping.mzv])
+def test_zero_vibration_at_design_frequency(design, zeta):
+    s = design(4.0, zeta)
+    assert shaping.residual_vibration(s, 4.0, zeta) < 1e-12
+    # and not zero away from it (the check could fail)
+    assert shaping.residual_vibration(s, 4.0 * 0.6, zeta) > 1e-3
+
+
+@pytest.mark.parametrize("zeta", ZETAS)
+@pytest.mark.parametrize("vtol", [0.02, 0.05, 0.1])
+def test_ei_family_defining_properties(zeta, vtol):
+    """Each hump of the residual curve rises exactly to vtol with zero slope; zeros between and beside."""
+    wn = 2.0
+    for design, humps in ((shaping.ei, 1), (shaping.ei2, 2), (shaping.ei3, 3)):
+        s = design(wn, zeta, vtol)
+        assert len(s) == humps + 2
+        lo, hi = shaping.insensitivity(s, wn, zeta, level=vtol)
+        hi = min(hi, 3.0)  # heavy damping: the band may not close above
+        r = np.linspace(lo, hi, 20001)
+        res = shaping.residual_vibration(s, r * wn, zeta)
+        i = np.arange(1, r.size - 1)
+        peaks = i[(res[i] > res[i - 1]) & (res[i] >= res[i + 1])]
+        dips = i[(res[i] < res[i - 1]) & (res[i] <= res[i + 1])]
+        assert len(peaks) == humps and len(dips) == humps + 1
+        for p in peaks:
+            top = optimize.minimize_scalar(lambda q: -shaping.residual_vibration(s, q * wn, zeta),
+                                           bounds=(r[p - 1], r[p + 1]), method="bounded",
+                                           options={"xatol": 1e-12})
+            assert -top.fun == pytest.approx(vtol, rel=1e-7)
+        for d in dips:
+            assert res[d] < 1e-3 * vtol + 2e-4
+        if humps % 2:
+            assert shaping.residual_vibration(s, wn, zeta) == pytest.approx(vtol, rel=1e-9)
+        else:
+            assert shaping.residual_vibration(s, wn, zeta) < 1e-10
+
+
+def test_ei_multi_hump_beyond_existence_names_zeta():
+    assert len(shaping.ei(1.0, 0.5, 0.05)) == 3  # the one-hump design exists for heavy damping
+    with pytest.raises(ValueError, match="^zeta:"):
+        shaping.ei3(1.0, 0.3, 0.05)
+
+
+def test_ei_undamped_closed_forms():
+    """Singhose et al. (1994, 1997) closed forms for zeta = 0; impulses half a period apart."""
+    v = 0.05
+    period = 2 * math.pi / 3.0
+    e1 = shaping.ei(3.0, 0.0, v)
+    np.testing.assert_allclose(e1.amplitudes, [(1 + v) / 4, (1 - v) / 2, (1 + v) / 4], rtol=1e-9)
+    np.testing.assert_allclose(e1.times, [0, period / 2, period], rtol=1e-9)
+    x = (v * v * (math.sqrt(1 - v * v) + 1)) ** (1 / 3)
+    a1 = (3 * x * x + 2 * x + 3 * v * v) / (16 * x)
+    np.testing.assert_allclose(shaping.ei2(3.0, 0.0, v).amplitudes, [a1, 0.5 - a1, 0.5 - a1, a1], rtol=1e-9)
+    b1 = (1 + 3 * v + 2 * math.sqrt(2 * v * (v + 1))) / 16
+    b2 = (1 - v) / 4
+    np.testing.assert_allclose(shaping.ei3(3.0, 0.0, v).amplitudes, [b1, b2, 1 - 2 * (b1 + b2), b2, b1], rtol=1e-9)
+    np.testing.assert_allclose(shaping.ei3(3.0, 0.0, v).times, np.arange(5) * period / 2, rtol=1e-9)
+
+
+def test_robustness_ranking_and_durations():
+    wn = 1.0
+    width = {n: np.subtract(*shaping.insensitivity(f(wn), wn)[::-1])
+             for n, f in (("zv", shaping.zv), ("mzv", shaping.mzv), ("zvd", shaping.zvd), ("zvdd", shaping.zvdd),
+                          ("ei", shaping.ei), ("ei2", shaping.ei2), ("ei3", shaping.ei3))}
+    assert width["zv"] < width["mzv"] < width["zvd"] < width["ei"] < width["ei2"] < width["ei3"]
+    assert width["zvd"] < width["zvdd"]
+    # 5 % insensitivity of ZV is about +/-3.8 % (the classic 0.075 total width is at 5 %? derive: |cos(pi r / 2)| = 0.05)
+    r_hi = 2 / math.pi * math.acos(-0.05)
+    assert shaping.insensitivity(shaping.zv(wn), wn)[1] == pytest.approx(r_hi, rel=1e-9)
+    d = {n: f(wn).duration for n, f in (("zv", shaping.zv), ("mzv", shaping.mzv), ("zvd", shaping.zvd),
+                                        ("zvdd", shaping.zvdd))}
+    assert d["zv"] < d["mzv"] < d["zvd"] < d["zvdd"]
+    assert d["mzv"] == pytest.approx(0.75 * 2 * math.pi / wn)
+
+
+def test_residual_vibration_vectorised_and_unshaped_is_one():
+    s = shaping.zvd(2.0, 0.1)
+    w = np.linspace(0.5, 5, 12).reshape(3, 4)
+    out = shaping.residual_vibration(s, w, 0.1)
+    assert out.shape == (3, 4)
+    np.testing.assert_allclose(out.ravel(), [shaping.residual_vibration(s, x, 0.1) for x in w.ravel()])
+    np.testing.assert_allclose(shaping.residual_vibration(shaping.custom([1], [0]), w, 0.3), 1.0)
+
+
+def test_convolve_several_modes_cancels_each():
+    s = shaping.convolve(shaping.zv(1.0, 0.01), shaping.zvd(3.7, 0.05), shaping.ei(9.0, 0.0))
+    assert len(s) == 2 * 3 * 3
+    assert shaping.residual_vibration(s, 1.0, 0.01) < 1e-12
+    assert shaping.residual_vibration(s, 3.7, 0.05) < 1e-12
+    assert shaping.residual_vibration(s, 9.0, 0.0) <= 0.05 + 1e-12
+    assert s.duration == pytest.approx(sum(x.duration for x in (shaping.zv(1.0, 0.01), shaping.zvd(3.7, 0.05),
+                                                                 shaping.ei(9.0, 0.0))))
+
+
+@given(st.lists(st.floats(0.01, 10.0), min_size=1, max_size=12), st.data())
+def test_shaper_invariants(amps, data):
+    gaps = data.draw(st.lists(st.floats(0.0, 2.0), min_size=len(amps), max_size=len(amps)))
+    times = np.cumsum(gaps)
+    s = shaping.custom(amps, times)
+    assert s.amplitudes.sum() == pytest.approx(1.0, rel=1e-12)
+    assert s.times[0] == 0.0
+    assert np.all(np.diff(s.times) > 0)  # merged: strictly ascending
+    assert s.amplitudes.dtype == np.float64 and s.times.dtype == np.float64
+    with pytest.raises(ValueError):
+        s.amplitudes[0] = 1.0
+
+
+def test_coincident_impulses_merged():
+    s = shaping.custom([1, 1, 2], [0.0, 0.5, 0.5])
+    np.testing.assert_allclose(s.amplitudes, [0.25, 0.75])
+    np.testing.assert_allclose(s.times, [0.0, 0.5])
+
+
+BAD = [
+    (lambda: shaping.zv(0.0), "wn"),
+    (lambda: shaping.zv(-1.0), "wn"),
+    (lambda: shaping.zv(float("nan")), "wn"),
+    (lambda: shaping.zvd(1.0, 1.0), "zeta"),
+    (lambda: shaping.zvdd(1.0, -0.1), "zeta"),
+    (lambda: shaping.mzv(1.0, float("inf")), "zeta"),
+    (lambda: shaping.ei(1.0, 0.0, 0.0), "vtol"),
+    (lambda: shaping.ei2(1.0, 0.0, 1.0), "vtol"),
+    (lambda: shaping.ei3(1.0, 0.0, float("nan")), "vtol"),
+    (lambda: shaping.zv_n(1.0, 0.0, 0), "n"),
+    (lambda: shaping.custom([1, 1], [0.0, -1.0]), "times"),
+    (lambda: shaping.custom([1, 1], [1.0, 0.5]), "times"),
+    (lambda: shaping.custom([1, -1], [0.0, 1.0]), "amplitudes"),
+    (lambda: shaping.custom([1, float("nan")], [0.0, 1.0]), "amplitudes"),
+    (lambda: shaping.custom([1, 2], [0.0]), "times"),
+    (lambda: shaping.custom([], []), "amplitudes"),
+    (lambda: shaping.residual_vibration(shaping.zv(1.0), 0.0), "wn"),
+    (lambda: shaping.insensitivity(shaping.zv(1.0), 1.0, level=1.5), "level"),
+    (lambda: shaping.convolve(), "shapers"),
+]
+
+
+@pytest.mark.parametrize("call,param", BAD)
+def test_bad_input_names_parameter(call, param):
+    with pytest.raises(ValueError, match=rf"^{param}:"):
+        call()
+
+
+def test_type_errors():
+    with pytest.raises(TypeError, match="n"):
+        shaping.zv_n(1.0, 0.0, 2.5)
+    with pytest.raises(TypeError, match="wn"):
+        shaping.zv("fast")
