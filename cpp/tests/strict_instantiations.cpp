@@ -14,3 +14,8 @@ template class flexctl::Smcpe<double, 1, 4>;
 template class flexctl::Smcpe<float, 3, 2>;
 template class flexctl::Smcpe<double, 3, 2>;
 template class flexctl::Smcpe<double, 2, 3>;
+
+#include "flexctl/time_optimal_trajectory.hpp"
+
+template class flexctl::TimeOptimalTrajectory<float>;
+template class flexctl::TimeOptimalTrajectory<double>;

@@ -30,5 +30,6 @@ using DArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 void bind_impulse_shaper(py::module_& m);
 void bind_smcpe(py::module_& m);
+void bind_time_optimal_trajectory(py::module_& m);
 
 }  // namespace flexctl_py

@@ -145,14 +145,13 @@ class Impl final : public Base {
     double* po = out.mutable_data();
     {
       py::gil_scoped_release nogil;
-      typename Core::Measured xm;
-      typename Core::Desired xdm;
+      // (an M x 1 block is the same memory either way; Eigen wants column vectors ColMajor)
+      using RowX = Eigen::Matrix<double, M, N, (N == 1 && M > 1) ? Eigen::ColMajor : Eigen::RowMajor>;
+      using RowXD = Eigen::Matrix<double, M, N + 1, Eigen::RowMajor>;
       for (py::ssize_t t = 0; t < T; ++t) {
-        // numpy rows are (M, N) C-order; Eigen is column-major: copy element-wise.
-        for (int j = 0; j < M; ++j) {
-          for (int i = 0; i < N; ++i) xm(j, i) = pa[(t * M + j) * N + i];
-          for (int i = 0; i <= N; ++i) xdm(j, i) = pb[(t * M + j) * (N + 1) + i];
-        }
+        // numpy rows are (M, N) C-order blocks: map them as row-major and convert once.
+        const typename Core::Measured xm = Eigen::Map<const RowX>(pa + t * M * N);
+        const typename Core::Desired xdm = Eigen::Map<const RowXD>(pb + t * M * (N + 1));
         const auto& u = core_.step(xm, xdm);
         for (int j = 0; j < M; ++j) po[t * M + j] = u(j);
       }

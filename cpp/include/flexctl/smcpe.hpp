@@ -83,9 +83,11 @@ class Smcpe {
   /// Run-time state.
   struct State {
     Vector u = Vector::Zero();         ///< last applied (clamped) input u(t - dt)
+    Vector u_before = Vector::Zero();  ///< the input before that, u(t - 2 dt)
     Vector s = Vector::Zero();         ///< last sliding variable
-    Vector psi = Vector::Zero();       ///< last perturbation estimate Psi_hat
+    Vector xhat = Vector::Zero();      ///< last xhat^(N); Psi_hat itself when !psi_from_difference
     Vector x_last = Vector::Zero();    ///< x^(N-1) at the previous step
+    bool psi_from_difference = false;  ///< Psi_hat = xhat - B u_before (else Psi_hat = xhat)
     bool primed = false;               ///< x_last holds a valid previous sample
     bool fault = false;                ///< the last step had a non-finite input
     std::uint32_t fault_count = 0;     ///< faulted steps since reset (saturates)
@@ -105,6 +107,8 @@ class Smcpe {
     if (s != Status::Ok) return s;
     cfg_ = c;
     b_inv_ = inv;
+    inv_dt_ = Scalar(1) / c.dt;
+    inv_eps_ = c.eps.cwiseInverse();
     configured_ = true;
     reset();
     return Status::Ok;
@@ -126,29 +130,44 @@ class Smcpe {
   /// One control step. x: measured derivatives 0..N-1, xd: desired derivatives 0..N.
   /// Returns the clamped input; a non-finite input holds the last one and sets fault().
   const Vector& step(const Measured& x, const Desired& xd) noexcept {
-    if (!configured_ || !x.allFinite() || !xd.allFinite()) return hold();
-    const Measured e = x - xd.template leftCols<N>();
-    Vector s, xi;
+    if (!configured_) return hold();
+    // w = -P s - k sat(s / eps) + x_d^(N) - xi: eq. 12 without the estimate.
+    Vector s, w;
     for (int j = 0; j < M; ++j) {
-      Scalar sj = e(j, N - 1), xij = Scalar(0);
+      Scalar e[N];
+      for (int i = 0; i < N; ++i) e[i] = x(j, i) - xd(j, i);
+      Scalar sj = e[N - 1], xij = Scalar(0);
       for (int i = 0; i < N - 1; ++i) {
-        sj += cfg_.C(j, i) * e(j, i);
-        xij += cfg_.C(j, i) * e(j, i + 1);
+        sj += cfg_.C(j, i) * e[i];
+        xij += cfg_.C(j, i) * e[i + 1];
       }
       s(j) = sj;
-      xi(j) = xij;
+      w(j) = -cfg_.P(j) * sj - cfg_.k(j) * sat(sj * inv_eps_(j)) + xd(j, N) - xij;
     }
-    // eq. 9/15 without f: the backward difference needs the previous sample.
-    const Vector psi = st_.primed ? Vector((x.col(N - 1) - st_.x_last) / cfg_.dt - cfg_.B * st_.u) : st_.psi;
-    Vector v;
-    for (int j = 0; j < M; ++j)
-      v(j) = -cfg_.P(j) * s(j) - cfg_.k(j) * sat(s(j) / cfg_.eps(j)) - psi(j) + xd(j, N) - xi(j);
-    Vector u = b_inv_ * v;
+    Vector d, u, xhat;
+    if (st_.primed) {
+      // Psi_hat = xhat^(N) - B u(t - dt) substituted: u = u(t - dt) + B^-1 (w - xhat^(N)).
+      xhat = (x.col(N - 1) - st_.x_last) * inv_dt_;
+      d = w - xhat;
+      u = st_.u + b_inv_ * d;
+    } else {
+      // No previous sample: the stored estimate (0 after reset, the last one after a fault).
+      xhat = perturbation();
+      d = w - xhat;
+      u = b_inv_ * d;
+    }
     for (int j = 0; j < M; ++j) u(j) = clamp(u(j), cfg_.u_min(j), cfg_.u_max(j));
-    if (!u.allFinite() || !psi.allFinite() || !s.allFinite()) return hold();
+    // One test covers every input: each x(j, i), xd(j, i) enters d_j through s_j (whose
+    // Hurwitz coefficients are all > 0, so a NaN/Inf there makes -P s non-finite whatever
+    // P >= 0 is) or directly (xd^(N)); u is tested too because Inf - Inf from an
+    // overflow of huge finite values can appear in B^-1 d. d + u is non-finite when
+    // either is (u is clamped, so the sum cannot overflow unless d already nearly has).
+    if (!all_finite(Vector(d + u))) return hold();
+    st_.psi_from_difference = st_.primed;
+    st_.xhat = xhat;  // xhat^(N), or Psi_hat itself when not primed
+    st_.u_before = st_.u;
     st_.u = u;
     st_.s = s;
-    st_.psi = psi;
     st_.x_last = x.col(N - 1);
     st_.primed = true;
     st_.fault = false;
@@ -159,8 +178,11 @@ class Smcpe {
   const Vector& u() const noexcept { return st_.u; }
   /// Last sliding variable s.
   const Vector& s() const noexcept { return st_.s; }
-  /// Last perturbation estimate Psi_hat = xhat^(N) - B u(t - dt).
-  const Vector& perturbation() const noexcept { return st_.psi; }
+  /// Last perturbation estimate Psi_hat = xhat^(N) - B u(t - dt) (eq. 9/15 without f),
+  /// formed on demand so that step() needs no B u product.
+  Vector perturbation() const noexcept {
+    return st_.psi_from_difference ? Vector(st_.xhat - cfg_.B * st_.u_before) : st_.xhat;
+  }
   /// True when the last step() saw a non-finite input (its output was held).
   bool fault() const noexcept { return st_.fault; }
   /// Faulted steps since the last reset().
@@ -213,6 +235,8 @@ class Smcpe {
 
   Config cfg_{};
   Matrix b_inv_ = Matrix::Identity();
+  Scalar inv_dt_ = Scalar(0);
+  Vector inv_eps_ = Vector::Ones();
   State st_{};
   bool configured_ = false;
 };

@@ -26,6 +26,11 @@ enum class Status : std::uint8_t {
   SingularInputMatrix,    ///< nominal input matrix not invertible (or not finite)
   InvalidTrajectory,      ///< trajectory distance / inertia / limit out of range
   NotConfigured,          ///< reset()/step() before a successful configure()
+  InvalidDistance,        ///< trajectory distance not finite
+  InvalidInertia,         ///< trajectory inertia not finite or <= 0
+  InvalidInputBound,      ///< actuator bound u_max not finite or <= 0
+  InvalidGamma,           ///< inertia scaling gamma not finite or < 0
+  InvalidJerk,            ///< jerk limit not finite or < 0 (0 = no limit)
 };
 
 /// Short human-readable description of a status (static storage, never null).
@@ -45,6 +50,11 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::SingularInputMatrix: return "input matrix must be finite and invertible";
     case Status::InvalidTrajectory: return "trajectory parameters out of range";
     case Status::NotConfigured: return "not configured";
+    case Status::InvalidDistance: return "distance must be finite";
+    case Status::InvalidInertia: return "inertia must be finite and > 0";
+    case Status::InvalidInputBound: return "u_max must be finite and > 0";
+    case Status::InvalidGamma: return "gamma must be finite and >= 0";
+    case Status::InvalidJerk: return "jerk limit must be finite and > 0 (0 = none)";
   }
   return "unknown status";
 }
@@ -66,6 +76,11 @@ constexpr const char* parameter(Status s) noexcept {
     case Status::SingularInputMatrix: return "B";
     case Status::InvalidTrajectory: return "trajectory";
     case Status::NotConfigured: return "config";
+    case Status::InvalidDistance: return "distance";
+    case Status::InvalidInertia: return "inertia";
+    case Status::InvalidInputBound: return "u_max";
+    case Status::InvalidGamma: return "gamma";
+    case Status::InvalidJerk: return "jerk_max";
   }
   return "";
 }

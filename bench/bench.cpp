@@ -1,0 +1,135 @@
+// Native step() latency of every controller: many rounds of steps timed with
+// steady_clock; prints one JSON object per controller (ns per step: median and
+// worst round, sizeof the instance). `bench_flexctl --callgrind NAME N` runs
+// N steps of NAME only, through a noinline step_NAME() for callgrind's
+// --toggle-collect (exact instructions per step).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "flexctl/impulse_shaper.hpp"
+#include "flexctl/smcpe.hpp"
+#include "random.hpp"
+
+namespace {
+
+using Shaper = flexctl::ImpulseShaper<double, 16, 4096>;
+using Smcpe14 = flexctl::Smcpe<double, 1, 4>;
+using Smcpe32 = flexctl::Smcpe<double, 3, 2>;
+
+Shaper g_shaper;
+Smcpe14 g_smcpe14;
+Smcpe32 g_smcpe32;
+
+constexpr int kInputs = 1 << 16;  // pre-generated inputs, cycled; too many for a branch predictor to learn
+double g_x[kInputs];
+Smcpe14::Measured g_x14[kInputs / 8];
+Smcpe14::Desired g_xd14[kInputs / 8];
+Smcpe32::Measured g_x32[kInputs / 8];
+Smcpe32::Desired g_xd32[kInputs / 8];
+volatile double g_sink;
+
+// Same designs as bench/run.py: ZVD for a 2 Hz mode at 1 kHz (split delays).
+void setup(flexctl_test::Rng& rng) {
+  Shaper::Config sc;
+  sc.count = 3;
+  sc.amplitudes = {0.25, 0.5, 0.25};
+  sc.times = {0.0, 0.25, 0.5};
+  sc.times[1] = 0.2503;  // a delay between samples: split taps
+  sc.times[2] = 0.5006;
+  sc.dt = 1e-3;
+  if (g_shaper.configure(sc) != flexctl::Status::Ok) std::abort();
+  Smcpe14::Config c14;
+  c14.dt = 1e-3;
+  c14.C << 1.0, 3.0, 3.0;
+  c14.P << 1.0;
+  c14.k << 0.5;
+  c14.eps << 0.1;
+  c14.B << 1.0;
+  if (g_smcpe14.configure(c14) != flexctl::Status::Ok) std::abort();
+  Smcpe32::Config c32;
+  c32.dt = 1e-3;
+  c32.C << 30.0, 30.0, 30.0;
+  c32.P << 10.0, 10.0, 10.0;
+  c32.k << 1.0, 2.0, 3.0;
+  c32.eps << 0.05, 0.05, 0.05;
+  c32.B << 2.0, 0.1, 0.0, 0.1, 1.5, 0.2, 0.0, 0.2, 1.0;
+  if (g_smcpe32.configure(c32) != flexctl::Status::Ok) std::abort();
+  for (double& v : g_x) v = rng.normal();
+  for (int i = 0; i < kInputs / 8; ++i) {
+    for (int j = 0; j < 4; ++j) g_x14[i](0, j) = 0.1 * rng.normal();
+    for (int j = 0; j < 5; ++j) g_xd14[i](0, j) = 0.1 * rng.normal();
+    for (int r = 0; r < 3; ++r) {
+      for (int j = 0; j < 2; ++j) g_x32[i](r, j) = 0.1 * rng.normal();
+      for (int j = 0; j < 3; ++j) g_xd32[i](r, j) = 0.1 * rng.normal();
+    }
+  }
+}
+
+}  // namespace
+
+// One step each, kept out of line so callgrind can toggle on exactly it.
+extern "C" __attribute__((noinline)) double step_impulse_shaper(int i) { return g_shaper.step(g_x[i & (kInputs - 1)]); }
+extern "C" __attribute__((noinline)) double step_smcpe_1x4(int i) {
+  const int j = i & (kInputs / 8 - 1);
+  return g_smcpe14.step(g_x14[j], g_xd14[j])(0);
+}
+extern "C" __attribute__((noinline)) double step_smcpe_3x2(int i) {
+  const int j = i & (kInputs / 8 - 1);
+  return g_smcpe32.step(g_x32[j], g_xd32[j])(0);
+}
+
+namespace {
+
+struct Entry {
+  const char* name;
+  double (*step)(int);
+  std::size_t size;
+};
+
+const Entry kEntries[] = {
+    {"impulse_shaper", step_impulse_shaper, sizeof(Shaper)},
+    {"smcpe_1x4", step_smcpe_1x4, sizeof(Smcpe14)},
+    {"smcpe_3x2", step_smcpe_3x2, sizeof(Smcpe32)},
+};
+
+void time_entry(const Entry& e, int rounds, int per_round) {
+  std::vector<double> ns(rounds);
+  double sink = 0.0;
+  for (int i = 0; i < per_round * 10; ++i) sink += e.step(i);  // warm up
+  int k = 0;
+  for (int r = 0; r < rounds; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < per_round; ++i) sink += e.step(k++);
+    const auto t1 = std::chrono::steady_clock::now();
+    ns[r] = std::chrono::duration<double, std::nano>(t1 - t0).count() / per_round;
+  }
+  g_sink = sink;
+  std::sort(ns.begin(), ns.end());
+  std::printf("{\"name\": \"%s\", \"native_ns\": %.3f, \"native_worst_ns\": %.3f, \"p99_ns\": %.3f, \"sizeof\": %zu}\n",
+              e.name, ns[rounds / 2], ns[rounds - 1], ns[(rounds * 99) / 100], e.size);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  flexctl_test::Rng rng(20261212);
+  setup(rng);
+  if (argc >= 4 && std::strcmp(argv[1], "--callgrind") == 0) {
+    const int n = std::atoi(argv[3]);
+    for (const Entry& e : kEntries) {
+      if (std::strcmp(e.name, argv[2]) != 0) continue;
+      double sink = 0.0;
+      for (int i = 0; i < n; ++i) sink += e.step(i);
+      g_sink = sink;
+      return 0;
+    }
+    return 2;
+  }
+  const int rounds = argc >= 2 ? std::atoi(argv[1]) : 2000;
+  for (const Entry& e : kEntries) time_entry(e, rounds, 256);
+  return 0;
+}

@@ -1,0 +1,336 @@
+// firmware_loop.cpp - the flexctl blocks chained the way firmware runs them.
+//
+// One fixed-rate loop (1 kHz; time is the integer sample counter, never an
+// accumulated float) feeds two command paths into the same robust tracker:
+//   TO: TimeOptimalTrajectory -> Smcpe<Scalar,1,4> -> actuator clamp   (seed 000 sec. 4.2.2)
+//   SI: unit step -> ImpulseShaper (ZV * ZVD) -> Smcpe -> clamp         (seed 000 sec. 4.2.3)
+// around the two-mass-spring plant of seed 000 eq. 27 with the true spring
+// k = 0.4, 1, 3.5 (nominal 1; the seed's H-infinity reference design is
+// stable only for 0.44 < k < 3.27, so 0.4 and 3.5 lie outside it).
+//
+// The rules firmware needs hold here as in the library: every object is
+// static, every size is fixed at compile time, nothing allocates (counted
+// below: heap_calls) and nothing prints inside the loop. The same file builds
+// for the host and for a Cortex-M4F under QEMU (cpp/firmware/, printf goes
+// through semihosting there); only the host times the controller chain.
+//
+// Output: one "key=value ..." line per case (parsed by cpp/firmware/run_qemu.py
+// and tests/test_firmware.py). Exit status 0 when every case is finite with
+// |x2(40 s) - 1| <= kFinalErrorBound, 1 when one diverges, 2 on a rejected
+// configuration.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+
+#include "flexctl/impulse_shaper.hpp"
+#include "flexctl/smcpe.hpp"
+#include "flexctl/time_optimal_trajectory.hpp"
+
+#ifndef FLEXCTL_SCALAR
+#define FLEXCTL_SCALAR float
+#endif
+using Scalar = FLEXCTL_SCALAR;
+
+// Host = an OS with a steady clock; arm-none-eabi defines none of these.
+#if (defined(__unix__) || defined(__APPLE__) || defined(_WIN32)) && !defined(FLEXCTL_NO_TIMING)
+#define FLEXCTL_HOST_TIMING 1
+#include <algorithm>
+#include <chrono>
+#else
+#define FLEXCTL_HOST_TIMING 0
+#endif
+
+namespace {
+
+#define FLEXCTL_STR2(x) #x
+#define FLEXCTL_STR(x) FLEXCTL_STR2(x)
+
+constexpr double kDt = 1e-3;                 // 1 kHz
+constexpr std::uint32_t kSteps = 40000;      // 40 s per case
+constexpr double kM1 = 1.0, kM2 = 1.0;       // seed 000 sec. 4.2
+constexpr double kKNom = 1.0;                // nominal spring: B_nom = k_nom / (m1 m2) = 1
+constexpr Scalar kULim = Scalar(1);          // actuator |u| <= 1 (seed 000 sec. 4.2.2)
+constexpr double kFinalErrorBound = 1e-3;    // |x2(40 s) - 1| above this counts as diverged
+constexpr int kSubsteps = 4;                 // RK4 sub-steps per sample (h = 0.25 ms, wn h ~ 4e-4)
+
+// ---------------------------------------------------------------------------
+// Plant (seed 000 eq. 27): m1 x1'' + k (x1 - x2) = u, m2 x2'' - k (x1 - x2) = 0,
+// state [x1, x2, v1, v2], force on body 1, output x2. Simulated in double on
+// both builds: it stands for the physical machine, not for firmware code, and
+// keeping it exact makes the host/target comparison one of the controllers.
+// The input is held over the sample (zero-order hold, as a DAC does).
+struct TwoMassPlant {
+  double k = 1.0;
+  double s[4] = {0.0, 0.0, 0.0, 0.0};
+
+  void deriv(const double* q, double u, double* d) const {
+    const double f = k * (q[0] - q[1]);
+    d[0] = q[2];
+    d[1] = q[3];
+    d[2] = (u - f) / kM1;
+    d[3] = f / kM2;
+  }
+
+  void advance(double u, double dt) {
+    const double h = dt / kSubsteps;
+    for (int n = 0; n < kSubsteps; ++n) {
+      double k1[4], k2[4], k3[4], k4[4], q[4];
+      deriv(s, u, k1);
+      for (int i = 0; i < 4; ++i) q[i] = s[i] + 0.5 * h * k1[i];
+      deriv(q, u, k2);
+      for (int i = 0; i < 4; ++i) q[i] = s[i] + 0.5 * h * k2[i];
+      deriv(q, u, k3);
+      for (int i = 0; i < 4; ++i) q[i] = s[i] + h * k3[i];
+      deriv(q, u, k4);
+      for (int i = 0; i < 4; ++i) s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+  }
+};
+
+// ---------------------------------------------------------------------------
+// Controllers: static instances, fixed sizes.
+using Trajectory = flexctl::TimeOptimalTrajectory<Scalar>;
+using Tracker = flexctl::Smcpe<Scalar, 1, 4>;  // one coordinate (x2), order 4 (u reaches x2'''')
+// ZV * ZVD spans three half-periods: 3 pi / sqrt(2) = 6.66 s = 6665 samples at 1 ms.
+using Shaper = flexctl::ImpulseShaper<Scalar, 8, 8192>;
+
+Trajectory g_traj;
+Tracker g_smc;
+Shaper g_shaper;
+TwoMassPlant g_plant;
+
+// Heap proof: the build links with -Wl,--wrap=malloc (FLEXCTL_COUNT_HEAP), so
+// every malloc of this program, Eigen's included, passes through here. Any
+// call while a case runs is reported and fails the run.
+volatile bool g_in_loop = false;
+volatile std::uint32_t g_heap_calls = 0;
+
+enum class Path : std::uint8_t { TimeOptimal, Shaped };
+
+// Sliding surface s = e''' + 3 e'' + 3 e' + e = (d/dt + 1)^3 e. The seed
+// (sec. 4.2.1, eq. 29) leaves C1..C3 and k, eps unnumbered in the text we have
+// (its Fig. 7 only states P = 0 for the constrained runs), so this is our own
+// Hurwitz choice: a triple pole at -1 rad/s, P = 1, k = 0.5, eps = 0.1.
+// With x2'' reconstructed from the nominal k, the sliding dynamics become
+// lambda^3 + 3 lambda^2 + 3 r lambda + r (r = k_true / k_nom), Hurwitz for
+// every r > 0 (Routh: 9 r > r).
+Tracker::Config tracker_config() {
+  Tracker::Config c;
+  c.dt = Scalar(kDt);
+  c.C << Scalar(1), Scalar(3), Scalar(3);  // C_{0,0..2}: coefficients of e, e', e''
+  c.P << Scalar(1);
+  c.k << Scalar(0.5);
+  c.eps << Scalar(0.1);
+  c.B << Scalar(kKNom / (kM1 * kM2));
+  c.u_min << -kULim;
+  c.u_max << kULim;
+  return c;
+}
+
+Trajectory::Config trajectory_config() {
+  Trajectory::Config c;
+  c.distance = Scalar(1);
+  c.inertia = Scalar(kM1 + kM2);  // rigidized model (m1 + m2) x'' = u (seed 000 eq. 31)
+  c.u_max = Scalar(1);
+  c.gamma = Scalar(20);           // inertia scaling (seed 000 eq. 24; gamma = 20 in Fig. 9)
+  c.dt = Scalar(kDt);
+  return c;
+}
+
+// ZV convolved with ZVD for one mode, from the closed forms (zeta < 1):
+//   K = exp(-zeta pi / sqrt(1 - zeta^2)), dT = pi / wd, wd = wn sqrt(1 - zeta^2),
+//   ZV = [1, K] / (1 + K),  ZVD = [1, 2K, K^2] / (1 + K)^2, impulse i at i dT.
+// Both trains sit on the same half-period grid, so the product is the
+// polynomial product of the amplitude lists (impulses meet exactly on the
+// grid index; no floating-point time comparison). For zeta = 0, K = 1 and
+// the result is ZVDD: [1, 3, 3, 1] / 8 at 0, dT, 2 dT, 3 dT.
+Shaper::Config shaper_config(Scalar wn, Scalar zeta) {
+  const Scalar pi = Scalar(3.14159265358979323846);
+  const Scalar root = std::sqrt(Scalar(1) - zeta * zeta);
+  const Scalar K = std::exp(-zeta * pi / root);
+  const Scalar dT = pi / (wn * root);
+  const Scalar zv[2] = {Scalar(1) / (Scalar(1) + K), K / (Scalar(1) + K)};
+  const Scalar q = (Scalar(1) + K) * (Scalar(1) + K);
+  const Scalar zvd[3] = {Scalar(1) / q, Scalar(2) * K / q, K * K / q};
+  Shaper::Config c;
+  c.count = 4;
+  for (int n = 0; n < c.count; ++n) {
+    c.amplitudes[n] = Scalar(0);
+    c.times[n] = Scalar(n) * dT;
+  }
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 3; ++j) c.amplitudes[i + j] += zv[i] * zvd[j];
+  c.dt = Scalar(kDt);
+  return c;
+}
+
+// Configure everything (once, before the loop; the only place libm's
+// sqrt/exp run) and start from rest.
+flexctl::Status configure_all() {
+  flexctl::Status s = g_traj.configure(trajectory_config());
+  if (s == flexctl::Status::Ok) s = g_smc.configure(tracker_config());
+  if (s == flexctl::Status::Ok) s = g_shaper.configure(shaper_config(Scalar(std::sqrt(2.0)), Scalar(0)));
+  return s;
+}
+
+void reset_all(double k_true) {
+  g_traj.reset();
+  g_shaper.reset(Scalar(0));
+  g_smc.reset();
+  g_plant = TwoMassPlant{};
+  g_plant.k = k_true;
+}
+
+// Sensors: x2 and x2' are measured; x2'' and x2''' are reconstructed from the
+// spring deflection with the NOMINAL stiffness (seed 000 eq. 30), so the
+// input gain the tracker sees is exactly B_nom = k_nom / (m1 m2) and the
+// stiffness error lands in the perturbation the estimator cancels.
+Tracker::Measured sense(const TwoMassPlant& p) {
+  Tracker::Measured x;
+  x(0, 0) = Scalar(p.s[1]);
+  x(0, 1) = Scalar(p.s[3]);
+  x(0, 2) = Scalar(kKNom * (p.s[0] - p.s[1]) / kM2);
+  x(0, 3) = Scalar(kKNom * (p.s[2] - p.s[3]) / kM2);
+  return x;
+}
+
+// One sample of the firmware chain: reference, robust tracker, actuator clamp.
+// The tracker already clamps to the same limits (its estimator must know the
+// u actually applied); the actuator clamp stands for the hardware, which
+// saturates whatever the software asks.
+inline Scalar chain_step(Path path, const Tracker::Measured& x) noexcept {
+  Tracker::Desired xd;
+  if (path == Path::TimeOptimal) {
+    xd = g_traj.step().transpose();  // derivatives 0..4 at t = k dt
+  } else {
+    xd.setZero();  // a shaped step is a staircase: its derivatives vanish between impulses
+    xd(0, 0) = g_shaper.step(Scalar(1));
+  }
+  return flexctl::clamp(g_smc.step(x, xd)(0), -kULim, kULim);
+}
+
+struct Metrics {
+  double final_error = 0.0;  // |x2(40 s) - 1|
+  double overshoot = 0.0;    // max(0, max_t x2 - 1)
+  double peak_u = 0.0;       // max |u|
+  double max_du = 0.0;       // max |u_k - u_{k-1}| (u_{-1} = 0)
+  std::uint32_t faults = 0;  // fault_count of the blocks in the chain
+  bool finite = true;
+};
+
+Metrics run_case(Path path, double k_true) {
+  reset_all(k_true);
+  Metrics m;
+  double u_prev = 0.0, y_max = 0.0;
+  g_in_loop = true;
+  for (std::uint32_t n = 0; n < kSteps; ++n) {  // t = n dt
+    const double u = static_cast<double>(chain_step(path, sense(g_plant)));
+    m.peak_u = std::fmax(m.peak_u, std::fabs(u));
+    m.max_du = std::fmax(m.max_du, std::fabs(u - u_prev));
+    u_prev = u;
+    g_plant.advance(u, kDt);
+    y_max = std::fmax(y_max, g_plant.s[1]);
+  }
+  g_in_loop = false;
+  m.final_error = std::fabs(g_plant.s[1] - 1.0);
+  m.overshoot = std::fmax(0.0, y_max - 1.0);
+  for (double v : g_plant.s) m.finite = m.finite && std::isfinite(v);
+  m.finite = m.finite && std::isfinite(y_max) && std::isfinite(m.peak_u);
+  m.faults = g_smc.fault_count() + (path == Path::Shaped ? g_shaper.fault_count() : 0u);
+  return m;
+}
+
+#if FLEXCTL_HOST_TIMING
+// Latency of chain_step alone (plant and bookkeeping excluded): 25 back-to-back
+// 40 s runs at nominal k, one steady_clock pair per sample.
+constexpr std::uint32_t kTimingSteps = 1000000;
+std::uint32_t g_lat[kTimingSteps];
+
+std::uint32_t pct(std::uint32_t n, double p) {  // nearest-rank percentile of sorted g_lat
+  const double r = std::ceil(p * n);
+  const std::uint32_t i = r < 1.0 ? 0u : static_cast<std::uint32_t>(r) - 1u;
+  return g_lat[i < n ? i : n - 1];
+}
+
+void report_latency(const char* name) {
+  std::sort(g_lat, g_lat + kTimingSteps);
+  std::printf("latency=%s steps=%lu p50_ns=%lu p99_ns=%lu p99.9_ns=%lu max_ns=%lu\n", name,
+              static_cast<unsigned long>(kTimingSteps), static_cast<unsigned long>(pct(kTimingSteps, 0.5)),
+              static_cast<unsigned long>(pct(kTimingSteps, 0.99)), static_cast<unsigned long>(pct(kTimingSteps, 0.999)),
+              static_cast<unsigned long>(g_lat[kTimingSteps - 1]));
+}
+
+void time_chain(Path path, const char* name) {
+  using Clock = std::chrono::steady_clock;
+  for (std::uint32_t n = 0; n < kTimingSteps; ++n) {
+    if (n % kSteps == 0) reset_all(kKNom);
+    const Tracker::Measured x = sense(g_plant);
+    const Clock::time_point t0 = Clock::now();
+    const Scalar u = chain_step(path, x);
+    const Clock::time_point t1 = Clock::now();
+    g_lat[n] = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count());
+    g_plant.advance(static_cast<double>(u), kDt);
+  }
+  report_latency(name);
+}
+
+void time_clock() {  // the floor under every number above: two back-to-back now() calls
+  using Clock = std::chrono::steady_clock;
+  for (std::uint32_t n = 0; n < kTimingSteps; ++n) {
+    const Clock::time_point t0 = Clock::now();
+    const Clock::time_point t1 = Clock::now();
+    g_lat[n] = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count());
+  }
+  report_latency("clock_overhead");
+}
+#endif
+
+}  // namespace
+
+#if defined(FLEXCTL_COUNT_HEAP)
+extern "C" void* __real_malloc(std::size_t n);
+extern "C" void* __wrap_malloc(std::size_t n) {
+  if (g_in_loop) g_heap_calls = g_heap_calls + 1;
+  return __real_malloc(n);
+}
+#endif
+
+int main() {
+  std::printf("flexctl firmware_loop scalar=%s dt=%.6e steps=%lu final_error_bound=%.6e\n", FLEXCTL_STR(FLEXCTL_SCALAR),
+              kDt, static_cast<unsigned long>(kSteps), kFinalErrorBound);
+  const flexctl::Status st = configure_all();
+  if (st != flexctl::Status::Ok) {
+    std::printf("configure failed: %s (%s)\n", flexctl::to_string(st), flexctl::parameter(st));
+    std::fflush(stdout);
+    return 2;
+  }
+  std::printf("to_duration=%.6e shaper_taps=%d shaper_delay_samples=%d\n", static_cast<double>(g_traj.duration()),
+              g_shaper.tap_count(), g_shaper.delay_samples());
+
+  const double ks[3] = {0.4, 1.0, 3.5};
+  const Path paths[2] = {Path::TimeOptimal, Path::Shaped};
+  bool pass = true;
+  for (Path path : paths) {
+    for (double k : ks) {
+      const Metrics m = run_case(path, k);
+      const bool ok = m.finite && m.final_error <= kFinalErrorBound;
+      pass = pass && ok;
+      std::printf("case=%s k=%.6e final_error=%.6e overshoot=%.6e peak_u=%.6e max_du=%.6e faults=%lu ok=%d\n",
+                  path == Path::TimeOptimal ? "to" : "si", k, m.final_error, m.overshoot, m.peak_u, m.max_du,
+                  static_cast<unsigned long>(m.faults), ok ? 1 : 0);
+    }
+  }
+#if defined(FLEXCTL_COUNT_HEAP)
+  std::printf("heap_calls=%lu\n", static_cast<unsigned long>(g_heap_calls));
+  pass = pass && g_heap_calls == 0;
+#endif
+#if FLEXCTL_HOST_TIMING
+  time_chain(Path::TimeOptimal, "to");
+  time_chain(Path::Shaped, "si");
+  time_clock();
+#endif
+  std::printf("result=%s\n", pass ? "PASS" : "FAIL");
+  std::fflush(stdout);
+  return pass ? 0 : 1;
+}

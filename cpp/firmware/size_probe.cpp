@@ -1,0 +1,87 @@
+// size_probe.cpp - one controller per ELF, for the size table (sizes.py).
+//
+// FLEXCTL_PROBE: 0 baseline (startup + empty main), 1 ImpulseShaper<float,8,2048>,
+// 2 Smcpe<float,1,4>, 3 Smcpe<float,3,2>, 4 TimeOptimalTrajectory<float>.
+// Each probe configures from volatile values (so nothing constant-folds away),
+// resets and steps; what the linker keeps (--gc-sections) beyond the baseline
+// is the controller's code and data plus the libm/libgcc routines it calls.
+// Never run: built only to be measured.
+#include <cstdint>
+
+#include "flexctl/status.hpp"
+
+#ifndef FLEXCTL_PROBE
+#define FLEXCTL_PROBE 0
+#endif
+
+namespace {
+volatile float g_in = 0.5f;
+volatile float g_out = 0.0f;
+volatile int g_steps = 3;
+[[maybe_unused]] bool ok(flexctl::Status s) { return s == flexctl::Status::Ok; }
+}  // namespace
+
+#if FLEXCTL_PROBE == 0
+int main() {
+  g_out = g_in;  // the probes' volatile inputs and outputs cancel out of the differences
+  return g_steps == 3 ? 0 : 1;
+}
+
+#elif FLEXCTL_PROBE == 1
+#include "flexctl/impulse_shaper.hpp"
+using Probe = flexctl::ImpulseShaper<float, 8, 2048>;
+Probe g_probe;
+int main() {
+  Probe::Config c;
+  c.count = 2;
+  c.amplitudes[0] = g_in;
+  c.amplitudes[1] = g_in;
+  c.times[1] = g_in;
+  c.dt = 1e-3f;
+  if (!ok(g_probe.configure(c))) return 1;
+  g_probe.reset(g_in);
+  for (int i = 0; i < g_steps; ++i) g_out = g_probe.step(g_in);
+  return 0;
+}
+
+#elif FLEXCTL_PROBE == 2 || FLEXCTL_PROBE == 3
+#include "flexctl/smcpe.hpp"
+#if FLEXCTL_PROBE == 2
+using Probe = flexctl::Smcpe<float, 1, 4>;
+#else
+using Probe = flexctl::Smcpe<float, 3, 2>;
+#endif
+Probe g_probe;
+int main() {
+  const float v = g_in;  // Eigen takes const Scalar&, not volatile
+  Probe::Config c;
+  c.dt = 1e-3f;
+  c.C.setConstant(6.0f * v);  // lambda^3 + 3 lambda^2 + 3 lambda + 3 (1x4) or lambda + 3 (3x2): Hurwitz
+  c.P.setConstant(v);
+  c.k.setConstant(v);
+  c.eps.setConstant(v);
+  c.B.diagonal().setConstant(v);
+  if (!ok(g_probe.configure(c))) return 1;
+  g_probe.reset();
+  const Probe::Measured x = Probe::Measured::Constant(v);
+  const Probe::Desired xd = Probe::Desired::Constant(v);
+  for (int i = 0; i < g_steps; ++i) g_out = g_probe.step(x, xd)(0);
+  return 0;
+}
+
+#elif FLEXCTL_PROBE == 4
+#include "flexctl/time_optimal_trajectory.hpp"
+using Probe = flexctl::TimeOptimalTrajectory<float>;
+Probe g_probe;
+int main() {
+  Probe::Config c;
+  c.distance = g_in;
+  c.inertia = g_in;
+  c.u_max = g_in;
+  c.dt = 1e-3f;
+  if (!ok(g_probe.configure(c))) return 1;
+  g_probe.reset();
+  for (int i = 0; i < g_steps; ++i) g_out = g_probe.step()(0);
+  return 0;
+}
+#endif

@@ -1,0 +1,103 @@
+"""The firmware loop (cpp/examples/firmware_loop.cpp) on the host and on a Cortex-M4F under QEMU.
+
+The host part always runs (it needs only a C++17 compiler and cmake). The QEMU comparison needs
+arm-none-eabi-g++ and qemu-system-arm: without them it is skipped with a reason naming the missing
+tools, unless FLEXCTL_REQUIRE_QEMU is set (CI sets it to 1), when their absence is a failure.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+FIRMWARE = REPO / "cpp" / "firmware"
+sys.path.insert(0, str(FIRMWARE))
+import run_qemu  # noqa: E402
+
+CASES = [f"{path}/k={k:g}" for path in ("to", "si") for k in (0.4, 1.0, 3.5)]
+
+
+def _require_qemu() -> bool:
+    return os.environ.get("FLEXCTL_REQUIRE_QEMU", "") not in ("", "0")
+
+
+@pytest.fixture(scope="module")
+def build_root(tmp_path_factory) -> Path:
+    """Shared by the host runs and run_qemu.py, which then reuses the host build."""
+    return tmp_path_factory.mktemp("firmware")
+
+
+@pytest.fixture(scope="module")
+def host_runs(build_root) -> dict:
+    if run_qemu.find_cmake() is None:
+        pytest.fail("cmake not found (pip install cmake, or put it on PATH)")
+    exes = run_qemu.build_host(build_root / "host")
+    runs = {}
+    for scalar, exe in exes.items():
+        rc, text = run_qemu.run_program([str(exe)], timeout=300)
+        runs[scalar] = (rc, text, run_qemu.parse(text))
+    return runs
+
+
+@pytest.mark.parametrize("scalar", ["float", "double"])
+def test_host_loop_tracks_under_stiffness_error(host_runs, scalar):
+    rc, text, out = host_runs[scalar]
+    assert rc == 0, text
+    assert out["result"] == "PASS", text
+    assert out["heap_calls"] == 0, "the control loop allocated"
+    assert sorted(out["cases"]) == sorted(CASES), text
+    for key, c in out["cases"].items():
+        for m in run_qemu.METRICS:
+            assert math.isfinite(c[m]), (key, m, c[m])
+        assert c["faults"] == 0 and c["ok"] == 1, (key, c)
+        # Stable and settled at k = 0.4, 1 and 3.5 (outside the seed's H-infinity range).
+        assert c["final_error"] <= 1e-3, (key, c)
+        if key.endswith("k=1"):  # nominal plant: settles to the float resolution of x2
+            assert c["final_error"] <= 1e-6, (key, c)
+        assert c["overshoot"] <= 0.2, (key, c)
+        # The clamp holds, and the controller did work (a dead loop would give 0).
+        assert 0.1 < c["peak_u"] <= 1.0, (key, c)
+        assert c["max_du"] <= 2.0, (key, c)
+
+
+def test_host_float_matches_double(host_runs):
+    f, d = host_runs["float"][2], host_runs["double"][2]
+    for key in CASES:
+        for m in run_qemu.METRICS:
+            a, b = f["cases"][key][m], d["cases"][key][m]
+            # float resolution of x2 near 1 is 6e-8, so small metrics get an absolute floor.
+            assert run_qemu.close(a, b, rtol=1e-3, atol=1e-5), (key, m, a, b)
+
+
+def test_host_latency_reported(host_runs):
+    lat = host_runs["float"][2]["latency"]
+    assert set(lat) == {"to", "si", "clock_overhead"}
+    for name, v in lat.items():
+        assert v["steps"] >= 1_000_000
+        assert 0 <= v["p50_ns"] <= v["p99_ns"] <= v["p99.9_ns"] <= v["max_ns"], (name, v)
+    # Two ~30-flop chains: microseconds at the median would mean something is badly wrong.
+    assert lat["to"]["p50_ns"] < 5000 and lat["si"]["p50_ns"] < 5000, lat
+
+
+def test_qemu_cortex_m4_matches_host(build_root, tmp_path):
+    missing = run_qemu.missing_target_tools()
+    if missing and not _require_qemu():
+        pytest.skip(f"{', '.join(missing)} not found; set FLEXCTL_REQUIRE_QEMU=1 to make this a failure")
+    report = tmp_path / "qemu.json"
+    cmd = [sys.executable, str(FIRMWARE / "run_qemu.py"), "--require", "--json", str(report), "--build-dir", str(build_root)]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=1200)
+    assert p.returncode == 0, p.stdout + p.stderr
+    r = json.loads(report.read_text())
+    assert r["ok"] and not r["skipped"]
+    assert r["target"]["result"] == "PASS" and r["target"]["heap_calls"] == 0
+    assert sorted(r["target"]["cases"]) == sorted(CASES)
+    assert all(row["ok"] for row in r["comparison"])
+    assert {s["controller"] for s in r["sizes"]} == set(run_qemu.sizes.PROBES.values())
+    assert all(s["text"] > 0 for s in r["sizes"])

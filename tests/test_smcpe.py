@@ -1,0 +1,157 @@
+"""flexctl._core.Smcpe (C++) against flexctl.reference.Smcpe (written from ALGORITHMS.md section 1)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from flexctl import _core, reference, testing
+
+IMPLS = [_core.Smcpe, reference.Smcpe]
+SHAPES = [(1, 1), (1, 2), (1, 3), (1, 4), (2, 2), (2, 3), (3, 2), (3, 4)]
+
+
+def random_config(gen: np.random.Generator, m: int, n: int) -> dict:
+    """Hurwitz surfaces from random negative real roots; B near identity; limits that saturate."""
+    rows = [np.atleast_1d(np.poly(-gen.uniform(0.5, 5.0, n - 1)))[::-1][:-1] for _ in range(m)]
+    surface = np.array(rows, dtype=float).reshape(m, n - 1)
+    return dict(dt=float(gen.choice([1e-3, 5e-4, 2e-3])), surface=surface, P=gen.uniform(0.0, 5.0, m),
+                k=gen.uniform(0.0, 2.0, m), eps=gen.uniform(0.01, 0.5, m),
+                B=np.eye(m) + 0.3 * gen.normal(size=(m, m)), u_min=-gen.uniform(0.5, 3.0, m),
+                u_max=gen.uniform(0.5, 3.0, m))
+
+
+def random_inputs(gen: np.random.Generator, t: int, m: int, n: int, faults: bool):
+    """Smooth-ish measured/desired derivative streams (random walks), with NaN/Inf sprinkled in."""
+    X = np.cumsum(0.002 * gen.normal(size=(t, m, n)), axis=0) + 0.01 * gen.normal(size=(t, m, n))
+    XD = np.cumsum(0.002 * gen.normal(size=(t, m, n + 1)), axis=0)
+    if faults:
+        for arr in (X, XD):
+            idx = gen.random(arr.shape) < 2e-4
+            arr[idx] = gen.choice([np.nan, np.inf, -np.inf], size=int(idx.sum()))
+    return X, XD
+
+
+def rel_err(a, b) -> float:
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b))))
+
+
+@pytest.mark.parametrize("m,n", SHAPES)
+def test_cpp_equals_reference_long_random_run(m, n):
+    gen = testing.rng(1000 * m + n)
+    cfg = random_config(gen, m, n)
+    X, XD = random_inputs(gen, 10_000, m, n, faults=True)
+    cpp, ref = _core.Smcpe(**cfg), reference.Smcpe(**cfg)
+    ucpp = cpp.run(X, XD)
+    uref = ref.run(X, XD)
+    assert rel_err(ucpp, uref) <= 1e-12
+    assert np.all(np.isfinite(ucpp))
+    assert np.all((ucpp >= cfg["u_min"] - 1e-15) & (ucpp <= cfg["u_max"] + 1e-15))
+    assert cpp.fault_count == ref.fault_count > 0
+    # saturation and the boundary layer were both exercised
+    at_limit = np.isclose(ucpp, cfg["u_min"]) | np.isclose(ucpp, cfg["u_max"])
+    assert 0 < at_limit.mean() < 1
+    # step-by-step, with the exposed state compared every step
+    cpp.reset()
+    ref.reset()
+    inside = 0
+    for t in range(2000):
+        x, xd = (X[t, 0], XD[t, 0]) if m == 1 and t % 2 else (X[t], XD[t])
+        assert rel_err(cpp.step(x, xd), ref.step(x, xd)) <= 1e-12
+        assert cpp.fault == ref.fault
+        assert rel_err(cpp.s, ref.s) <= 1e-12
+        assert rel_err(cpp.perturbation, ref.perturbation) <= 1e-11
+        inside += int(np.any(np.abs(ref.s) < cfg["eps"]))
+    assert inside > 0
+
+
+@given(seed=st.integers(0, 2**31), shape=st.sampled_from(SHAPES), scale=st.sampled_from([1e-3, 1.0, 1e3]))
+def test_cpp_equals_reference_hypothesis(seed, shape, scale):
+    m, n = shape
+    gen = testing.rng(seed)
+    cfg = random_config(gen, m, n)
+    X, XD = random_inputs(gen, 300, m, n, faults=seed % 3 == 0)
+    u1 = _core.Smcpe(**cfg).run(scale * X, scale * XD)
+    u2 = reference.Smcpe(**cfg).run(scale * X, scale * XD)
+    assert rel_err(u1, u2) <= 1e-12
+
+
+def test_first_step_is_full_law_with_zero_estimate():
+    for impl in IMPLS:
+        c = impl(1e-3, [2.0], 3.0, 0.5, 0.1, 4.0, -100.0, 100.0)
+        x, xd = np.array([0.1, 0.2]), np.array([0.0, 0.0, 1.0])
+        # s = 0.2 + 2*0.1 = 0.4, xi = 2*0.2 = 0.4; u = (-3*0.4 - 0.5*1 + 1 - 0.4)/4
+        assert c.step(x, xd)[0] == pytest.approx((-1.2 - 0.5 + 1.0 - 0.4) / 4.0, rel=1e-14)
+        assert c.perturbation[0] == 0.0
+
+
+def test_fault_flag_and_resume_match():
+    cfg = dict(dt=1e-3, surface=[[1.0, 2.0], [3.0, 3.0]], P=1.0, k=0.2, eps=0.05, B=[[1.0, 0.2], [0.0, 2.0]],
+               u_min=-5.0, u_max=5.0)
+    outs = []
+    for impl in IMPLS:
+        c = impl(**cfg)
+        x = np.full((2, 3), 0.01)
+        xd = np.zeros((2, 4))
+        c.step(x, xd)
+        held = c.step(x * 1.1, xd).copy()
+        bad = x.copy()
+        bad[1, 2] = np.nan
+        np.testing.assert_array_equal(c.step(bad, xd), held)
+        assert c.fault and c.fault_count == 1
+        r = c.step(x, xd)
+        assert not c.fault and np.all(np.isfinite(r))
+        outs.append(r)
+    np.testing.assert_allclose(outs[0], outs[1], rtol=1e-13)
+
+
+def test_set_input_matrix_state_dependent():
+    for impl in IMPLS:
+        c = impl(1e-3, [1.0], 1.0, 0.1, 0.1, 1.0, -10.0, 10.0)
+        c.step([0.1, 0.0], [0.0, 0.0, 0.0])
+        c.set_input_matrix(2.0)
+        u = c.step([0.1, 0.001], [0.0, 0.0, 0.0])
+        assert np.isfinite(u[0])
+        with pytest.raises(ValueError, match="^B"):
+            c.set_input_matrix(0.0)
+
+
+GOOD = dict(dt=1e-3, surface=[1.0, 3.0, 3.0], P=1.0, k=0.5, eps=0.1, B=1.0, u_min=-1.0, u_max=1.0)
+BAD = [
+    ("dt", 0.0), ("dt", -1e-3), ("dt", float("nan")),
+    ("surface", [1.0, -3.0, 3.0]), ("surface", [10.0, 1.0, 1.0]), ("surface", [1.0, float("nan"), 3.0]),
+    ("surface", [[1.0, 3.0, 3.0], [1.0, 3.0, 3.0]]),
+    ("P", -1.0), ("P", float("inf")), ("k", -0.1), ("k", [1.0, 2.0]), ("eps", 0.0), ("eps", -1.0),
+    ("B", 0.0), ("B", float("nan")), ("B", [[1.0, 2.0], [2.0, 4.0]]), ("u_min", 1.0), ("u_max", float("nan")),
+]
+
+
+@pytest.mark.parametrize("impl", IMPLS, ids=["core", "reference"])
+@pytest.mark.parametrize("param,value", BAD)
+def test_bad_config_names_parameter(impl, param, value):
+    args = dict(GOOD, **{param: value})
+    if param == "B" and np.ndim(value) == 2:
+        args["surface"] = [[1.0, 3.0, 3.0]] * 2
+    with pytest.raises(ValueError, match=rf"^{param}|^u_min/u_max|^u_min|^u_max"):
+        impl(**args)
+
+
+@pytest.mark.parametrize("impl", IMPLS, ids=["core", "reference"])
+def test_bad_shapes(impl):
+    c = impl(**GOOD)
+    with pytest.raises(ValueError, match="^x"):
+        c.step(np.zeros(3), np.zeros(5))
+    with pytest.raises(ValueError, match="^xd"):
+        c.step(np.zeros(4), np.zeros(4))
+    with pytest.raises(ValueError, match="^X"):
+        c.run(np.zeros((10, 3)), np.zeros((10, 5)))
+
+
+def test_deterministic_bitwise():
+    gen = testing.rng(5)
+    cfg = random_config(gen, 3, 2)
+    X, XD = random_inputs(gen, 5000, 3, 2, faults=True)
+    assert _core.Smcpe(**cfg).run(X, XD).tobytes() == _core.Smcpe(**cfg).run(X, XD).tobytes()
