@@ -313,7 +313,7 @@ def test_set_input_matrix_keeps_state():
     c = second_order()
     c.step([0.3, -0.2], [0.0, 0.0, 1.0])
     c.set_input_matrix(2.0)
-    np.testing.assert_array_equal(c.u, [-0.075])  # state kept
+    np.testing.assert_allclose(c.u, [-0.075], rtol=1e-14)  # state kept
     # Psi_hat = 10 - 2 * (-0.075) = 10.15 with the new B; v = -1.56 - 0.5 - 10.15 + 1.2 = -11.01; u = v / 2
     u = c.step([0.31, -0.1], [0.0, 0.0, 1.0])
     assert c.perturbation[0] == pytest.approx(10.15, rel=1e-12)

@@ -141,7 +141,7 @@ class ImpulseShaper {
     std::array<int, kMaxTaps> delay{};
     std::array<Scalar, kMaxTaps> weight{};
     int count = 0;
-    int span = 1;  // ring length used: longest delay + 1
+    int span = 0;  // ring length used: longest delay + 1 (0 until configured)
   };
 
   void note_fault(bool f) noexcept {
@@ -207,10 +207,11 @@ class ImpulseShaper {
     return Status::Ok;
   }
 
+  // All-zero defaults: a static instance lands in .bss, not as a flash image in .data.
   Taps taps_{};
   State state_{};
-  Scalar y_min_ = std::numeric_limits<Scalar>::lowest();
-  Scalar y_max_ = std::numeric_limits<Scalar>::max();
+  Scalar y_min_ = Scalar(0);  // set by configure()
+  Scalar y_max_ = Scalar(0);
   bool configured_ = false;
 };
 

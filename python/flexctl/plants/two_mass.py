@@ -4,6 +4,21 @@
 
 The force ``u`` acts on body 1; the output is the position of body 2. State ``[x1, x2, v1, v2]``.
 Seed values m1 = m2 = 1, nominal k = 1, so wn = sqrt(k (m1 + m2) / (m1 m2)) = sqrt(2) rad/s.
+
+Measurement model for SMCPE (seed 000 eq. 28-30)
+------------------------------------------------
+Eliminating x1 gives the output's fourth-order equation (eq. 28)
+
+    x2'''' = -k (m1 + m2)/(m1 m2) x2'' + k/(m1 m2) u.
+
+The controller cannot measure x2'' and x2''' directly; eq. 30 reconstructs them from the measured
+states with the *nominal* stiffness, ``x2'' ~ k_nom (x1 - x2)/m2`` and ``x2''' ~ k_nom (v1 - v2)/m2``
+(``measure``), while the plant runs with the true ``k``. The signal SMCPE's estimator differentiates,
+``d/dt [k_nom (v1 - v2)/m2] = k_nom/(m1 m2) u - k_nom k (m1 + m2)/(m1 m2^2) (x1 - x2)``, then has the
+input gain ``k_nom/(m1 m2)`` *whatever the true k* (``nominal_input_gain``): the estimator loop
+(ALGORITHMS.md section 1: the eigenvalue of B_true B^-1 must lie in (0, 2)) is exactly nominal, and the
+stiffness error reaches the controller only as a perturbation that it estimates. The price is that
+the reconstructed ``x2''`` is ``k_nom/k`` times the true one.
 """
 
 from __future__ import annotations
@@ -68,3 +83,40 @@ class TwoMass:
     def output(states: np.ndarray) -> np.ndarray:
         """Measured output x2."""
         return states[..., 1]
+
+    def measure(self, states, k_nominal: float = 1.0) -> np.ndarray:
+        """The controller's derivatives of x2, reconstructed with the nominal stiffness (seed eq. 30).
+
+        Parameters
+        ----------
+        states : array_like, shape (..., 4)
+            Plant states ``[x1, x2, v1, v2]`` (simulated with the true ``k``).
+        k_nominal : float
+            Stiffness the controller believes in, N/m (> 0). Seed: 1.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., 4)
+            ``[x2, x2', k_nom (x1 - x2)/m2, k_nom (v1 - v2)/m2]``: the measured position and velocity,
+            then ``x2''`` and ``x2'''`` as the nominal model computes them from the spring's deflection
+            and its rate. They equal the true derivatives only when ``k_nominal == k``: the true
+            stiffness ``self.k`` is deliberately not used (the controller does not know it).
+        """
+        x = np.asarray(states, dtype=np.float64)
+        if x.ndim < 1 or x.shape[-1] != 4:
+            raise ValueError(f"states: last axis must have length 4, got shape {x.shape}")
+        g = v.positive(k_nominal, "k_nominal") / self.m2
+        out = np.empty(x.shape)
+        out[..., 0] = x[..., 1]
+        out[..., 1] = x[..., 3]
+        out[..., 2] = g * (x[..., 0] - x[..., 1])
+        out[..., 3] = g * (x[..., 2] - x[..., 3])
+        return out
+
+    def nominal_input_gain(self, k_nominal: float = 1.0) -> float:
+        """``B = k_nom/(m1 m2)``, the gain from u to x2'''' of the nominal model (eq. 28).
+
+        The nominal ``B`` for SMCPE with M = 1, N = 4. With ``measure``'s reconstruction it is also the
+        gain the estimator actually sees, for any true ``k`` (see the module docstring).
+        """
+        return v.positive(k_nominal, "k_nominal") / (self.m1 * self.m2)
