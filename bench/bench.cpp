@@ -12,6 +12,7 @@
 
 #include "flexctl/impulse_shaper.hpp"
 #include "flexctl/smcpe.hpp"
+#include "flexctl/time_optimal_trajectory.hpp"
 #include "random.hpp"
 
 namespace {
@@ -20,7 +21,10 @@ using Shaper = flexctl::ImpulseShaper<double, 16, 4096>;
 using Smcpe14 = flexctl::Smcpe<double, 1, 4>;
 using Smcpe32 = flexctl::Smcpe<double, 3, 2>;
 
+using Trajectory = flexctl::TimeOptimalTrajectory<double>;
+
 Shaper g_shaper;
+Trajectory g_traj;
 Smcpe14 g_smcpe14;
 Smcpe32 g_smcpe32;
 
@@ -58,6 +62,13 @@ void setup(flexctl_test::Rng& rng) {
   c32.eps << 0.05, 0.05, 0.05;
   c32.B << 2.0, 0.1, 0.0, 0.1, 1.5, 0.2, 0.0, 0.2, 1.0;
   if (g_smcpe32.configure(c32) != flexctl::Status::Ok) std::abort();
+  Trajectory::Config tc;  // the two-mass TO-SMCPE profile: D = 1, I = 2, |u| <= 1, gamma = 20
+  tc.distance = 1.0;
+  tc.inertia = 2.0;
+  tc.u_max = 1.0;
+  tc.gamma = 20.0;
+  tc.dt = 1e-3;
+  if (g_traj.configure(tc) != flexctl::Status::Ok) std::abort();
   for (double& v : g_x) v = rng.normal();
   for (int i = 0; i < kInputs / 8; ++i) {
     for (int j = 0; j < 4; ++j) g_x14[i](0, j) = 0.1 * rng.normal();
@@ -82,6 +93,12 @@ extern "C" __attribute__((noinline)) double step_smcpe_3x2(int i) {
   return g_smcpe32.step(g_x32[j], g_xd32[j])(0);
 }
 
+// Restarts every 2^14 steps so that both phases and the rest after the end are sampled.
+extern "C" __attribute__((noinline)) double step_time_optimal_trajectory(int i) {
+  if ((i & 16383) == 0) g_traj.reset();
+  return g_traj.step()(2);
+}
+
 namespace {
 
 struct Entry {
@@ -94,6 +111,7 @@ const Entry kEntries[] = {
     {"impulse_shaper", step_impulse_shaper, sizeof(Shaper)},
     {"smcpe_1x4", step_smcpe_1x4, sizeof(Smcpe14)},
     {"smcpe_3x2", step_smcpe_3x2, sizeof(Smcpe32)},
+    {"time_optimal_trajectory", step_time_optimal_trajectory, sizeof(Trajectory)},
 };
 
 void time_entry(const Entry& e, int rounds, int per_round) {

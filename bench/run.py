@@ -94,6 +94,23 @@ def smcpe_entry(gen, name: str, m: int, n: int, quick: bool) -> dict:
             "reference_ns": per_call_ns(lambda: ref.step(x1, xd1), 2_000)}
 
 
+def trajectory_entry(quick: bool) -> dict:
+    from flexctl.trajectory import TimeOptimal
+
+    core = _core.TimeOptimalTrajectory(1.0, 2.0, 1.0, gamma=20.0, dt=1e-3)
+    ref = TimeOptimal(1.0, 2.0, 1.0, gamma=20.0)
+    n = 20_000 if quick else 200_000
+    t = np.arange(n) * 1e-3
+
+    def batch():
+        core.reset()
+        core.run(n)
+
+    return {"name": "time_optimal_trajectory", "python_ns": per_call_ns(core.step, 20_000),
+            "batch_ns": per_call_ns(batch, 1) / n,
+            "reference_ns": per_call_ns(lambda: ref.sample(t), 1) / n}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", metavar="FILE", help="write the results as JSON")
@@ -110,6 +127,7 @@ def main(argv: list[str] | None = None) -> int:
     peers.append(peer)
     rows.append(smcpe_entry(gen, "smcpe_1x4", 1, 4, args.quick))
     rows.append(smcpe_entry(gen, "smcpe_3x2", 3, 2, args.quick))
+    rows.append(trajectory_entry(args.quick))
     results = []
     for r in rows:
         nr = nat.get(r["name"], {})

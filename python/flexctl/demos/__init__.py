@@ -7,6 +7,8 @@ import importlib
 
 _MODULES = {
     "shaping": "flexctl.demos.shaping",
+    "two-mass": "flexctl.demos.two_mass",
+    "hub-beam": "flexctl.demos.hub_beam",
 }
 
 
