@@ -93,6 +93,9 @@ class _Progress:
 
     def close(self) -> None:
         if self.enabled:
+            # The bisection count was an estimate (an open end needs none): finish the bar at 100 %.
+            self.total, self.done = max(self.done, 1), self.done - 1
+            self.update("done")
             sys.stderr.write("\n")
             sys.stderr.flush()
 

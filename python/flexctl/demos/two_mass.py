@@ -57,9 +57,16 @@ Metrics per case
 ----------------
 ``final_error = |x2(40 s) - 1|``; ``overshoot = max(0, max x2 - 1)`` (fraction of the unit move);
 ``settling_time``: the first time after which ``|x2 - 1| <= 0.02`` for the rest of the run (``None`` if it
-never does); ``peak_u = max |u|``; ``max_du = max |u_k - u_(k-1)|`` and the time it occurs; ``stable``: the
+never does); ``peak_u = max |u|``; ``max_du = max |u_k - u_(k-1)|`` with ``u_(-1) = 0`` (the actuator rests
+before t = 0) and the time t_k at which it occurs; ``stable``: the
 test of :mod:`flexctl.sweep`. ``run()`` adds the stiffness sweep (:func:`flexctl.sweep.stiffness_sweep`) of
-both primary schemes under ``"sweep"``.
+both primary schemes under ``"sweep"``, on :data:`SWEEP_GRID` (0.1 to 20, ratio 10^0.1, ends bisected to 1 %).
+
+What the sweep finds (1 ms, 40 s): TO-SMCPE is stable for about 0.30 <= k <= 12.3 and SI-SMCPE for
+0.29 <= k <= 10.1, against 0.44 < k < 3.27 for the H-infinity design. The two ends differ in kind, as the
+derivation predicts: at the low end the runs are bounded and still converging, only too slowly for the 40 s
+window (k = 0.1 is within 1 % by 120 s); above the high end u settles into a limit cycle between the actuator
+limits and never converges.
 """
 
 from __future__ import annotations
@@ -90,6 +97,9 @@ P_GAIN = 0.0
 K_SWITCH = 1.0
 EPS = 0.1
 SETTLING_BAND = 0.02
+#: The sweep's grid: sweep.K_GRID (21 points, ratio 10^0.1, over [0.1, 10]) continued to 10^1.3 ~ 20, because
+#: both schemes are still stable at k = 10 and the upper end is only found beyond it.
+SWEEP_GRID = tuple(float(10.0 ** (i / 10.0)) for i in range(-10, 14))
 
 #: (method, profile) pairs the demo reports; the first of each method is its primary profile.
 SCHEMES = (("TO-SMCPE", "jerk-limited"), ("TO-SMCPE", "bang-bang"), ("SI-SMCPE", "zv^4"))
@@ -217,7 +227,8 @@ def case_metrics(method: str, k: float, profile: str | None = None) -> dict:
     profile = default_profile(method) if profile is None else profile
     t, states, u, faulted = simulate(method, k, profile)
     x2 = states[:, 1]
-    du = np.abs(np.diff(u))
+    # The actuator rests at u = 0 before t = 0, so the first sample's jump from rest counts too.
+    du = np.abs(np.diff(u, prepend=0.0))
     j = int(np.nanargmax(du))
     finite = bool(np.all(np.isfinite(states)))
     return {
@@ -229,7 +240,7 @@ def case_metrics(method: str, k: float, profile: str | None = None) -> dict:
         "settling_time": settling_time(t, x2),
         "peak_u": float(np.nanmax(np.abs(u))),
         "max_du": float(du[j]),
-        "max_du_time": float(t[j + 1]),
+        "max_du_time": float(t[j]),
         "stable": sweep.is_stable(states, DT, faulted),
         "reference_duration": reference_duration(method, profile),
     }
@@ -260,7 +271,7 @@ def run(with_sweep: bool = True) -> dict:
         "h_infinity_stable_range": [0.44, 3.27],  # Wie & Liu, as quoted by the seed
     }
     if with_sweep:
-        out["sweep"] = {m: sweep.stiffness_sweep(m) for m in ("TO-SMCPE", "SI-SMCPE")}
+        out["sweep"] = {m: sweep.stiffness_sweep(m, SWEEP_GRID) for m in ("TO-SMCPE", "SI-SMCPE")}
     return out
 
 
