@@ -12,7 +12,7 @@ from flexctl import _devtools
 
 ROOT = Path(__file__).resolve().parents[1]
 
-settings.register_profile("flexctl", deadline=None, derandomize=True, print_blob=True)
+settings.register_profile("flexctl", deadline=None, derandomize=True, database=None, print_blob=True)
 settings.load_profile("flexctl")
 
 

@@ -143,3 +143,45 @@ def test_deterministic_bitwise():
     a = _core.ImpulseShaper(s, 1e-3).run(x)
     b = _core.ImpulseShaper(s, 1e-3).run(x)
     assert a.tobytes() == b.tobytes()
+
+
+def test_positional_and_keyword_forms_agree():
+    s = shaping.zvd(7.0)
+    x = np.sin(np.arange(400) * 0.03)
+    outs = []
+    for impl in IMPLS:
+        outs.append(impl(s, 1e-3, "nearest").run(x))
+        outs.append(impl(shaper=s, dt=1e-3, rounding="nearest").run(x))
+        outs.append(impl(s.amplitudes, s.times, 1e-3, "nearest").run(x))
+        outs.append(impl(amplitudes=s.amplitudes, times=s.times, dt=1e-3, rounding="nearest").run(x))
+    for o in outs[1:]:
+        assert_close(o, outs[0])
+
+
+@pytest.mark.parametrize("bad", [np.array([1 + 1j, 1.0]), np.array([True, True]), ["a", "b"], None])
+def test_non_real_input_is_a_type_error(bad):
+    with pytest.raises(TypeError, match="^amplitudes"):
+        _core.ImpulseShaper(bad, [0.0, 0.1], 1e-3)
+    with pytest.raises(TypeError, match="^dt"):
+        _core.ImpulseShaper(shaping.zv(1.0), True)
+    with pytest.raises(TypeError, match="^x"):
+        _core.ImpulseShaper(shaping.zv(1.0), 1e-3).run(np.array([1 + 1j]))
+
+
+def test_capacity_boundary_is_exact():
+    dt = 1e-3
+    for impl in IMPLS:
+        ok = impl([1.0, 1.0], [0.0, 65535 * dt], dt)
+        assert ok.delay_samples == 65535
+        with pytest.raises(ValueError, match="^times"):
+            impl([1.0, 1.0], [0.0, 65535.5 * dt], dt)  # split: needs sample 65536
+        with pytest.raises(ValueError, match="^times"):
+            impl([1.0, 1.0], [0.0, 65536 * dt], dt)
+
+
+def test_long_fractional_delay_is_split_not_snapped():
+    """30000.2 samples: split 0.8 / 0.2 (a tolerance coarser than two ulps would round it to 30000)."""
+    for impl in IMPLS:
+        d, w = impl([1.0, 1.0], [0.0, 30.0002], 1e-3).taps
+        np.testing.assert_array_equal(d, [0, 30000, 30001])
+        np.testing.assert_allclose(w, [0.5, 0.4, 0.1], rtol=1e-9)

@@ -40,7 +40,7 @@ def hub_beam():
 
 
 def _tm_cases(metrics):
-    return {(c["method"], c["profile"], c["k"]): c for c in metrics["cases"]}
+    return {(c["method"], c["profile"], c["k"]): c for c in metrics["cases"] + metrics["variants"]}
 
 
 # ----------------------------------------------------------------------------------- measurement model (eq. 30)
@@ -271,3 +271,11 @@ def test_plots_are_written(demo, fixture, request, tmp_path):
     png = tmp_path / f"{demo.NAME}.png"
     demo.plot(request.getfixturevalue(fixture), str(png))
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
+
+
+def test_two_mass_cases_follow_the_issue_schema(two_mass):
+    keys = [(c["method"], c["k"]) for c in two_mass["cases"]]
+    assert sorted(keys) == sorted((m, k) for m in ("TO-SMCPE", "SI-SMCPE") for k in (0.4, 0.7, 1.0, 3.5))
+    for c in two_mass["cases"] + two_mass["variants"]:
+        assert {"method", "k", "final_error", "overshoot", "settling_time", "peak_u", "max_du"} <= set(c)
+    assert {c["profile"] for c in two_mass["variants"]} == {"bang-bang"}

@@ -195,3 +195,19 @@ def test_type_errors():
         shaping.zv_n(1.0, 0.0, 2.5)
     with pytest.raises(TypeError, match="wn"):
         shaping.zv("fast")
+
+
+@given(zeta=st.floats(0.0, 0.95), vtol=st.floats(1e-6, 0.99), humps=st.sampled_from([1, 2, 3]))
+def test_ei_either_meets_its_definition_or_names_the_parameter(zeta, vtol, humps):
+    design = {1: shaping.ei, 2: shaping.ei2, 3: shaping.ei3}[humps]
+    try:
+        s = design(1.5, zeta, vtol)
+    except ValueError as exc:
+        assert str(exc).startswith(("zeta:", "vtol:"))
+        return
+    at_wn = float(shaping.residual_vibration(s, 1.5, zeta))
+    if humps % 2:
+        assert at_wn == pytest.approx(vtol, rel=1e-7)
+    else:
+        assert at_wn < 1e-9
+    assert np.all(s.amplitudes > 0) and s.amplitudes.sum() == pytest.approx(1.0)

@@ -112,7 +112,10 @@ def test_set_input_matrix_state_dependent():
     for impl in IMPLS:
         c = impl(1e-3, [1.0], 1.0, 0.1, 0.1, 1.0, -10.0, 10.0)
         c.step([0.1, 0.0], [0.0, 0.0, 0.0])
+        c.step([0.1, 0.002], [0.0, 0.0, 0.0])
+        before = c.perturbation.copy()
         c.set_input_matrix(2.0)
+        np.testing.assert_array_equal(c.perturbation, before)  # the estimate was formed with the old B
         u = c.step([0.1, 0.001], [0.0, 0.0, 0.0])
         assert np.isfinite(u[0])
         with pytest.raises(ValueError, match="^B"):
@@ -155,3 +158,44 @@ def test_deterministic_bitwise():
     cfg = random_config(gen, 3, 2)
     X, XD = random_inputs(gen, 5000, 3, 2, faults=True)
     assert _core.Smcpe(**cfg).run(X, XD).tobytes() == _core.Smcpe(**cfg).run(X, XD).tobytes()
+
+
+def test_overflow_of_finite_inputs_is_the_same_fault_in_both():
+    """Near the largest double the law overflows: both implementations treat it as a fault (hold)."""
+    for impl in IMPLS:
+        c = impl(1e-3, [], 10.0, 0.0, 1.0, 1.0, -1.0, 1.0)
+        assert c.step([1e308], [0.0, 0.0])[0] == 0.0 and c.fault
+        assert c.step([0.1], [0.0, 0.0])[0] == pytest.approx(-1.0) and not c.fault
+
+
+@given(seed=st.integers(0, 2**31), n=st.sampled_from([1, 2, 4]))
+def test_cpp_equals_reference_at_the_edge_of_the_float_range(seed, n):
+    gen = testing.rng(seed)
+    cfg = random_config(gen, 1, n)
+    X, XD = random_inputs(gen, 400, 1, n, faults=True)
+    huge = gen.random(X.shape) < 0.05
+    X[huge] = gen.choice([-1.0, 1.0], int(huge.sum())) * 10.0 ** gen.uniform(300, 308, int(huge.sum()))
+    cpp, ref = _core.Smcpe(**cfg), reference.Smcpe(**cfg)
+    u1, u2 = cpp.run(X, XD), ref.run(X, XD)
+    assert rel_err(u1, u2) <= 1e-12
+    assert cpp.fault_count == ref.fault_count
+    assert np.all(np.isfinite(u1))
+
+
+@pytest.mark.parametrize("bad", [np.array([1 + 1j]), np.array([True]), np.array(["1"]), np.array([None], dtype=object)])
+def test_non_real_arrays_are_type_errors(bad):
+    for impl in IMPLS:
+        with pytest.raises(TypeError):
+            impl(**dict(GOOD, B=bad))
+        with pytest.raises(TypeError):
+            impl(**GOOD).step(np.zeros(4).astype(bad.dtype) if bad.dtype.kind != "O" else bad, np.zeros(5))
+    with pytest.raises(TypeError, match="^dt"):
+        _core.Smcpe(**dict(GOOD, dt=True))
+
+
+def test_length_one_array_is_not_broadcast_to_several_axes():
+    cfg = dict(dt=1e-3, surface=[1.0], P=[1.0], k=0.5, eps=0.1, B=np.eye(2), u_min=-1.0, u_max=1.0)
+    for impl in IMPLS:
+        with pytest.raises(ValueError, match="^P"):
+            impl(**cfg)
+        assert impl(**dict(cfg, P=1.0)).M == 2

@@ -1,5 +1,6 @@
 // ImpulseShaper: eq. 7 on known inputs, statuses, faults, and no heap.
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <type_traits>
 
@@ -104,7 +105,9 @@ FLEXCTL_TEST(shaper_rejects_bad_configs) {
       {[](S::Config& c) { c.times[1] = -0.1; }, Status::InvalidTimes},
       {[](S::Config& c) { c.times[0] = 0.2; }, Status::InvalidTimes},
       {[](S::Config& c) { c.times[1] = std::numeric_limits<double>::quiet_NaN(); }, Status::InvalidTimes},
-      {[](S::Config& c) { c.times[1] = 4.095; }, Status::TooLong},
+      {[](S::Config& c) { c.times[1] = 4.096; }, Status::TooLong},      // 4096 samples > Capacity - 1
+      {[](S::Config& c) { c.times[1] = 4.0955; }, Status::TooLong},     // split: taps 4095 and 4096
+      {[](S::Config& c) { c.times[1] = 4.095; }, Status::Ok},           // exactly Capacity - 1
       {[](S::Config& c) { c.y_min = 1.0; c.y_max = 1.0; }, Status::InvalidLimits},
   };
   for (const Case& k : cases) {
@@ -168,14 +171,47 @@ FLEXCTL_TEST(shaper_no_heap) {
 #ifndef FLEXCTL_NO_ALLOC_COUNTER
   CHECK(shaper_allocations<double>() == 0u);
   CHECK(shaper_allocations<float>() == 0u);
-  // The counter itself works: an allocation inside the guard is seen.
+  // The counter itself works: every kind of allocation inside the guard is seen.
   {
+    struct alignas(64) Wide {
+      double v[8];
+    };
     flexctl_test::NoHeap guard;
     int* volatile p = new int(3);
-    CHECK(guard.count() >= 1u);
+    CHECK(guard.count() == 1u);
+    Wide* volatile w = new Wide();
+    CHECK(guard.count() == 2u);
+    void* volatile q = nullptr;
+    CHECK(posix_memalign(const_cast<void**>(&q), 64, 128) == 0);
+    CHECK(guard.count() == 3u);
+    void* volatile r = std::malloc(16);
+    CHECK(guard.count() == 4u);
     delete p;
+    delete w;
+    std::free(q);
+    std::free(r);
   }
 #endif
+}
+
+}  // namespace
+
+namespace {
+
+// A long fractional delay in float is split, not snapped to a whole sample: the snap
+// tolerance is two ulps of the delay, below float's own resolution of t / dt.
+FLEXCTL_TEST(shaper_float_long_fractional_delay_split) {
+  static flexctl::ImpulseShaper<float, 4, 40000> s;
+  flexctl::ImpulseShaper<float, 4, 40000>::Config c;
+  c.count = 2;
+  c.amplitudes = {1.0f, 1.0f};
+  c.times = {0.0f, 30.0002f};
+  c.dt = 1e-3f;
+  CHECK(s.configure(c) == flexctl::Status::Ok);
+  CHECK(s.tap_count() == 3);
+  CHECK(s.tap_delay(1) == 30000 && s.tap_delay(2) == 30001);
+  CHECK_NEAR(s.tap_weight(1), 0.4, 2e-3, 0.0);
+  CHECK_NEAR(s.tap_weight(2), 0.1, 8e-3, 0.0);
 }
 
 }  // namespace

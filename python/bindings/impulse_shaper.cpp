@@ -23,13 +23,7 @@ flexctl::DelayRounding parse_rounding(const std::string& r) {
 }
 
 DArray as_vector(py::handle obj, const char* name) {
-  DArray a;
-  try {
-    a = DArray::ensure(obj);
-  } catch (py::error_already_set&) {
-    a = DArray();
-  }
-  if (!a) throw py::type_error(std::string(name) + ": expected a 1-D array of floats");
+  DArray a = real_array(obj, name);
   if (a.ndim() != 1) throw py::value_error(std::string(name) + ": expected a 1-D array");
   return a;
 }
@@ -64,8 +58,8 @@ class PyImpulseShaper {
 
   double step(double x) { return core_->step(x); }
 
-  DArray run(DArray x) {
-    if (x.ndim() != 1) throw py::value_error("x: expected a 1-D array");
+  DArray run(py::handle obj) {
+    DArray x = as_vector(obj, "x");
     const py::ssize_t n = x.size();
     DArray y(n);
     const double* in = x.data();
@@ -98,33 +92,62 @@ class PyImpulseShaper {
   std::unique_ptr<Core> core_;  // ~0.5 MiB of history: on the heap of the Python object, not the stack
 };
 
+// ImpulseShaper(shaper, dt, rounding="split", y_min=..., y_max=...) or
+// ImpulseShaper(amplitudes, times, dt, rounding="split", y_min=..., y_max=...), positional or keyword.
+PyImpulseShaper* make(const py::args& args, const py::kwargs& kw) {
+  const bool by_shaper = kw.contains("shaper") || (args.size() >= 1 && py::hasattr(args[0], "amplitudes"));
+  const char* const with_shaper[] = {"shaper", "dt", "rounding", "y_min", "y_max"};
+  const char* const with_arrays[] = {"amplitudes", "times", "dt", "rounding", "y_min", "y_max"};
+  const char* const* names = by_shaper ? with_shaper : with_arrays;
+  const std::size_t count = by_shaper ? 5 : 6;
+  if (args.size() > count) throw py::type_error("ImpulseShaper: too many positional arguments");
+  py::dict got;
+  for (std::size_t i = 0; i < args.size(); ++i) got[names[i]] = args[i];
+  for (auto item : kw) {
+    const std::string key = py::str(item.first);
+    bool known = false;
+    for (std::size_t i = 0; i < count; ++i) known = known || key == names[i];
+    if (!known) throw py::type_error("ImpulseShaper: unexpected argument '" + key + "'");
+    if (got.contains(item.first)) throw py::type_error("ImpulseShaper: '" + key + "' given twice");
+    got[item.first] = item.second;
+  }
+  for (std::size_t i = 0; i < (by_shaper ? 2u : 3u); ++i)
+    if (!got.contains(names[i])) throw py::type_error(std::string("ImpulseShaper: missing '") + names[i] + "'");
+  py::object amplitudes, times;
+  if (by_shaper) {
+    py::object shaper = got["shaper"];
+    if (!py::hasattr(shaper, "amplitudes") || !py::hasattr(shaper, "times"))
+      throw py::type_error("shaper: expected an object with 'amplitudes' and 'times' (flexctl.shaping.Shaper)");
+    amplitudes = shaper.attr("amplitudes");
+    times = shaper.attr("times");
+  } else {
+    amplitudes = got["amplitudes"];
+    times = got["times"];
+  }
+  std::string rounding = "split";
+  if (got.contains("rounding")) {
+    if (!py::isinstance<py::str>(got["rounding"])) throw py::type_error("rounding: expected 'split' or 'nearest'");
+    rounding = py::str(got["rounding"]);
+  }
+  const double y_min = got.contains("y_min") ? real_scalar(got["y_min"], "y_min") : std::numeric_limits<double>::lowest();
+  const double y_max = got.contains("y_max") ? real_scalar(got["y_max"], "y_max") : std::numeric_limits<double>::max();
+  return new PyImpulseShaper(amplitudes, times, real_scalar(got["dt"], "dt"), rounding, y_min, y_max);
+}
+
 }  // namespace
 
 void bind_impulse_shaper(py::module_& m) {
-  const double lo = std::numeric_limits<double>::lowest();
-  const double hi = std::numeric_limits<double>::max();
   py::class_<PyImpulseShaper>(m, "ImpulseShaper", R"doc(
 Runtime impulse-train shaper (seed 000 eq. 7): y_k = sum_i A_i x(t_k - t_i).
 
-ImpulseShaper(shaper, dt, rounding="split") or ImpulseShaper(amplitudes, times, dt, rounding="split").
+ImpulseShaper(shaper, dt, rounding="split", y_min=-inf, y_max=inf) or
+ImpulseShaper(amplitudes, times, dt, rounding="split", y_min=-inf, y_max=inf) (positional or keyword).
 Amplitudes are normalised by their sum. rounding="split" divides a delay that falls between two samples
 linearly between them (linear interpolation of the delayed input); "nearest" rounds it to the nearest sample.
 Capacity: 128 impulses and 65535 samples of delay. y_min/y_max clamp the output. A non-finite input holds the
 last output and sets `fault`.
 )doc")
-      .def(py::init([](py::handle amplitudes, py::handle times, double dt, const std::string& rounding, double y_min,
-                       double y_max) {
-             return new PyImpulseShaper(amplitudes, times, dt, rounding, y_min, y_max);
-           }),
-           py::arg("amplitudes"), py::arg("times"), py::arg("dt"), py::arg("rounding") = "split",
-           py::arg("y_min") = lo, py::arg("y_max") = hi)
-      .def(py::init([](py::handle shaper, double dt, const std::string& rounding, double y_min, double y_max) {
-             if (!py::hasattr(shaper, "amplitudes") || !py::hasattr(shaper, "times"))
-               throw py::type_error("shaper: expected an object with 'amplitudes' and 'times' (flexctl.shaping.Shaper)");
-             return new PyImpulseShaper(shaper.attr("amplitudes"), shaper.attr("times"), dt, rounding, y_min, y_max);
-           }),
-           py::arg("shaper"), py::arg("dt"), py::arg("rounding") = "split", py::arg("y_min") = lo,
-           py::arg("y_max") = hi)
+      .def(py::init([](py::args args, const py::kwargs& kw) { return make(args, kw); }))
       .def("step", &PyImpulseShaper::step, py::arg("x"), "Push one sample, return the shaped sample.")
       .def("run", &PyImpulseShaper::run, py::arg("x"), "Shape a whole 1-D array (loop in C++); state carries over.")
       .def("reset", &PyImpulseShaper::reset, py::arg("x0") = 0.0, "Fill the history with x0.")

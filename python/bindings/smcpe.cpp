@@ -21,19 +21,12 @@ struct Parsed {
   double p[kMaxM] = {}, k[kMaxM] = {}, eps[kMaxM] = {}, lo[kMaxM] = {}, hi[kMaxM] = {};
 };
 
-DArray to_array(py::handle obj, const char* name) {
-  if (py::isinstance<py::str>(obj) || obj.is_none()) throw py::type_error(std::string(name) + ": expected numbers");
-  try {
-    return DArray::ensure(obj);
-  } catch (py::error_already_set&) {
-    throw py::type_error(std::string(name) + ": expected numbers");
-  }
-}
+DArray to_array(py::handle obj, const char* name) { return real_array(obj, name); }
 
 void per_axis(py::handle obj, const char* name, int m, double* out) {
   DArray a = to_array(obj, name);
   if (!a) throw py::type_error(std::string(name) + ": expected a number or an array of length M");
-  if (a.ndim() == 0 || (a.ndim() == 1 && a.size() == 1)) {
+  if (a.ndim() == 0) {
     for (int j = 0; j < m; ++j) out[j] = a.data()[0];
   } else if (a.ndim() == 1 && a.size() == m) {
     for (int j = 0; j < m; ++j) out[j] = a.data()[j];
@@ -226,9 +219,9 @@ std::unique_ptr<Base> make(const Parsed& p) {
 
 class PySmcpe {
  public:
-  PySmcpe(double dt, py::handle surface, py::handle P, py::handle k, py::handle eps, py::handle B,
+  PySmcpe(py::handle dt, py::handle surface, py::handle P, py::handle k, py::handle eps, py::handle B,
           py::handle u_min, py::handle u_max)
-      : impl_(make(parse(dt, surface, P, k, eps, B, u_min, u_max))) {}
+      : impl_(make(parse(real_scalar(dt, "dt"), surface, P, k, eps, B, u_min, u_max))) {}
   std::unique_ptr<Base> impl_;
 };
 
@@ -243,7 +236,7 @@ Smcpe(dt, surface, P, k, eps, B, u_min, u_max). M coordinates (from B: scalar or
 u = clip(u_prev + B^-1 [-P s - k sat(s/eps) - xhat^(N) + xd^(N) - xi], u_min, u_max); on the first step after
 reset() Psi_hat = 0 (the full law with f = 0). The estimator loop needs every eigenvalue of B_true B^-1 in (0, 2).
 )doc")
-      .def(py::init<double, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle>(),
+      .def(py::init<py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle>(),
            py::arg("dt"), py::arg("surface"), py::arg("P"), py::arg("k"), py::arg("eps"), py::arg("B"),
            py::arg("u_min"), py::arg("u_max"))
       .def("step", [](PySmcpe& s, py::handle x, py::handle xd) { return s.impl_->step(x, xd); }, py::arg("x"),

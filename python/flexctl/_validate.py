@@ -10,11 +10,10 @@ import numpy as np
 
 def real(value, name: str) -> float:
     """A finite real scalar."""
-    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
-        if isinstance(value, np.ndarray) and value.ndim == 0:
-            value = value.item()
-        else:
-            raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        value = value.item()
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+        raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
     v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{name}: must be finite, got {v}")
@@ -51,12 +50,22 @@ def integer(value, name: str, minimum: int) -> int:
     return v
 
 
+def real_array(value, name: str) -> np.ndarray:
+    """float64 copy of ints/floats; bool, complex, object and strings are TypeErrors naming the parameter."""
+    if value is None or isinstance(value, (str, bytes)):
+        raise TypeError(f"{name}: expected real numbers, got {type(value).__name__}")
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name}: expected real numbers") from exc
+    if raw.dtype.kind not in "iuf":
+        raise TypeError(f"{name}: expected real numbers, got dtype {raw.dtype}")
+    return np.array(raw, dtype=np.float64)
+
+
 def vector(value, name: str, length: int | None = None) -> np.ndarray:
     """A finite 1-D float64 array (a copy)."""
-    try:
-        a = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected an array of real numbers") from exc
+    a = real_array(value, name)
     if a.ndim == 0:
         a = a.reshape(1)
     if a.ndim != 1:
@@ -70,10 +79,7 @@ def vector(value, name: str, length: int | None = None) -> np.ndarray:
 
 def frequencies(value, name: str = "wn") -> np.ndarray:
     """Positive finite frequencies, any shape."""
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected real numbers") from exc
+    a = real_array(value, name)
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name}: must be finite")
     if np.any(a <= 0.0):

@@ -19,8 +19,8 @@ Designs
   vibration curve rises exactly to ``vtol`` (with zero slope) and the curve touches zero between and
   beside the humps. Undamped, the designs have the closed forms of those papers (checked in the tests);
   with damping they are found by solving the same defining equations (Newton, continued from zeta = 0).
-  Solutions exist for light to moderate damping (all three for zeta <= 0.2 at vtol <= 0.1, tested); beyond
-  that the multi-hump curves lose their outer zeros and a ValueError naming zeta is raised.
+  Solutions exist for light to moderate damping (all three for zeta <= 0.2 at 0.02 <= vtol <= 0.1, tested);
+  beyond that the curves lose their outer zeros and a ValueError naming zeta (or vtol) is raised.
 * ``custom`` and ``convolve`` (several modes: the product of the shapers' transforms).
 
 Robustness
@@ -147,6 +147,8 @@ def zv_n(wn: float, zeta: float = 0.0, n: int = 1) -> Shaper:
     ``((1 + K exp(-s dT)) / (1 + K))^n`` is this shaper.
     """
     n = v.integer(n, "n", 1)
+    if n > 200:
+        raise ValueError(f"n: at most 200 delay blocks (binomial amplitudes overflow beyond), got {n}")
     _, big_k, half = _mode(wn, zeta)
     i = np.arange(n + 1)
     binom = np.array([math.comb(n, int(j)) for j in i], dtype=float)
@@ -242,6 +244,10 @@ def _ei_design(humps: int, zeta: float, vtol: float) -> tuple[np.ndarray, np.nda
     fixed_hump = humps % 2 == 1
     free_h = [q for q in hump_r if not (fixed_hump and abs(q - 1) < 1e-2)]
     free_z = [q for q in zero_r if fixed_hump or abs(q - 1) >= 1e-2]
+    if len(free_h) != humps - (1 if fixed_hump else 0) or len(free_z) != humps + (1 if fixed_hump else 0):
+        # the undamped curve's humps and zeros cannot be told apart: vtol too small or too large
+        raise ValueError(f"vtol: no {humps}-hump EI design can be set up for vtol={vtol} "
+                         "(undamped designs exist for 1e-4 <= vtol <= 0.5)")
 
     def unpack(x):
         a = np.empty(n)
@@ -271,10 +277,14 @@ def _ei_design(humps: int, zeta: float, vtol: float) -> tuple[np.ndarray, np.nda
 
     x = np.concatenate((amps0[:-1], times0[1:], free_h, free_z))
     steps = max(1, int(math.ceil(zeta / 0.02)))
-    for z in np.linspace(0.0, zeta, steps + 1):
-        sol = optimize.root(equations, x, args=(float(z),), method="hybr", tol=1e-14)
-        x = sol.x
-    err = np.max(np.abs(equations(x, zeta)))
+    try:
+        with np.errstate(over="raise", invalid="raise"):
+            for z in np.linspace(0.0, zeta, steps + 1):
+                sol = optimize.root(equations, x, args=(float(z),), method="hybr", tol=1e-14)
+                x = sol.x
+            err = np.max(np.abs(equations(x, zeta)))
+    except (OverflowError, FloatingPointError, ValueError):
+        err = math.inf  # the continuation wandered off: no design near this zeta
     a, t, _, _ = unpack(x)
     if not (err < 1e-9 and np.all(np.diff(t) > 0) and np.all(a > 0)):
         # With heavy damping the outer zeros of the curve disappear and the design ceases to exist.

@@ -123,7 +123,9 @@ class TimeOptimal:
                 root = math.sqrt(tj * tj + 4.0 * d_over_a)
                 if not math.isfinite(root):
                     raise ValueError("distance/inertia/u_max/gamma: the profile is out of floating-point range")
-                ta = 2.0 * (d_over_a - 2.0 * tj * tj) / (3.0 * tj + root)
+                den = 3.0 * tj + root
+                # IEEE semantics (as the C++): 0/0 from an underflowed tj is NaN, rejected below
+                ta = 2.0 * (d_over_a - 2.0 * tj * tj) / den if den != 0.0 else math.nan
                 ap = a
             else:
                 tj = float(np.cbrt(dist / (2.0 * j)))

@@ -7,8 +7,9 @@
 // linearly between the two neighbouring samples (DelayRounding::Split, the
 // default: x(t_k - t_i) is linearly interpolated) or rounded to the nearest
 // sample (DelayRounding::Nearest, ties to the longer delay). Delays within
-// 64 machine epsilons (relative) of a whole sample count as whole, so that a
-// time like 0.5 s at dt = 1 ms gives exactly 500 samples in either mode.
+// 4 machine epsilons (relative, i.e. two ulps) of a whole sample count as
+// whole, so that a time like 0.5 s at dt = 1 ms gives exactly 500 samples in
+// either mode. The longest realised delay must be <= Capacity - 1 samples.
 #pragma once
 
 #include <array>
@@ -31,7 +32,7 @@ enum class DelayRounding : std::uint8_t {
 ///
 /// @tparam Scalar       float or double
 /// @tparam MaxImpulses  largest number of impulses a Config may hold
-/// @tparam Capacity     delay-line length in samples; the longest delay must be < Capacity
+/// @tparam Capacity     delay-line length in samples; the longest realised delay must be < Capacity
 template <typename Scalar, int MaxImpulses, int Capacity>
 class ImpulseShaper {
   static_assert(MaxImpulses >= 1, "MaxImpulses must be >= 1");
@@ -181,11 +182,13 @@ class ImpulseShaper {
       const Scalar ti = c.times[i];
       if (!is_finite(ti) || ti < Scalar(0) || (i > 0 && ti < c.times[i - 1])) return Status::InvalidTimes;
     }
-    // Longest delay must fit: checked in floating point before any int conversion.
+    // Coarse bound in floating point first, so that no int conversion can overflow;
+    // the exact one (realised longest delay <= Capacity - 1) follows below.
     const Scalar dmax = c.times[c.count - 1] / c.dt;
-    if (!is_finite(dmax) || dmax > Scalar(Capacity - 2)) return Status::TooLong;
+    if (!is_finite(dmax) || dmax > Scalar(Capacity)) return Status::TooLong;
 
-    constexpr Scalar tol = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
+    // Two ulps of d: absorbs the rounding of t / dt, never more than float's own resolution.
+    constexpr Scalar tol = Scalar(4) * std::numeric_limits<Scalar>::epsilon();
     t = Taps{};
     for (int i = 0; i < c.count; ++i) {
       const Scalar w = c.amplitudes[i] / sum;
@@ -203,6 +206,7 @@ class ImpulseShaper {
         add_tap(t, static_cast<int>(lo) + 1, w * frac);
       }
     }
+    if (t.delay[t.count - 1] > Capacity - 1) return Status::TooLong;
     t.span = t.delay[t.count - 1] + 1;
     return Status::Ok;
   }

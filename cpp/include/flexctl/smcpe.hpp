@@ -10,6 +10,9 @@
 // First step after reset(): no previous sample, Psi_hat = 0 (the full law with f = 0).
 // After a faulted step the estimate is not refreshed on the next step (no valid previous
 // sample): the last finite Psi_hat is reused once, then the backward difference resumes.
+// A step faults when an input is not finite or the law overflows: the bracket of the
+// increment form above (with Psi_hat for xhat^(N) when there is no previous sample) or the
+// clamped u is not finite; the last output is then held.
 // Estimator-loop stability: u_k = (I - B_true B^-1) u_{k-1} + ..., so every eigenvalue of
 // B_true B^-1 must lie in (0, 2).
 #pragma once
@@ -119,6 +122,10 @@ class Smcpe {
     Matrix inv;
     const Status s = invert(b, inv);
     if (s != Status::Ok) return s;
+    if (st_.psi_from_difference) {  // freeze the last estimate as formed with the old B
+      st_.xhat = perturbation();
+      st_.psi_from_difference = false;
+    }
     cfg_.B = b;
     b_inv_ = inv;
     return Status::Ok;

@@ -1,4 +1,6 @@
-// Interposes malloc/calloc/realloc and every replaceable operator new so the
+// Interposes malloc/calloc/realloc, the aligned allocators (memalign,
+// aligned_alloc, posix_memalign) and every replaceable operator new (plain,
+// array, nothrow, align_val_t) so the
 // no-heap tests see any allocation, including ones Eigen or the standard
 // library would make on our behalf. Forwards to glibc's __libc_* entry points.
 #include "alloc_counter.hpp"
@@ -10,6 +12,7 @@ extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
 }
 
@@ -42,6 +45,19 @@ void* realloc(void* p, std::size_t n) {
   note();
   return __libc_realloc(p, n);
 }
+void* memalign(std::size_t a, std::size_t n) {
+  note();
+  return __libc_memalign(a, n);
+}
+void* aligned_alloc(std::size_t a, std::size_t n) {
+  note();
+  return __libc_memalign(a, n);
+}
+int posix_memalign(void** out, std::size_t a, std::size_t n) {
+  note();
+  *out = __libc_memalign(a, n);
+  return *out ? 0 : 12;  // ENOMEM
+}
 void free(void* p) { __libc_free(p); }
 }
 
@@ -57,6 +73,24 @@ void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
   return __libc_malloc(n ? n : 1);
 }
 void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return operator new(n, std::nothrow); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  note();
+  void* p = __libc_memalign(static_cast<std::size_t>(a), n ? n : 1);
+  if (!p) std::abort();
+  return p;
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  note();
+  return __libc_memalign(static_cast<std::size_t>(a), n ? n : 1);
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t& t) noexcept {
+  return operator new(n, a, t);
+}
+void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p) noexcept { __libc_free(p); }
 void operator delete[](void* p) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }

@@ -42,7 +42,8 @@ Parameters and why
   derivative ... Further improvements ... by smoothing the second derivative"). The jerk limit is that
   smoothing: xd'' is continuous, only xd''' steps (by J), and the largest control jump is predicted as
   ``(k/eps + P + C2) J / B = 13 x 0.0125 = 0.1625``. The seed's unsmoothed **bang-bang** TO-SMCPE is run
-  too and reported with ``"profile": "bang-bang"``.
+  too and reported under ``"variants"`` with ``"profile": "bang-bang"`` (``"cases"`` holds one TO-SMCPE and
+  one SI-SMCPE entry per k).
 * SI-SMCPE reference: a unit step through four ZV sequences convolved (seed: "four impulse sequences are
   convolved"), all at the nominal wn = sqrt 2 rad/s: ``ZV^4 = ZVDDD``, impulses 1:4:6:4:1 / 16 at multiples
   of pi/wn (8.9 s). The plant has one flexible mode, so the four sequences can only be of that mode; and
@@ -247,7 +248,11 @@ def case_metrics(method: str, k: float, profile: str | None = None) -> dict:
 
 
 def run(with_sweep: bool = True) -> dict:
-    cases = [case_metrics(m, k, p) for m, p in SCHEMES for k in K_VALUES]
+    every = [case_metrics(m, k, p) for m, p in SCHEMES for k in K_VALUES]
+    # "cases": one TO-SMCPE and one SI-SMCPE entry per k (keyed by method and k); the seed's
+    # unsmoothed bang-bang TO-SMCPE goes to "variants" with the same fields.
+    cases = [c for c in every if c["profile"] != "bang-bang"]
+    variants = [c for c in every if c["profile"] == "bang-bang"]
     sh = shaper()
     out = {
         "demo": NAME,
@@ -268,6 +273,7 @@ def run(with_sweep: bool = True) -> dict:
             "predicted_to_max_du": predicted_to_max_du(),
         },
         "cases": cases,
+        "variants": variants,
         "h_infinity_stable_range": [0.44, 3.27],  # Wie & Liu, as quoted by the seed
     }
     if with_sweep:
@@ -282,7 +288,7 @@ def _fmt(x, spec):
 def report(metrics: dict) -> str:
     lines = [f"{'method':9s} {'profile':12s} {'k':>5s} {'final err':>10s} {'overshoot':>9s} {'t_s(2%)':>8s} "
              f"{'peak u':>7s} {'max du':>7s} {'at t':>7s} stable"]
-    for c in metrics["cases"]:
+    for c in metrics["cases"] + metrics["variants"]:
         lines.append(
             f"{c['method']:9s} {c['profile']:12s} {c['k']:5.2f} {_fmt(c['final_error'], '10.2e')} "
             f"{_fmt(c['overshoot'], '9.4f')} {_fmt(c['settling_time'], '8.2f')} {c['peak_u']:7.3f} "

@@ -3,7 +3,8 @@
 The delayed input x(t_k - t_i) is read from the full input history: with ``rounding="split"`` by linear
 interpolation between the two samples around ``t_k - t_i``, with ``"nearest"`` from the nearest sample
 (``floor(d + 1/2)``, ties to the longer delay). Before the first sample the history holds ``x0``. Delays within
-64 machine epsilons (relative) of a whole sample count as whole. A non-finite input is replaced by the previous
+4 machine epsilons (relative: two ulps) of a whole sample count as whole. The longest realised delay must be at
+most ``CAPACITY - 1`` samples. A non-finite input is replaced by the previous
 input in the history and the previous output is returned (``fault`` set).
 """
 
@@ -15,7 +16,7 @@ import numpy as np
 
 from .. import _validate as v
 
-_EPS64 = 64.0 * np.finfo(np.float64).eps
+_SNAP = 4.0 * np.finfo(np.float64).eps
 CAPACITY = 1 << 16  # same bound as flexctl._core.ImpulseShaper, for API parity
 
 
@@ -26,7 +27,7 @@ class ImpulseShaper:
     """
 
     def __init__(self, *args, rounding: str = "split", y_min: float = -math.inf, y_max: float = math.inf, **kw):
-        if "shaper" in kw or (len(args) in (1, 2) and hasattr(args[0], "amplitudes")):
+        if "shaper" in kw or (len(args) in (1, 2, 3) and hasattr(args[0], "amplitudes")):
             shaper = kw.pop("shaper", args[0] if args else None)
             rest = list(args[1:])
             amplitudes, times = shaper.amplitudes, shaper.times
@@ -59,15 +60,17 @@ class ImpulseShaper:
         self.y_min, self.y_max = float(y_min), float(y_max)
         self._amps = [float(x) / total for x in a]
         self._delays = [float(x) / self.dt for x in t]
-        if self._delays[-1] > CAPACITY - 2:
+        if not math.isfinite(self._delays[-1]) or self._delays[-1] > CAPACITY:
             raise ValueError(f"times: the longest delay needs more than {CAPACITY - 1} samples of history")
         self.reset()
+        if self.delay_samples > CAPACITY - 1:
+            raise ValueError(f"times: the longest delay needs more than {CAPACITY - 1} samples of history")
 
     # -- delay realisation -------------------------------------------------------------------------
     @staticmethod
     def _whole(d: float) -> int | None:
         n = math.floor(d + 0.5)
-        return n if abs(d - n) <= _EPS64 * max(d, 1.0) else None
+        return n if abs(d - n) <= _SNAP * max(d, 1.0) else None
 
     def _delayed(self, d: float) -> float:
         """x(t_k - d dt) from the history (the newest entry is x(t_k))."""

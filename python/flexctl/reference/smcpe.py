@@ -99,12 +99,14 @@ class Smcpe:
     -----------
     * First step after construction or :meth:`reset`: there is no previous sample, so ``Psi_hat = 0``
       (the full law of eq. 12 with ``f = 0``).
-    * A step whose input (``x`` or ``xd``) or result (``u``, ``Psi_hat`` or ``s``) is not finite is a fault:
-      the previous output is returned and held, ``fault`` is set, ``fault_count`` incremented, and nothing
-      else is committed. The step after a fault has no valid previous sample either: it reuses the last
-      committed ``Psi_hat`` (0 if none) instead of a backward difference; the difference resumes on the
-      step after that. (``u`` is checked after the clamp, so an overflow to +/-inf that the clamp turns into
-      a limit value is not a fault; a NaN always is.)
+    * A step is a fault when an input (``x`` or ``xd``) is not finite, or when the law overflows: the
+      bracket of the increment form ``u = u(t - dt) + B^-1 [-P s - k sat(s/eps) + x_d^(N) - xi - xhat^(N)]``
+      (on a step without a previous sample: the same bracket with ``Psi_hat`` for ``xhat^(N)``), or the clamped
+      ``u``, is not finite. Finite inputs so huge that this overflows (near the largest float) are faults too.
+      On a fault the previous output is returned and held, ``fault`` is set, ``fault_count`` incremented, and
+      nothing else is committed. The step after a fault has no valid previous sample either: it reuses the
+      last committed ``Psi_hat`` (0 if none) instead of a backward difference; the difference resumes on the
+      step after that.
     * Estimator loop: the estimate feeds the last applied input back, ``u_k = (I - B_true B^-1) u_(k-1) + ...``,
       so the loop is stable only if every eigenvalue of ``B_true B^-1`` lies in (0, 2): the nominal ``B`` may be
       off by less than a factor of two in the input gain seen within one sample (ALGORITHMS.md section 1).
@@ -253,15 +255,17 @@ class Smcpe:
             c = self._c
             s = e[:, n - 1] + np.sum(c * e[:, : n - 1], axis=1)  # eq. 10 with C_{j,N-1} = 1
             xi = np.sum(c * e[:, 1:], axis=1)  # eq. 13
+            sat = np.clip(s / self._eps, -1.0, 1.0)  # eq. 14
+            w = -self._p * s - self._k * sat + xd[:, n] - xi  # eq. 12 without f and Psi_hat
             if self._primed:
-                # eq. 15 for x^(N), then eq. 9 with f = 0 (f cancels in eq. 12)
-                psi = (x[:, n - 1] - self._x_last) / self.dt - self._b @ self._u
+                xhat = (x[:, n - 1] - self._x_last) / self.dt  # eq. 15 for x^(N)
+                psi = xhat - self._b @ self._u  # eq. 9 with f = 0 (f cancels in eq. 12)
+                bracket = w - xhat  # of the increment form u = u(t - dt) + B^-1 (w - xhat)
             else:
                 psi = self._psi.copy()  # first step: 0; after a fault: the last committed estimate
-            sat = np.clip(s / self._eps, -1.0, 1.0)  # eq. 14
-            vv = -self._p * s - self._k * sat - psi + xd[:, n] - xi
-            u = np.clip(self._b_inv @ vv, self._u_min, self._u_max)
-        if not (np.all(np.isfinite(u)) and np.all(np.isfinite(psi)) and np.all(np.isfinite(s))):
+                bracket = w - psi
+            u = np.clip(self._b_inv @ (w - psi), self._u_min, self._u_max)
+        if not (np.all(np.isfinite(bracket)) and np.all(np.isfinite(u))):
             return self._hold()
         self._u = u
         self._s = s
