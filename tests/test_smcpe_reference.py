@@ -157,10 +157,12 @@ def test_non_finite_result_is_a_fault():
     np.testing.assert_array_equal(held, u1)
     assert c.fault and c.fault_count == 1
     assert c.s[0] == pytest.approx(0.4)
-    # a backward difference that overflows: (1e308 - (-1e308)) / dt
+    # a backward difference that overflows while the rest of the law does not:
+    # (1e306 - (-1e306)) / 0.01 = 2e308 = inf, -P s = 3e306 is finite
     c.reset()
-    c.step([0.0, -1e308], [0.0, 0.0, 0.0])
-    c.step([0.0, 1e308], [0.0, 0.0, 0.0])
+    c.step([0.0, -1e306], [0.0, 0.0, 0.0])
+    assert not c.fault
+    c.step([0.0, 1e306], [0.0, 0.0, 0.0])
     assert c.fault and c.fault_count == 1
 
 
