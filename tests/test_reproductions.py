@@ -267,7 +267,7 @@ def test_hub_beam_to_beats_si(hub_beam):
 
 @pytest.mark.parametrize("demo, fixture", [(tm_demo, "two_mass"), (hb_demo, "hub_beam")])
 def test_plots_are_written(demo, fixture, request, tmp_path):
-    pytest.importorskip("matplotlib")
+    import matplotlib  # noqa: F401  (in the test extra)
     png = tmp_path / f"{demo.NAME}.png"
     demo.plot(request.getfixturevalue(fixture), str(png))
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000

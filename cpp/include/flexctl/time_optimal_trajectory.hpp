@@ -93,7 +93,13 @@ class TimeOptimalTrajectory {
   /// Derivatives at t = k dt (does not move the counter). Zeros before configure().
   Derivatives sample(std::uint64_t k) const noexcept {
     if (!configured_) return Derivatives::Zero();
-    return at(static_cast<Scalar>(k) * dt_);
+    // Convert through 32 bits while the counter fits (49 days at 1 kHz): a 64-bit integer
+    // to float conversion is a software routine on 32-bit cores (__aeabi_ul2f on Cortex-M).
+    // Both conversions round the same integer to the nearest Scalar, so the result is equal.
+    const Scalar ks = k <= std::numeric_limits<std::uint32_t>::max()
+                          ? static_cast<Scalar>(static_cast<std::uint32_t>(k))
+                          : static_cast<Scalar>(k);
+    return at(ks * dt_);
   }
 
   /// Derivatives at time t (s); t < 0 gives zeros, t >= duration() gives (D, 0, 0, 0, 0).
