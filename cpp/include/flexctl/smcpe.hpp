@@ -28,30 +28,30 @@
 
 namespace flexctl {
 
-/// True when the monic polynomial lambda^d + c[d-1] lambda^(d-1) + ... + c[0] is
-/// strictly Hurwitz (Routh: every first-column entry > 0). d = 0 is trivially Hurwitz.
+/// True when the monic polynomial lambda^D + c[D-1] lambda^(D-1) + ... + c[0] is
+/// strictly Hurwitz (Routh: every first-column entry > 0; a zero rejects). D = 0
+/// (the surface s = e of a first-order coordinate) is trivially Hurwitz.
 template <typename Scalar, int D>
 bool monic_hurwitz(const std::array<Scalar, (D > 0 ? D : 1)>& c) noexcept {
   if constexpr (D == 0) {
     (void)c;
     return true;
   } else {
-  constexpr int W = D / 2 + 2;
-  std::array<std::array<Scalar, W>, D + 1> r{};
-  // a_0 = 1 (lambda^D), a_i = c[D - i]
-  for (int i = 0; i <= D; ++i) {
-    const Scalar a = i == 0 ? Scalar(1) : c[D - i];
-    if (!is_finite(a)) return false;
-    r[i % 2][i / 2] = a;
-  }
-  for (int i = 2; i <= D; ++i) {
-    const Scalar p = r[i - 1][0];
-    if (!(p > Scalar(0))) return false;
-    for (int j = 0; j + 1 < W; ++j) r[i][j] = (p * r[i - 2][j + 1] - r[i - 2][0] * r[i - 1][j + 1]) / p;
-  }
-  for (int i = 0; i <= D; ++i)
-    if (!(r[i][0] > Scalar(0))) return false;
-  return true;
+    constexpr int W = D / 2 + 2;
+    std::array<std::array<Scalar, W>, D + 1> r{};
+    for (int i = 0; i <= D; ++i) {  // rows 0 and 1: a_0 = 1, a_2, ... and a_1, a_3, ... (a_i = c[D - i])
+      const Scalar a = i == 0 ? Scalar(1) : c[D - i];
+      if (!is_finite(a)) return false;
+      r[i % 2][i / 2] = a;
+    }
+    for (int i = 2; i <= D; ++i) {
+      const Scalar p = r[i - 1][0];
+      if (!(p > Scalar(0))) return false;
+      for (int j = 0; j + 1 < W; ++j) r[i][j] = (p * r[i - 2][j + 1] - r[i - 2][0] * r[i - 1][j + 1]) / p;
+    }
+    for (int i = 0; i <= D; ++i)
+      if (!(r[i][0] > Scalar(0))) return false;
+    return true;
   }
 }
 
@@ -92,7 +92,7 @@ class Smcpe {
     Vector x_last = Vector::Zero();    ///< x^(N-1) at the previous step
     bool psi_from_difference = false;  ///< Psi_hat = xhat - B u_before (else Psi_hat = xhat)
     bool primed = false;               ///< x_last holds a valid previous sample
-    bool fault = false;                ///< the last step had a non-finite input
+    bool fault = false;                ///< the last step had a non-finite input (or overflowed)
     std::uint32_t fault_count = 0;     ///< faulted steps since reset (saturates)
   };
 
@@ -135,7 +135,7 @@ class Smcpe {
   void reset() noexcept { st_ = State{}; }
 
   /// One control step. x: measured derivatives 0..N-1, xd: desired derivatives 0..N.
-  /// Returns the clamped input; a non-finite input holds the last one and sets fault().
+  /// Returns the clamped input; a non-finite input (or an overflow) holds the last one and sets fault().
   const Vector& step(const Measured& x, const Desired& xd) noexcept {
     if (!configured_) return hold();
     // w = -P s - k sat(s / eps) + x_d^(N) - xi: eq. 12 without the estimate.
@@ -190,7 +190,7 @@ class Smcpe {
   Vector perturbation() const noexcept {
     return st_.psi_from_difference ? Vector(st_.xhat - cfg_.B * st_.u_before) : st_.xhat;
   }
-  /// True when the last step() saw a non-finite input (its output was held).
+  /// True when the last step() saw a non-finite input or its law overflowed (output held).
   bool fault() const noexcept { return st_.fault; }
   /// Faulted steps since the last reset().
   std::uint32_t fault_count() const noexcept { return st_.fault_count; }
