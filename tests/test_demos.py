@@ -41,9 +41,9 @@ def test_shaping_demo_numbers(shaping_metrics):
     assert set(s for s, _ in cases) == {"none", "zv", "zvd", "zvdd", "ei"}
     assert set(r for _, r in cases) == {0.8, 1.0, 1.2}
     for ratio in (0.8, 1.0, 1.2):
-        unshaped = cases[("none", ratio)]["residual"]
-        assert unshaped == pytest.approx(1.0 / ratio, rel=1e-2)
-        assert cases[("zv", 1.0)]["residual"] < 1e-6 * unshaped or ratio != 1.0
+        # p2p deflection of a unit force step: 2 F m2 / ((m1 + m2) k) = 1 / k
+        assert cases[("none", ratio)]["residual"] == pytest.approx(1.0 / ratio, rel=1e-2)
+    assert cases[("zv", 1.0)]["residual"] < 1e-6 * cases[("none", 1.0)]["residual"]
     for ratio in (0.8, 1.2):
         r = {s: cases[(s, ratio)]["residual"] for s in ("zv", "zvd", "zvdd", "ei")}
         assert r["zvdd"] < r["zvd"] < r["zv"]

@@ -64,7 +64,8 @@ def test_host_loop_tracks_under_stiffness_error(host_runs, scalar):
         assert c["overshoot"] <= 0.2, (key, c)
         # The clamp holds, and the controller did work (a dead loop would give 0).
         assert 0.1 < c["peak_u"] <= 1.0, (key, c)
-        assert c["max_du"] <= 2.0, (key, c)
+        # jumps stay well inside the full range (2): no bang-bang chatter between the limits
+        assert 0.3 < c["max_du"] < 1.0, (key, c)
 
 
 def test_host_float_matches_double(host_runs):
@@ -72,8 +73,9 @@ def test_host_float_matches_double(host_runs):
     for key in CASES:
         for m in run_qemu.METRICS:
             a, b = f["cases"][key][m], d["cases"][key][m]
-            # float resolution of x2 near 1 is 6e-8, so small metrics get an absolute floor.
-            assert run_qemu.close(a, b, rtol=1e-3, atol=1e-5), (key, m, a, b)
+            # float resolution near 1 is 6e-8: the k = 1 final errors (~1e-8 float, ~1e-11 double)
+            # are noise, everything larger must agree relatively.
+            assert run_qemu.close(a, b, rtol=1e-3, atol=1e-8), (key, m, a, b)
 
 
 def test_host_latency_reported(host_runs):

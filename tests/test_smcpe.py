@@ -109,17 +109,27 @@ def test_fault_flag_and_resume_match():
 
 
 def test_set_input_matrix_state_dependent():
+    outs = []
     for impl in IMPLS:
         c = impl(1e-3, [1.0], 1.0, 0.1, 0.1, 1.0, -10.0, 10.0)
         c.step([0.1, 0.0], [0.0, 0.0, 0.0])
         c.step([0.1, 0.002], [0.0, 0.0, 0.0])
         before = c.perturbation.copy()
+        u_prev = c.u.copy()
         c.set_input_matrix(2.0)
         np.testing.assert_array_equal(c.perturbation, before)  # the estimate was formed with the old B
-        u = c.step([0.1, 0.001], [0.0, 0.0, 0.0])
-        assert np.isfinite(u[0])
+        # next step: u = u_prev + B_new^-1 (w - xhat); w and xhat by hand
+        x, xd = np.array([0.1, 0.003]), np.zeros(3)
+        s = 0.003 + 1.0 * 0.1
+        w = -1.0 * s - 0.1 * min(1.0, s / 0.1) + 0.0 - 1.0 * 0.003
+        xhat = (0.003 - 0.002) / 1e-3
+        u = c.step(x, xd)
+        assert u[0] == pytest.approx(u_prev[0] + (w - xhat) / 2.0, rel=1e-12)
+        assert c.perturbation[0] == pytest.approx(xhat - 2.0 * u_prev[0], rel=1e-12)
+        outs.append(u)
         with pytest.raises(ValueError, match="^B"):
             c.set_input_matrix(0.0)
+    np.testing.assert_allclose(outs[0], outs[1], rtol=1e-13)
 
 
 GOOD = dict(dt=1e-3, surface=[1.0, 3.0, 3.0], P=1.0, k=0.5, eps=0.1, B=1.0, u_min=-1.0, u_max=1.0)
@@ -163,9 +173,10 @@ def test_deterministic_bitwise():
 def test_overflow_of_finite_inputs_is_the_same_fault_in_both():
     """Near the largest double the law overflows: both implementations treat it as a fault (hold)."""
     for impl in IMPLS:
-        c = impl(1e-3, [], 10.0, 0.0, 1.0, 1.0, -1.0, 1.0)
-        assert c.step([1e308], [0.0, 0.0])[0] == 0.0 and c.fault
-        assert c.step([0.1], [0.0, 0.0])[0] == pytest.approx(-1.0) and not c.fault
+        c = impl(1e-3, [], 3.0, 0.0, 1.0, 1.0, -1.0, 1.0)
+        assert c.step([1e308], [0.0, 0.0])[0] == 0.0 and c.fault  # -P s = -3e308 overflows
+        # resumes like a first step (no previous sample, Psi_hat = 0): u = -P s = -0.3
+        assert c.step([0.1], [0.0, 0.0])[0] == pytest.approx(-0.3, rel=1e-14) and not c.fault
 
 
 @given(seed=st.integers(0, 2**31), n=st.sampled_from([1, 2, 4]))

@@ -40,8 +40,11 @@ def test_zv_leaves_almost_nothing_at_nominal_stiffness():
     unshaped = residual(shaping.custom([1.0], [0.0]), 1.0)
     assert unshaped == pytest.approx(1.0, rel=1e-3)  # p2p deflection of a unit step: 2 F m2/((m1+m2) k)
     assert residual(shaping.zv(wn), 1.0) < 1e-6 * unshaped
-    # rounding the 2221.44-sample delay to a whole sample leaves far more
-    assert residual(shaping.zv(wn), 1.0, rounding="nearest") > 1e-4 * unshaped
+    # rounding the 2221.44-sample delay to 2221 samples moves the second impulse by delta = -0.44 ms:
+    # |0.5 + 0.5 exp(j wn (T + delta))| = |sin(wn delta / 2)| of the unshaped vibration (3.1e-4)
+    delta = round(math.pi / wn / demo.DT) * demo.DT - math.pi / wn
+    assert residual(shaping.zv(wn), 1.0, rounding="nearest") / unshaped == pytest.approx(
+        abs(math.sin(wn * delta / 2)), rel=1e-2)
 
 
 @pytest.mark.parametrize("ratio", [0.8, 1.2])

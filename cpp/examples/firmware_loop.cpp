@@ -15,9 +15,10 @@
 // through semihosting there); only the host times the controller chain.
 //
 // Output: one "key=value ..." line per case (parsed by cpp/firmware/run_qemu.py
-// and tests/test_firmware.py). Exit status 0 when every case is finite with
-// |x2(40 s) - 1| <= kFinalErrorBound, 1 when one diverges, 2 on a rejected
-// configuration.
+// and tests/test_firmware.py). Exit status 0 when every case is finite, never
+// faulted and ends with |x2(40 s) - 1| <= kFinalErrorBound and the loop made no
+// heap call; 1 when a case fails one of these (or the heap was touched); 2 on a
+// rejected configuration.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -314,7 +315,7 @@ int main() {
   for (Path path : paths) {
     for (double k : ks) {
       const Metrics m = run_case(path, k);
-      const bool ok = m.finite && m.final_error <= kFinalErrorBound;
+      const bool ok = m.finite && m.faults == 0 && m.final_error <= kFinalErrorBound;
       pass = pass && ok;
       std::printf("case=%s k=%.6e final_error=%.6e overshoot=%.6e peak_u=%.6e max_du=%.6e faults=%lu ok=%d\n",
                   path == Path::TimeOptimal ? "to" : "si", k, m.final_error, m.overshoot, m.peak_u, m.max_du,

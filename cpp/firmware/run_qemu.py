@@ -13,9 +13,10 @@
    libms may differ by an ulp. Each such difference is ~1e-7 relative; the loop is stable, so they do
    not grow, and metrics of order 0.1..1 agree to ~1e-6. The tolerance is therefore
    |host - target| <= RTOL * max(|host|, |target|) + ATOL with RTOL = 1e-3 (a hundred-fold margin)
-   and ATOL = 1e-6 for quantities at the float resolution of the position: at the set point
-   x2 = 1 one float ulp is 6e-8, so a final error or overshoot of ~1e-8 is rounding noise whose
-   relative difference means nothing.
+   and ATOL = 5e-8 for quantities at the float resolution of the controller: the plant runs in
+   double, the controllers in float (one ulp of a value near 1 is 6e-8), so the final errors of
+   ~1e-8 at the nominal stiffness are rounding noise whose relative difference means nothing;
+   every difference larger than that is compared relatively.
 4. Prints the comparison, the host latency percentiles and the size table (sizes.py).
 
 Exit status: 0 all matched; 1 a build, run or comparison failed; 3 (only with --require) the
@@ -41,7 +42,7 @@ TOOLCHAIN = HERE / "arm-none-eabi.cmake"
 TARGET_TOOLS = ("arm-none-eabi-g++", "qemu-system-arm")
 METRICS = ("final_error", "overshoot", "peak_u", "max_du")
 RTOL = 1e-3
-ATOL = 1e-6
+ATOL = 5e-8
 QEMU_TIMEOUT_S = 600  # the image takes ~3 s under QEMU; a hang must still end
 
 sys.path.insert(0, str(HERE))

@@ -33,11 +33,16 @@ Metrics (per case; SI rows have ``gamma = None``)
 * ``peak_torque``: ``max |T|``, N m; ``max_du``: largest ``|T_k - T_(k-1)|`` with ``T_(-1) = 0`` (at rest before
   t = 0), N m.
 * ``residual_tip_vibration``: the **amplitude** of the tip deflection left once the reference has reached
-  its final value, i.e. half the peak-to-peak of ``HubBeam.tip_deflection`` over ``t >= t_ref`` to the end
-  of the 5 s run, in m. ``t_ref`` is the profile's duration for TO (0 for gamma = 0: the whole run counts) and
-  the last impulse time + 2 samples for SI (a split delay lands up to one sample late). The model has no
-  damping, so this amplitude does not decay: it is what the slew leaves behind. ``residual_tip_peak_to_peak``
-  is the peak-to-peak itself.
+  its final value, i.e. half the peak-to-peak of ``HubBeam.tip_deflection`` over the window
+  ``t_ref <= t < t_ref + 1 s`` (two periods of the first mode), in m. ``t_ref`` is the profile's duration for
+  TO (0 for gamma = 0: the window then holds the transient itself) and the last impulse time + 2 samples for SI
+  (a split delay lands up to one sample late). ``residual_tip_peak_to_peak`` is the peak-to-peak itself.
+  A fixed window makes the figure independent of the run length: the plant has no structural damping, and
+  under the closed loop the amplitude is not constant after the slew (the one-sample estimator around the
+  undamped beam adds a little energy to the first mode in the TO runs, +0.1 to +0.5 %/s; in the SI runs the
+  higher modes' share decays). ``residual_growth_per_s`` reports it: the relative change of the amplitude per
+  second between the first and the last 1 s window. Any structural damping of a real beam (0.5-2 % of
+  critical, i.e. -6 to -22 %/s on the first mode) dominates that.
 * ``final_error``: ``|theta(5 s) - pi/2|``, rad.
 * ``peak_hub_rate`` (rad/s) and ``peak_softening = max theta'^2 / w_1^2`` (w_1 the first clamped-free
   frequency): A5's stiffness of mode 1 is ``w_1^2 - theta'^2``, so a value above 1 means the model's first mode
@@ -61,6 +66,7 @@ SUMMARY = "TO-SMCPE (gamma 0/1/10/100) and SI-SMCPE slewing the nonlinear hub-be
 
 DT = 1e-3
 T_END = 5.0
+RESIDUAL_WINDOW = 1.0  # s, from the end of the reference
 TARGET = math.pi / 2
 TORQUE_MAX = 1.0
 GAMMAS = (0.0, 1.0, 10.0, 100.0)
@@ -135,7 +141,10 @@ def case_metrics(method: str, gamma=None, design=None) -> dict:
     t, states, torques, t_ref = simulate(method, gamma, design)
     theta = p.hub_angle(states)
     tip = p.tip_deflection(states)
-    after = tip[t >= t_ref]
+    first = tip[(t >= t_ref) & (t < t_ref + RESIDUAL_WINDOW)]
+    last = tip[t >= t[-1] - RESIDUAL_WINDOW]
+    span = t[-1] - RESIDUAL_WINDOW - t_ref
+    growth = (sim.peak_to_peak(last) / sim.peak_to_peak(first)) ** (1.0 / span) - 1.0 if span > 0 else None
     rate = np.max(np.abs(p.hub_rate(states)))
     return {
         "method": method,
@@ -144,8 +153,9 @@ def case_metrics(method: str, gamma=None, design=None) -> dict:
         "overshoot": float(max(0.0, np.max(theta) - TARGET) / TARGET),
         "peak_torque": float(np.max(np.abs(torques))),
         "max_du": float(np.max(np.abs(np.diff(torques, prepend=0.0)))),  # from rest: T_(-1) = 0
-        "residual_tip_vibration": 0.5 * sim.peak_to_peak(after),
-        "residual_tip_peak_to_peak": sim.peak_to_peak(after),
+        "residual_tip_vibration": 0.5 * sim.peak_to_peak(first),
+        "residual_tip_peak_to_peak": sim.peak_to_peak(first),
+        "residual_growth_per_s": growth,
         "final_error": float(abs(theta[-1] - TARGET)),
         "reference_duration": float(t_ref),
         "peak_hub_rate": float(rate),
@@ -162,7 +172,7 @@ def run() -> dict:
         "dt": DT,
         "t_end": T_END,
         "target": TARGET,
-        "parameters": {"a": SURFACE_A, "P": P_GAIN, "k": K_SWITCH, "eps": EPS, "I_nominal": p.I_rigid_nominal,
+        "parameters": {"a": SURFACE_A, "P": P_GAIN, "k_switch": K_SWITCH, "eps": EPS, "I_nominal": p.I_rigid_nominal,
                        "B": 1.0 / p.I_rigid_nominal, "torque_max": TORQUE_MAX,
                        "linear_modes": p.linear_modes()[0].tolist(), "clamped_free": p.frequencies.tolist(),
                        "gamma_vs_si": GAMMA_VS_SI},

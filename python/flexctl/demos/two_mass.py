@@ -262,7 +262,7 @@ def run(with_sweep: bool = True) -> dict:
         "parameters": {
             "surface": list(SURFACE),
             "P": P_GAIN,
-            "k": K_SWITCH,
+            "k_switch": K_SWITCH,
             "eps": EPS,
             "B": TwoMass(M1, M2, K_NOMINAL).nominal_input_gain(K_NOMINAL),
             "u_max": U_MAX,

@@ -55,8 +55,9 @@ With the defaults (n = 3): ``beta_j L`` = 1.8751, 4.6941, 7.8548; ``w_j`` = 12.7
 Limitation inherited from the seed: without the longitudinal (foreshortening) coordinate the model
 has centrifugal *softening* ``-theta'^2 q_i`` and no geometric stiffening, so it is only physical for
 ``|theta'|`` well below ``w_1`` (12.7 rad/s); above it the first mode diverges transiently. The
-seed's gamma = 1 slew (bang-bang +-1 N m over t_s = 0.16 s) peaks near 19 rad/s, where the model
-predicts tip deflections above 1 m for a 0.575 m beam: read such results as the model's, not a beam's.
+seed's gamma = 1 slew (bang-bang +-1 N m over t_s = 0.16 s) asks for 19.6 rad/s at its peak and the hub
+reaches 15.6 rad/s under TO-SMCPE, where the model predicts tip deflections above 1 m for a 0.575 m
+beam: read such results as the model's, not a beam's.
 """
 
 from __future__ import annotations
