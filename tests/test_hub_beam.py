@@ -320,3 +320,66 @@ def test_outputs_vectorised(plant):
     assert acc[0] == pytest.approx(0.05 / plant.I_high_frequency, rel=1e-12)
     # hub rate increments agree with the sampled acceleration to the step's order.
     np.testing.assert_allclose(np.diff(plant.hub_rate(s)), acc * DT, rtol=0.05, atol=1e-3 * np.abs(acc * DT).max())
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["rho", "E", "h", "width", "L", "area", "area_moment", "I_hub", "I_beam_table", "r0"],
+)
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.inf, math.nan])
+def test_constructor_rejects_bad_reals(name, bad):
+    with pytest.raises(ValueError, match=rf"^{name}:"):
+        HubBeam(**{name: bad})
+
+
+@pytest.mark.parametrize("name", ["n_modes", "substeps"])
+def test_constructor_rejects_bad_integers(name):
+    with pytest.raises(ValueError, match=rf"^{name}:"):
+        HubBeam(**{name: 0})
+    with pytest.raises(TypeError, match=rf"^{name}:"):
+        HubBeam(**{name: 2.5})
+    with pytest.raises(TypeError, match=rf"^{name}:"):
+        HubBeam(**{name: True})
+
+
+def test_constructor_rejects_non_numbers():
+    with pytest.raises(TypeError, match=r"^L:"):
+        HubBeam(L="0.5")
+
+
+def test_method_validation(plant):
+    ns = plant.n_states
+    with pytest.raises(ValueError, match=r"^dt:"):
+        plant.step(np.zeros(ns), 0.0, -1e-3)
+    with pytest.raises(ValueError, match=r"^dt:.*stability"):
+        HubBeam(substeps=1).simulate(np.zeros(3), 0.02)
+    with pytest.raises(ValueError, match=r"^state:"):
+        plant.step(np.zeros(ns + 1), 0.0, DT)
+    with pytest.raises(ValueError, match=r"^torque:"):
+        plant.step(np.zeros(ns), math.nan, DT)
+    with pytest.raises(ValueError, match=r"^torque:"):
+        plant.simulate([0.0, math.inf], DT)
+    with pytest.raises(ValueError, match=r"^x0:"):
+        plant.simulate([0.0], DT, x0=np.zeros(3))
+    with pytest.raises(ValueError, match=r"^states:"):
+        plant.tip_deflection(np.zeros((5, 3)))
+    with pytest.raises(ValueError, match=r"^torques:"):
+        plant.hub_acceleration(np.zeros((5, ns)), np.zeros(4))
+    with pytest.raises(TypeError, match=r"^controller:"):
+        plant.simulate_closed_loop(None, 3, DT)
+    with pytest.raises(ValueError, match=r"^torque:"):
+        plant.simulate_closed_loop(lambda k, x: math.nan, 3, DT)
+    with pytest.raises(ValueError, match=r"^n_steps:"):
+        plant.simulate_closed_loop(lambda k, x: 0.0, -1, DT)
+    with pytest.raises(ValueError, match=r"^x:"):
+        plant.mode_shapes(plant.L * 1.01)
+    with pytest.raises(ValueError, match=r"^derivative:"):
+        plant.mode_shapes(0.1, derivative=5)
+
+
+def test_immutable(plant):
+    with pytest.raises(AttributeError):
+        plant.L = 1.0
+    with pytest.raises(ValueError):
+        plant.b[0] = 1.0
+    assert plant.n_states == 8
