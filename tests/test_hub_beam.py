@@ -322,6 +322,9 @@ def test_outputs_vectorised(plant):
     np.testing.assert_allclose(np.diff(plant.hub_rate(s)), acc * DT, rtol=0.05, atol=1e-3 * np.abs(acc * DT).max())
 
 
+# ---------------------------------------------------------------- validation
+
+
 @pytest.mark.parametrize(
     "name",
     ["rho", "E", "h", "width", "L", "area", "area_moment", "I_hub", "I_beam_table", "r0"],

@@ -15,7 +15,7 @@ endif()
 
 # EIGEN_NO_DEBUG: no asserts in the loop. EIGEN_NO_MALLOC: Eigen asserts on a
 # heap allocation, but only in builds with asserts, so the examples also
-# count malloc calls through the linker (--wrap=malloc, FLEXCTL_COUNT_HEAP).
+# count malloc/calloc/realloc calls through the linker (--wrap, FLEXCTL_COUNT_HEAP).
 set(FLEXCTL_EXAMPLE_DEFINES EIGEN_NO_DEBUG EIGEN_NO_MALLOC)
 set(FLEXCTL_EXAMPLE_FLAGS -Wall -Wextra -fno-exceptions -fno-rtti)
 
@@ -28,7 +28,7 @@ function(flexctl_firmware_loop target scalar)
   target_compile_options(${target} PRIVATE ${FLEXCTL_EXAMPLE_FLAGS})
   if(NOT APPLE AND NOT MSVC)
     target_compile_definitions(${target} PRIVATE FLEXCTL_COUNT_HEAP=1)
-    target_link_options(${target} PRIVATE -Wl,--wrap=malloc)
+    target_link_options(${target} PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
   endif()
 endfunction()
 

@@ -290,10 +290,23 @@ void time_clock() {  // the floor under every number above: two back-to-back now
 }  // namespace
 
 #if defined(FLEXCTL_COUNT_HEAP)
-extern "C" void* __real_malloc(std::size_t n);
-extern "C" void* __wrap_malloc(std::size_t n) {
+// Every C allocation entry point is wrapped (operator new ends in malloc in both libstdc++s).
+extern "C" {
+void* __real_malloc(std::size_t n);
+void* __real_calloc(std::size_t a, std::size_t b);
+void* __real_realloc(void* p, std::size_t n);
+void* __wrap_malloc(std::size_t n) {
   if (g_in_loop) g_heap_calls = g_heap_calls + 1;
   return __real_malloc(n);
+}
+void* __wrap_calloc(std::size_t a, std::size_t b) {
+  if (g_in_loop) g_heap_calls = g_heap_calls + 1;
+  return __real_calloc(a, b);
+}
+void* __wrap_realloc(void* p, std::size_t n) {
+  if (g_in_loop) g_heap_calls = g_heap_calls + 1;
+  return __real_realloc(p, n);
+}
 }
 #endif
 
