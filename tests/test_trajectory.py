@@ -293,3 +293,14 @@ def test_validation_dt_and_types():
         _core.TimeOptimalTrajectory("1", 1.0, 1.0)
     with pytest.raises(TypeError, match="^jerk_max"):
         TimeOptimal(1.0, 1.0, 1.0, jerk_max="fast")
+
+
+def test_core_is_deterministic_bitwise():
+    """Two instances, and one instance after reset(), give bit-identical samples (issue 4)."""
+    for kw in (dict(), dict(jerk_max=0.7)):
+        a = _core.TimeOptimalTrajectory(1.3, 2.0, 1.0, gamma=20.0, dt=1e-3, **kw)
+        b = _core.TimeOptimalTrajectory(1.3, 2.0, 1.0, gamma=20.0, dt=1e-3, **kw)
+        first = a.run(20_000)
+        assert first.tobytes() == b.run(20_000).tobytes()
+        a.reset()
+        assert a.run(20_000).tobytes() == first.tobytes()
