@@ -21,10 +21,8 @@ struct Parsed {
   double p[kMaxM] = {}, k[kMaxM] = {}, eps[kMaxM] = {}, lo[kMaxM] = {}, hi[kMaxM] = {};
 };
 
-DArray to_array(py::handle obj, const char* name) { return real_array(obj, name); }
-
 void per_axis(py::handle obj, const char* name, int m, double* out) {
-  DArray a = to_array(obj, name);
+  DArray a = real_array(obj, name);
   if (!a) throw py::type_error(std::string(name) + ": expected a number or an array of length M");
   if (a.ndim() == 0) {
     for (int j = 0; j < m; ++j) out[j] = a.data()[0];
@@ -39,7 +37,7 @@ Parsed parse(double dt, py::handle surface, py::handle P, py::handle k, py::hand
              py::handle u_min, py::handle u_max) {
   Parsed r;
   r.dt = dt;
-  DArray b = to_array(B, "B");
+  DArray b = real_array(B, "B");
   if (!b) throw py::type_error("B: expected a number or an (M, M) array");
   if (b.ndim() == 0 || (b.ndim() == 1 && b.size() == 1)) {
     r.m = 1;
@@ -51,7 +49,7 @@ Parsed parse(double dt, py::handle surface, py::handle P, py::handle k, py::hand
   } else {
     throw py::value_error("B: expected a scalar or a square (M, M) array with M <= " + std::to_string(kMaxM));
   }
-  DArray c = to_array(surface, "surface");
+  DArray c = real_array(surface, "surface");
   if (!c) throw py::type_error("surface: expected an array of coefficients");
   if (c.ndim() == 1) {
     r.n = static_cast<int>(c.size()) + 1;
@@ -124,7 +122,7 @@ class Impl final : public Base {
   }
 
   py::array run(py::handle x, py::handle xd) override {
-    DArray a = to_array(x, "X"), b = to_array(xd, "XD");
+    DArray a = real_array(x, "X"), b = real_array(xd, "XD");
     const bool flat = M == 1 && a.ndim() == 2;
     if (!(a.ndim() == 3 || flat) || a.shape(a.ndim() - 1) != N || (!flat && a.shape(1) != M))
       throw py::value_error("X: expected shape (T, " + std::to_string(M) + ", " + std::to_string(N) + ")");
@@ -155,7 +153,7 @@ class Impl final : public Base {
   void reset() override { core_.reset(); }
 
   void set_input_matrix(py::handle b) override {
-    DArray a = to_array(b, "B");
+    DArray a = real_array(b, "B");
     typename Core::Matrix m;
     if (M == 1 && a.size() == 1) {
       m(0, 0) = a.data()[0];
@@ -185,7 +183,7 @@ class Impl final : public Base {
 
   // (M, cols) C-order numpy -> column-major Eigen storage; (cols,) accepted when M = 1.
   static void load(py::handle obj, const char* name, int cols, double* dst) {
-    DArray a = to_array(obj, name);
+    DArray a = real_array(obj, name);
     const bool ok = (a.ndim() == 2 && a.shape(0) == M && a.shape(1) == cols) ||
                     (M == 1 && a.ndim() == 1 && a.size() == cols);
     if (!ok)

@@ -423,17 +423,9 @@ class HubBeam:
         numpy.ndarray, shape (N + 1, n_states)
             States at ``t_k = k dt``, k = 0..N.
         """
-        u = v.vector(torque, "torque")
-        _, h = self._substep(dt)
-        x = np.zeros(self.n_states) if x0 is None else v.vector(x0, "x0", self.n_states)
-        out = np.empty((u.size + 1, self.n_states))
-        out[0] = x
-        y = x.tolist()
-        inv_rho_a, nsub = 1.0 / self.mass_per_length, self.substeps
-        for k, uk in enumerate(u.tolist()):
-            y = self._advance(y, uk * inv_rho_a, h, nsub)
-            out[k + 1] = y
-        return out
+        u = v.vector(torque, "torque").tolist()
+        states, _ = self._integrate(lambda k, _state: u[k], len(u), dt, x0)
+        return states
 
     def simulate_closed_loop(self, controller, n_steps, dt, x0=None) -> tuple[np.ndarray, np.ndarray]:
         """Closed-loop run with a sampled controller ``controller(k, state) -> torque``.
@@ -461,6 +453,10 @@ class HubBeam:
         if not callable(controller):
             raise TypeError(f"controller: expected a callable, got {type(controller).__name__}")
         n = v.integer(n_steps, "n_steps", 0)
+        return self._integrate(lambda k, state: v.real(controller(k, state.copy()), "torque"), n, dt, x0)
+
+    def _integrate(self, torque_at, n: int, dt, x0) -> tuple[np.ndarray, np.ndarray]:
+        """The fixed-step loop shared by both runs: torque_at(k, state) is held on [k dt, (k + 1) dt)."""
         _, h = self._substep(dt)
         x = np.zeros(self.n_states) if x0 is None else v.vector(x0, "x0", self.n_states)
         states = np.empty((n + 1, self.n_states))
@@ -469,7 +465,7 @@ class HubBeam:
         y = x.tolist()
         inv_rho_a, nsub = 1.0 / self.mass_per_length, self.substeps
         for k in range(n):
-            uk = v.real(controller(k, states[k].copy()), "torque")
+            uk = torque_at(k, states[k])
             torques[k] = uk
             y = self._advance(y, uk * inv_rho_a, h, nsub)
             states[k + 1] = y

@@ -15,22 +15,9 @@ from .. import _validate as v
 _EPS = float(np.finfo(np.float64).eps)
 
 
-def _as_float(value, name: str) -> np.ndarray:
-    """A float64 copy of a numeric array-like; TypeError naming the parameter otherwise."""
-    if value is None or isinstance(value, (str, bytes)):
-        raise TypeError(f"{name}: expected real numbers, got {type(value).__name__}")
-    try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError) as exc:  # ragged nesting and the like
-        raise TypeError(f"{name}: expected real numbers") from exc
-    if raw.dtype.kind not in "iuf":  # bool, complex, object, strings: not a real number
-        raise TypeError(f"{name}: expected real numbers, got dtype {raw.dtype}")
-    return np.array(raw, dtype=np.float64)
-
-
 def _per_axis(value, name: str, m: int) -> np.ndarray:
     """Scalar (broadcast to every axis) or shape (m,)."""
-    a = _as_float(value, name)
+    a = v.real_array(value, name)
     if a.ndim == 0:
         a = np.full(m, float(a))
     if a.shape != (m,):
@@ -139,7 +126,7 @@ class Smcpe:
         b = self._input_matrix_shape(B)
         m = b.shape[0]
         self._m = m
-        c = _as_float(surface, "surface")
+        c = v.real_array(surface, "surface")
         if c.ndim == 1:
             c = np.tile(c, (m, 1))
         elif c.ndim != 2 or c.shape[0] != m:
@@ -169,7 +156,7 @@ class Smcpe:
 
     # -- input matrix --------------------------------------------------------------------------------
     def _input_matrix_shape(self, B, m: int | None = None) -> np.ndarray:
-        b = _as_float(B, "B")
+        b = v.real_array(B, "B")
         if b.ndim == 0:
             b = b.reshape(1, 1)
         if b.ndim != 2 or b.shape[0] != b.shape[1] or b.shape[0] < 1:
@@ -215,7 +202,7 @@ class Smcpe:
         self._fault_count = 0
 
     def _shaped(self, value, name: str, cols: int) -> np.ndarray:
-        a = _as_float(value, name)
+        a = v.real_array(value, name)
         m = self._m
         if m == 1 and a.ndim == 1 and a.shape[0] == cols:
             a = a.reshape(1, cols)
@@ -280,8 +267,8 @@ class Smcpe:
 
         ``X`` has shape (T, M, N) (or (T, N) when M = 1), ``XD`` (T, M, N+1) (or (T, N+1)); returns (T, M).
         """
-        xs = _as_float(X, "X")
-        xds = _as_float(XD, "XD")
+        xs = v.real_array(X, "X")
+        xds = v.real_array(XD, "XD")
         m, n = self._m, self._n
         if m == 1 and xs.ndim == 2:
             xs = xs.reshape(xs.shape[0], 1, xs.shape[1])
