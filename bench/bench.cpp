@@ -2,7 +2,9 @@
 // steady_clock; prints one JSON object per controller (ns per step: median and
 // worst round, sizeof the instance). `bench_flexctl --callgrind NAME N` runs
 // N steps of NAME only, through a noinline step_NAME() for callgrind's
-// --toggle-collect (exact instructions per step).
+// --toggle-collect (exact instructions per step); `bench_flexctl --callgrind-batch
+// NAME N` runs N samples through run() in blocks of kBatch, inside a noinline
+// batch_NAME() (instructions per sample of the batch path; shapers only).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,18 +20,22 @@
 namespace {
 
 using Shaper = flexctl::ImpulseShaper<double, 16, 4096>;
+constexpr int kBatch = 1024;  // samples per run() call in the batch measurement
 using Smcpe14 = flexctl::Smcpe<double, 1, 4>;
 using Smcpe32 = flexctl::Smcpe<double, 3, 2>;
 
 using Trajectory = flexctl::TimeOptimalTrajectory<double>;
 
-Shaper g_shaper;
+Shaper g_shaper;        // ZVD, split delays: 5 taps
+Shaper g_shaper5;       // five impulses at fractional delays: 10 taps
 Trajectory g_traj;
+Trajectory::Derivatives g_traj_out;  // every derivative is stored: none can be optimised away
 Smcpe14 g_smcpe14;
 Smcpe32 g_smcpe32;
 
 constexpr int kInputs = 1 << 16;  // pre-generated inputs, cycled; too many for a branch predictor to learn
 double g_x[kInputs];
+double g_y[kBatch];
 Smcpe14::Measured g_x14[kInputs / 8];
 Smcpe14::Desired g_xd14[kInputs / 8];
 Smcpe32::Measured g_x32[kInputs / 8];
@@ -45,30 +51,36 @@ void setup(flexctl_test::Rng& rng) {
   sc.times[1] = 0.2503;  // a delay between samples: split taps
   sc.times[2] = 0.5006;
   sc.dt = 1e-3;
-  if (g_shaper.configure(sc) != flexctl::Status::Ok) std::abort();
+  if (!g_shaper.configure(sc).ok()) std::abort();
+  Shaper::Config s5;  // 5 impulses, every delay between samples (bench/run.py builds the same)
+  s5.count = 5;
+  s5.amplitudes = {0.1, 0.2, 0.4, 0.2, 0.1};
+  s5.times = {0.0003, 0.1207, 0.2411, 0.3615, 0.4819};
+  s5.dt = 1e-3;
+  if (!g_shaper5.configure(s5).ok() || g_shaper5.tap_count() != 10) std::abort();
   Smcpe14::Config c14;
   c14.dt = 1e-3;
-  c14.C << 1.0, 3.0, 3.0;
+  c14.surface << 1.0, 3.0, 3.0;
   c14.P << 1.0;
   c14.k << 0.5;
   c14.eps << 0.1;
   c14.B << 1.0;
-  if (g_smcpe14.configure(c14) != flexctl::Status::Ok) std::abort();
+  if (!g_smcpe14.configure(c14).ok()) std::abort();
   Smcpe32::Config c32;
   c32.dt = 1e-3;
-  c32.C << 30.0, 30.0, 30.0;
+  c32.surface << 30.0, 30.0, 30.0;
   c32.P << 10.0, 10.0, 10.0;
   c32.k << 1.0, 2.0, 3.0;
   c32.eps << 0.05, 0.05, 0.05;
   c32.B << 2.0, 0.1, 0.0, 0.1, 1.5, 0.2, 0.0, 0.2, 1.0;
-  if (g_smcpe32.configure(c32) != flexctl::Status::Ok) std::abort();
+  if (!g_smcpe32.configure(c32).ok()) std::abort();
   Trajectory::Config tc;  // the two-mass TO-SMCPE profile: D = 1, I = 2, |u| <= 1, gamma = 20
   tc.distance = 1.0;
   tc.inertia = 2.0;
   tc.u_max = 1.0;
   tc.gamma = 20.0;
   tc.dt = 1e-3;
-  if (g_traj.configure(tc) != flexctl::Status::Ok) std::abort();
+  if (!g_traj.configure(tc).ok()) std::abort();
   for (double& v : g_x) v = rng.normal();
   for (int i = 0; i < kInputs / 8; ++i) {
     for (int j = 0; j < 4; ++j) g_x14[i](0, j) = 0.1 * rng.normal();
@@ -83,7 +95,19 @@ void setup(flexctl_test::Rng& rng) {
 }  // namespace
 
 // One step each, kept out of line so callgrind can toggle on exactly it.
-extern "C" __attribute__((noinline)) double step_impulse_shaper(int i) { return g_shaper.step(g_x[i & (kInputs - 1)]); }
+extern "C" __attribute__((noinline)) double step_impulse_shaper_zvd(int i) { return g_shaper.step(g_x[i & (kInputs - 1)]); }
+extern "C" __attribute__((noinline)) double step_impulse_shaper_5split(int i) {
+  return g_shaper5.step(g_x[i & (kInputs - 1)]);
+}
+// kBatch samples through run(), starting at input i (kInputs is a multiple of kBatch).
+extern "C" __attribute__((noinline)) double batch_impulse_shaper_zvd(int i) {
+  g_shaper.run(g_x + (i & (kInputs - kBatch)), g_y, kBatch);
+  return g_y[kBatch - 1];
+}
+extern "C" __attribute__((noinline)) double batch_impulse_shaper_5split(int i) {
+  g_shaper5.run(g_x + (i & (kInputs - kBatch)), g_y, kBatch);
+  return g_y[kBatch - 1];
+}
 extern "C" __attribute__((noinline)) double step_smcpe_1x4(int i) {
   const int j = i & (kInputs / 8 - 1);
   return g_smcpe14.step(g_x14[j], g_xd14[j])(0);
@@ -96,7 +120,8 @@ extern "C" __attribute__((noinline)) double step_smcpe_3x2(int i) {
 // Restarts every 2^14 steps so that both phases and the rest after the end are sampled.
 extern "C" __attribute__((noinline)) double step_time_optimal_trajectory(int i) {
   if ((i & 16383) == 0) g_traj.reset();
-  return g_traj.step()(2);
+  g_traj_out = g_traj.step();
+  return 0.0;
 }
 
 namespace {
@@ -105,13 +130,15 @@ struct Entry {
   const char* name;
   double (*step)(int);
   std::size_t size;
+  double (*batch)(int);  // kBatch samples through run(), or null
 };
 
 const Entry kEntries[] = {
-    {"impulse_shaper", step_impulse_shaper, sizeof(Shaper)},
-    {"smcpe_1x4", step_smcpe_1x4, sizeof(Smcpe14)},
-    {"smcpe_3x2", step_smcpe_3x2, sizeof(Smcpe32)},
-    {"time_optimal_trajectory", step_time_optimal_trajectory, sizeof(Trajectory)},
+    {"impulse_shaper_zvd", step_impulse_shaper_zvd, sizeof(Shaper), batch_impulse_shaper_zvd},
+    {"impulse_shaper_5split", step_impulse_shaper_5split, sizeof(Shaper), batch_impulse_shaper_5split},
+    {"smcpe_1x4", step_smcpe_1x4, sizeof(Smcpe14), nullptr},
+    {"smcpe_3x2", step_smcpe_3x2, sizeof(Smcpe32), nullptr},
+    {"time_optimal_trajectory", step_time_optimal_trajectory, sizeof(Trajectory), nullptr},
 };
 
 void time_entry(const Entry& e, int rounds, int per_round) {
@@ -136,12 +163,20 @@ void time_entry(const Entry& e, int rounds, int per_round) {
 int main(int argc, char** argv) {
   flexctl_test::Rng rng(20261212);
   setup(rng);
-  if (argc >= 4 && std::strcmp(argv[1], "--callgrind") == 0) {
+  const bool cg = argc >= 4 && std::strcmp(argv[1], "--callgrind") == 0;
+  const bool cg_batch = argc >= 4 && std::strcmp(argv[1], "--callgrind-batch") == 0;
+  if (cg || cg_batch) {
     const int n = std::atoi(argv[3]);
     for (const Entry& e : kEntries) {
       if (std::strcmp(e.name, argv[2]) != 0) continue;
       double sink = 0.0;
-      for (int i = 0; i < n; ++i) sink += e.step(i);
+      if (cg) {
+        for (int i = 0; i < n; ++i) sink += e.step(i);
+      } else if (e.batch != nullptr) {
+        for (int i = 0; i < n; i += kBatch) sink += e.batch(i);
+      } else {
+        return 2;
+      }
       g_sink = sink;
       return 0;
     }

@@ -1,11 +1,17 @@
 """Control-step latency of every controller: native C++, flexctl._core (single call and batch) and
-the plain-Python reference, plus peers (scipy.signal.lfilter for the shaper).
+the plain-Python reference, plus peers (scipy.signal.lfilter for the shaper, ruckig for the trajectory).
 
     python bench/run.py [--json FILE] [--quick]
 
-The native numbers come from bench/bench.cpp (built here with the cmake of this environment);
-instructions per step from valgrind's callgrind when valgrind is installed (exact, repeatable).
-Inputs come from flexctl.testing's seeded randomizer (the C++ side from cpp/tests/support/random.hpp).
+Rows are named after the class in snake_case plus the shape: impulse_shaper_zvd (ZVD, split delays,
+5 taps), impulse_shaper_5split (five impulses at fractional delays, 10 taps), smcpe_1x4, smcpe_3x2,
+time_optimal_trajectory. The native numbers come from bench/bench.cpp (built here with the cmake of
+this environment). With valgrind installed, callgrind gives exact, repeatable counts per step():
+`instructions` (Ir), `mispredicts` (conditional + indirect branch mispredictions, Bcm + Bim, of
+callgrind's branch simulator, --branch-sim=yes) and, for the shapers, `batch_instructions` (Ir per
+sample inside run()). Inputs come from flexctl._testing's seeded randomizer (the C++ side from
+cpp/tests/support/random.hpp). The ruckig peer is optional (pip install ruckig): without it a note is
+printed and the peer is left out.
 """
 
 from __future__ import annotations
@@ -25,7 +31,12 @@ from pathlib import Path
 import numpy as np
 from scipy import signal
 
-from flexctl import _core, _devtools, reference, testing
+from flexctl import _core, _devtools, reference
+
+try:  # the seeded randomizer (flexctl._testing; flexctl.testing in older trees)
+    from flexctl import _testing as testing
+except ImportError:  # pragma: no cover
+    from flexctl import testing
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -35,21 +46,39 @@ def native(build: Path, rounds: int) -> dict:
     exe = build / "bench_flexctl"
     out = subprocess.run([str(exe), str(rounds)], check=True, stdout=subprocess.PIPE, text=True).stdout
     rows = {r["name"]: r for r in (json.loads(line) for line in out.splitlines() if line.startswith("{"))}
-    if shutil.which("valgrind"):
-        for name in rows:
-            rows[name]["instructions"] = callgrind(exe, name)
+    for name, row in rows.items():
+        row["instructions"] = row["mispredicts"] = row["batch_instructions"] = None
+        if shutil.which("valgrind"):
+            counts = callgrind(exe, name, "step")
+            if counts:
+                row["instructions"] = counts["Ir"]
+                row["mispredicts"] = counts["Bcm"] + counts["Bim"]
+            if name.startswith("impulse_shaper"):
+                batch = callgrind(exe, name, "batch")
+                row["batch_instructions"] = batch["Ir"] if batch else None
     return rows
 
 
-def callgrind(exe: Path, name: str, steps: int = 2000) -> float | None:
-    """Instructions per step of step_NAME (the whole noinline wrapper: one step() and the input fetch)."""
+def callgrind(exe: Path, name: str, kind: str = "step", samples: int = 16384) -> dict | None:
+    """Events per sample of step_NAME (one step() and the input fetch: the whole noinline wrapper) or,
+    kind "batch", of batch_NAME (run() over 1024 samples per call): Ir, Bc, Bcm, Bi, Bim."""
+    flag = "--callgrind" if kind == "step" else "--callgrind-batch"
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "cg.out"
-        proc = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-                               f"--toggle-collect=step_{name}", str(exe), "--callgrind", name, str(steps)],
+        proc = subprocess.run(["valgrind", "--tool=callgrind", "--branch-sim=yes", f"--callgrind-out-file={out}",
+                               f"--toggle-collect={kind}_{name}", str(exe), flag, name, str(samples)],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        m = re.search(r"Collected\s*:\s*(\d+)", proc.stderr)
-        return int(m.group(1)) / steps if m else None
+        ev = re.search(r"Events\s*:\s*([A-Za-z ]+)", proc.stderr)
+        got = re.search(r"Collected\s*:\s*([\d ]+)", proc.stderr)
+        if proc.returncode != 0 or not ev or not got:
+            return None
+        names = ev.group(1).split()
+        values = [int(v) for v in got.group(1).split()]
+        values += [0] * (len(names) - len(values))  # callgrind omits trailing zero counts
+        counts = {k: v / samples for k, v in zip(names, values)}
+        for k in ("Ir", "Bc", "Bcm", "Bi", "Bim"):
+            counts.setdefault(k, 0.0)
+        return counts
 
 
 def per_call_ns(fn, number: int) -> float:
@@ -57,14 +86,20 @@ def per_call_ns(fn, number: int) -> float:
     return min(timeit.repeat(fn, number=number, repeat=5)) / number * 1e9
 
 
-def shaper_entry(gen, quick: bool) -> tuple[dict, dict]:
-    from flexctl import shaping
+# Shaper designs, the same as bench.cpp's: ZVD for a 2 Hz mode at 1 kHz with split delays (5 taps) and
+# five impulses at fractional delays (10 taps).
+SHAPERS = {
+    "impulse_shaper_zvd": ([0.25, 0.5, 0.25], [0.0, 0.2503, 0.5006]),
+    "impulse_shaper_5split": ([0.1, 0.2, 0.4, 0.2, 0.1], [0.0003, 0.1207, 0.2411, 0.3615, 0.4819]),
+}
 
+
+def shaper_entry(gen, name: str, quick: bool) -> tuple[dict, dict]:
     dt = 1e-3
-    shaper = shaping.custom([0.25, 0.5, 0.25], [0.0, 0.2503, 0.5006])  # same as bench.cpp
+    amplitudes, times = SHAPERS[name]
     x = testing.random_signal(gen, 20_000 if quick else 200_000)
-    core = _core.ImpulseShaper(shaper, dt)
-    ref = reference.ImpulseShaper(shaper, dt)
+    core = _core.ImpulseShaper(amplitudes, times, dt)
+    ref = reference.ImpulseShaper(amplitudes, times, dt)
     batch = per_call_ns(lambda: core.run(x), 1) / x.size
     single = per_call_ns(lambda: core.step(0.3), 20_000)
     ref_ns = per_call_ns(lambda: ref.step(0.3), 2_000)
@@ -73,8 +108,8 @@ def shaper_entry(gen, quick: bool) -> tuple[dict, dict]:
     b = np.zeros(d[-1] + 1)
     b[d] = w
     peer = per_call_ns(lambda: signal.lfilter(b, [1.0], x), 1) / x.size
-    return ({"name": "impulse_shaper", "python_ns": single, "batch_ns": batch, "reference_ns": ref_ns},
-            {"name": "scipy.signal.lfilter", "ours": "impulse_shaper", "peer_ns": peer, "ours_ns": batch})
+    return ({"name": name, "python_ns": single, "batch_ns": batch, "reference_ns": ref_ns},
+            {"name": "scipy.signal.lfilter", "ours": name, "peer_ns": peer, "ours_ns": batch})
 
 
 def smcpe_entry(gen, name: str, m: int, n: int, quick: bool) -> dict:
@@ -111,6 +146,35 @@ def trajectory_entry(quick: bool) -> dict:
             "reference_ns": per_call_ns(lambda: ref.sample(t), 1) / n}
 
 
+# The trajectory of bench.cpp: D = 1, I = 2, |u| <= 1, gamma = 20 (a = u_max / (gamma I) = 1/40), no jerk limit.
+TRAJ = dict(distance=1.0, inertia=2.0, u_max=1.0, gamma=20.0)
+
+
+def ruckig_peer(quick: bool) -> dict | None:
+    """ruckig's offline calculate() of the same 1-DoF rest-to-rest move (acceleration-limited: jerk and velocity
+    unbounded) against constructing flexctl._core.TimeOptimalTrajectory (which plans it), ns per plan."""
+    try:
+        from ruckig import InputParameter, Result, Ruckig, Trajectory
+    except ImportError:
+        print("note: ruckig is not installed (pip install ruckig): its peer row is left out")
+        return None
+    a = TRAJ["u_max"] / (TRAJ["gamma"] * TRAJ["inertia"])
+    inp = InputParameter(1)
+    inp.current_position, inp.target_position = [0.0], [TRAJ["distance"]]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1e300], [a], [float("inf")]
+    otg, traj = Ruckig(1), Trajectory(1)
+    if otg.calculate(inp, traj) not in (Result.Working, Result.Finished):
+        print("note: ruckig rejected the move: its peer row is left out")
+        return None
+    number = 2_000 if quick else 20_000
+    peer = per_call_ns(lambda: otg.calculate(inp, traj), number)
+    ours = per_call_ns(lambda: _core.TimeOptimalTrajectory(TRAJ["distance"], TRAJ["inertia"], TRAJ["u_max"],
+                                                           gamma=TRAJ["gamma"], dt=1e-3), number)
+    core = _core.TimeOptimalTrajectory(TRAJ["distance"], TRAJ["inertia"], TRAJ["u_max"], gamma=TRAJ["gamma"], dt=1e-3)
+    return {"name": "ruckig", "ours": "time_optimal_trajectory", "peer_ns": peer, "ours_ns": ours,
+            "unit": "ns per plan", "peer_duration": traj.duration, "ours_duration": core.duration}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", metavar="FILE", help="write the results as JSON")
@@ -122,36 +186,45 @@ def main(argv: list[str] | None = None) -> int:
     build = Path(args.build) if args.build else Path(tempfile.mkdtemp(prefix="flexctl-bench-"))
     nat = native(build, 200 if args.quick else 2000)
     rows, peers = [], []
-    entry, peer = shaper_entry(gen, args.quick)
-    rows.append(entry)
-    peers.append(peer)
+    for name in SHAPERS:
+        entry, peer = shaper_entry(gen, name, args.quick)
+        rows.append(entry)
+        if name == "impulse_shaper_zvd":
+            peers.append(peer)  # scipy.signal.lfilter stays the first peer
     rows.append(smcpe_entry(gen, "smcpe_1x4", 1, 4, args.quick))
     rows.append(smcpe_entry(gen, "smcpe_3x2", 3, 2, args.quick))
     rows.append(trajectory_entry(args.quick))
-    results = []
-    for r in rows:
-        nr = nat.get(r["name"], {})
-        results.append({"name": r["name"], "native_ns": nr.get("native_ns"), "native_worst_ns": nr.get("native_worst_ns"),
-                        "instructions": nr.get("instructions"), "python_ns": r["python_ns"],
-                        "batch_ns": r["batch_ns"], "reference_ns": r["reference_ns"], "sizeof": nr.get("sizeof")})
+    rk = ruckig_peer(args.quick)
+    if rk is not None:
+        peers.append(rk)
+
+    def row(name: str, nr: dict, r: dict | None) -> dict:
+        r = r or {}
+        return {"name": name, "native_ns": nr.get("native_ns"), "native_worst_ns": nr.get("native_worst_ns"),
+                "instructions": nr.get("instructions"), "mispredicts": nr.get("mispredicts"),
+                "batch_instructions": nr.get("batch_instructions"), "python_ns": r.get("python_ns"),
+                "batch_ns": r.get("batch_ns"), "reference_ns": r.get("reference_ns"), "sizeof": nr.get("sizeof")}
+
+    results = [row(r["name"], nat.get(r["name"], {}), r) for r in rows]
     for name, nr in nat.items():  # native-only entries (no binding/reference row above)
         if name not in {r["name"] for r in results}:
-            results.append({"name": name, "native_ns": nr.get("native_ns"), "native_worst_ns": nr.get("native_worst_ns"),
-                            "instructions": nr.get("instructions"), "python_ns": None, "batch_ns": None,
-                            "reference_ns": None, "sizeof": nr.get("sizeof")})
+            results.append(row(name, nr, None))
     machine = {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
                "python": platform.python_version(), "numpy": np.__version__, "cpus": os.cpu_count()}
     report = {"machine": machine, "results": results, "peers": peers}
 
     fmt = lambda v, p=1: "-" if v is None else f"{v:.{p}f}"  # noqa: E731
-    print(f"{'controller':22s} {'native ns':>10s} {'worst ns':>9s} {'instr':>7s} {'_core 1x ns':>11s} "
-          f"{'batch ns':>9s} {'ref ns':>9s} {'sizeof':>7s}")
+    print(f"{'controller':24s} {'native ns':>10s} {'worst ns':>9s} {'instr':>7s} {'mispred':>8s} {'batch instr':>11s} "
+          f"{'_core 1x ns':>11s} {'batch ns':>9s} {'ref ns':>9s} {'sizeof':>7s}")
     for r in results:
-        print(f"{r['name']:22s} {fmt(r['native_ns']):>10s} {fmt(r['native_worst_ns']):>9s} "
-              f"{fmt(r['instructions'], 0):>7s} {fmt(r['python_ns']):>11s} {fmt(r['batch_ns']):>9s} "
-              f"{fmt(r['reference_ns']):>9s} {r['sizeof'] or '-':>7}")
+        print(f"{r['name']:24s} {fmt(r['native_ns']):>10s} {fmt(r['native_worst_ns']):>9s} "
+              f"{fmt(r['instructions'], 1):>7s} {fmt(r['mispredicts'], 4):>8s} {fmt(r['batch_instructions'], 1):>11s} "
+              f"{fmt(r['python_ns']):>11s} {fmt(r['batch_ns']):>9s} {fmt(r['reference_ns']):>9s} {r['sizeof'] or '-':>7}")
     for p in peers:
-        print(f"peer {p['name']} vs {p['ours']}: {p['peer_ns']:.1f} ns/sample vs ours {p['ours_ns']:.1f} ns/sample")
+        unit = p.get("unit", "ns/sample")
+        extra = (f" (durations {p['peer_duration']:.6g} s vs {p['ours_duration']:.6g} s)"
+                 if "peer_duration" in p else "")
+        print(f"peer {p['name']} vs {p['ours']}: {p['peer_ns']:.1f} {unit} vs ours {p['ours_ns']:.1f} {unit}{extra}")
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=2))
     return 0

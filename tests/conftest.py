@@ -30,3 +30,10 @@ def cpp_build(tmp_path_factory) -> Path:
     except subprocess.CalledProcessError as exc:
         pytest.fail(f"C++ build failed:\n{exc.output[-6000:]}")
     return build
+
+
+@pytest.fixture(scope="session")
+def cpp_test_run(cpp_build) -> subprocess.CompletedProcess:
+    """The C++ test binary, run once per session (its output is read by several tests)."""
+    return subprocess.run([str(cpp_build / "tests" / "flexctl_tests")], stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True, timeout=900)

@@ -1,19 +1,14 @@
-"""The command line and the demos' published numbers."""
+"""The command line and the demos' published numbers (each demo runs once per session: tests/_demo_cache.py)."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
+import _demo_cache
+from _demo_cache import cli
 from flexctl import demos
-
-
-def cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "flexctl", *args], stdout=subprocess.PIPE,
-                          stderr=subprocess.PIPE, text=True, timeout=900)
 
 
 def test_list_names_every_demo():
@@ -24,19 +19,49 @@ def test_list_names_every_demo():
     assert "shaping" in listed
 
 
+def test_list_json_maps_names_to_summaries():
+    out = cli("demo", "--list", "--json")
+    assert out.returncode == 0, out.stderr
+    listed = json.loads(out.stdout)
+    assert list(listed) == demos.names()
+    assert all(listed[n] == demos.load(n).SUMMARY for n in listed)
+
+
 def test_unknown_demo_is_an_error():
     out = cli("demo", "nonsense")
-    assert out.returncode != 0 and "unknown demo" in out.stderr
+    assert out.returncode == 2 and "unknown demo" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
 
 
-@pytest.fixture(scope="module")
-def shaping_metrics():
-    out = cli("demo", "shaping", "--json")
+@pytest.mark.parametrize("plot, why", [
+    ("{tmp}/missing/dir/out.png", "does not exist"),
+    ("{tmp}/out.notaformat", "unsupported file type"),
+    ("{tmp}/out.PNGX", "unsupported file type"),
+    ("", "empty"),
+    ("   ", "empty"),
+    ("{tmp}", "is a directory"),
+])
+def test_bad_plot_target_fails_before_the_demo_runs(tmp_path, plot, why):
+    # 'two-mass' takes about a minute: a quick failure proves the check comes before the run
+    out = cli("demo", "two-mass", "--plot", plot.format(tmp=tmp_path), "--json", timeout=30)
+    assert out.returncode == 2, out.stderr
+    assert out.stdout == ""
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and why in lines[0], out.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_plot_without_extension_reports_the_file_written(tmp_path):
+    out = cli("demo", "shaping", "--plot", str(tmp_path / "noext"))
     assert out.returncode == 0, out.stderr
-    return json.loads(out.stdout)  # stdout is exactly one JSON object
+    written = tmp_path / "noext.png"
+    assert [p.name for p in tmp_path.iterdir()] == ["noext.png"]
+    assert out.stdout.strip().splitlines()[-1] == f"plot written to {written}"
+    assert written.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_shaping_demo_numbers(shaping_metrics):
+def test_shaping_demo_numbers():
+    shaping_metrics = _demo_cache.metrics("shaping")
     cases = {(c["shaper"], c["stiffness_ratio"]): c for c in shaping_metrics["cases"]}
     assert set(s for s, _ in cases) == {"none", "zv", "zvd", "zvdd", "ei"}
     assert set(r for _, r in cases) == {0.8, 1.0, 1.2}
@@ -56,10 +81,8 @@ def test_shaping_demo_numbers(shaping_metrics):
     assert durations["ei"] == pytest.approx(durations["zvd"], rel=1e-9)  # both one damped period
 
 
-def test_plot_written(tmp_path):
-    png = tmp_path / "shaping.png"
-    out = cli("demo", "shaping", "--plot", str(png), "--json")
-    assert out.returncode == 0, out.stderr
-    json.loads(out.stdout)
+@pytest.mark.parametrize("name", demos.names())
+def test_plot_written(name):
+    png = _demo_cache.plot(name)
     assert png.stat().st_size > 10_000
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

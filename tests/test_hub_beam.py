@@ -1,4 +1,4 @@
-"""Rotating hub-beam plant (seed 000 App. A/B; ALGORITHMS.md sec. 8)."""
+"""Rotating hub-beam plant (Jalili & Olgac 1998, Appendices A/B)."""
 
 from __future__ import annotations
 
@@ -386,3 +386,15 @@ def test_immutable(plant):
     with pytest.raises(ValueError):
         plant.b[0] = 1.0
     assert plant.n_states == 8
+
+
+@pytest.mark.parametrize("kw, name", [(dict(L=1e300), "L"), (dict(rho=5e-324), "rho"), (dict(r0=2.0**70), "r0"),
+                                      (dict(L=1e-100), "L"), (dict(I_hub=1e308, I_beam_table=1e308), "I_")])
+def test_parameters_with_non_finite_modal_data_are_rejected(kw, name):
+    with pytest.raises(ValueError, match="^" + name):
+        HubBeam(**kw)
+
+
+def test_discretize_with_non_finite_result_names_dt():
+    with pytest.raises(ValueError, match="^dt:"):
+        HubBeam().discretize(1e100)

@@ -1,4 +1,6 @@
-"""flexctl._core.ImpulseShaper (C++) against flexctl.reference.ImpulseShaper (eq. 7 directly)."""
+"""flexctl._core.ImpulseShaper (C++) against flexctl.reference.ImpulseShaper (Jalili & Olgac 1998 eq. 7 directly).
+
+Invalid configurations, fault semantics and determinism are contract tests (test_contract.py)."""
 
 from __future__ import annotations
 
@@ -9,7 +11,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from flexctl import _core, reference, shaping, testing
+from flexctl import _core, reference, shaping
+from flexctl import _testing as testing
 
 IMPLS = [_core.ImpulseShaper, reference.ImpulseShaper]
 
@@ -108,41 +111,11 @@ def test_capacity_real_use_and_too_long():
             impl(shaping.zvdd(2 * math.pi * 0.01), 1e-3)
 
 
-BAD = [
-    ((shaping.zv(1.0), 0.0), {}, "dt"),
-    ((shaping.zv(1.0), -1e-3), {}, "dt"),
-    ((shaping.zv(1.0), float("nan")), {}, "dt"),
-    ((shaping.zv(1.0), 1e-3), {"rounding": "floor"}, "rounding"),
-    (([1.0, -1.0], [0.0, 0.1], 1e-3), {}, "amplitudes"),
-    (([1.0, float("nan")], [0.0, 0.1], 1e-3), {}, "amplitudes"),
-    (([1.0, 1.0], [0.1, 0.0], 1e-3), {}, "times"),
-    (([1.0, 1.0], [0.0, -0.1], 1e-3), {}, "times"),
-    (([1.0, 1.0], [0.0], 1e-3), {}, "times"),
-    (([1.0], [0.0], 1e-3), {"y_min": 1.0, "y_max": 0.0}, "y_min"),
-]
-
-
-@pytest.mark.parametrize("impl", IMPLS, ids=["core", "reference"])
-@pytest.mark.parametrize("args,kwargs,param", BAD)
-def test_bad_input_names_parameter(impl, args, kwargs, param):
-    with pytest.raises(ValueError, match=rf"^{param}"):
-        impl(*args, **kwargs)
-
-
 def test_type_errors():
     with pytest.raises(TypeError):
         _core.ImpulseShaper(object(), 1e-3)
     with pytest.raises(TypeError):
         _core.ImpulseShaper("ab", [0.0, 1.0], 1e-3)
-
-
-def test_deterministic_bitwise():
-    gen = testing.rng(7)
-    s = testing.random_shaper(gen)
-    x = testing.random_signal(gen, 5000)
-    a = _core.ImpulseShaper(s, 1e-3).run(x)
-    b = _core.ImpulseShaper(s, 1e-3).run(x)
-    assert a.tobytes() == b.tobytes()
 
 
 def test_positional_and_keyword_forms_agree():

@@ -1,20 +1,19 @@
-"""Seed 000's reproduction claims, asserted on the demos' published numbers.
+"""Jalili & Olgac (1998)'s reproduction claims, asserted on the demos' published numbers.
 
-Each demo runs once through the command line with ``--json`` (module-scoped fixtures), so the JSON path is what
-is tested; the tolerances are tight enough that a wrong plant, controller or metric fails them.
+Each demo runs once per session through the command line with ``--json --plot`` (tests/_demo_cache.py, shared
+with test_demos.py), so the JSON path is what is tested; the tolerances are tight enough that a wrong plant,
+controller or metric fails them.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from flexctl import shaping, sweep
+import _demo_cache
+from flexctl import shaping
 from flexctl.demos import hub_beam as hb_demo
 from flexctl.demos import two_mass as tm_demo
 from flexctl.plants import TwoMass
@@ -22,21 +21,14 @@ from flexctl.plants import TwoMass
 K_FIG9 = (0.4, 0.7, 1.0, 3.5)
 
 
-def cli_json(name: str) -> dict:
-    out = subprocess.run([sys.executable, "-m", "flexctl", "demo", name, "--json"], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr
-    return json.loads(out.stdout)  # stdout must be exactly one JSON object (no progress bar on it)
-
-
 @pytest.fixture(scope="module")
 def two_mass():
-    return cli_json("two-mass")
+    return _demo_cache.metrics("two-mass")
 
 
 @pytest.fixture(scope="module")
 def hub_beam():
-    return cli_json("hub-beam")
+    return _demo_cache.metrics("hub-beam")
 
 
 def _tm_cases(metrics):
@@ -75,7 +67,7 @@ def test_measure_uses_the_nominal_stiffness_and_keeps_the_input_gain_nominal(k_t
         p.measure(x, 0.0)
 
 
-# ----------------------------------------------------------------------------------- two-mass, seed Fig. 9
+# ----------------------------------------------------------------------------------- two-mass, Fig. 9
 
 
 def test_two_mass_cases_are_complete(two_mass):
@@ -114,8 +106,8 @@ def test_to_control_is_free_of_the_shaper_jumps(two_mass):
         assert np.min(np.abs(times - si["max_du_time"])) <= 2e-3
 
 
-def test_bang_bang_to_jumps_at_the_switch_as_the_seed_says(two_mass):
-    # seed sec. 4.2.4: TO-SMCPE's control jumps at t_s/2 and t_s because eq. 29 uses xd''; this is why the
+def test_bang_bang_to_jumps_at_the_switch_as_the_paper_says(two_mass):
+    # Jalili & Olgac (1998), sec. 4.2.4: TO-SMCPE's control jumps at t_s/2 and t_s because eq. 29 uses xd''; this is why the
     # demo's primary TO profile is jerk-limited
     ts = tm_demo.trajectory("bang-bang").duration
     for k in K_FIG9:
@@ -135,7 +127,7 @@ def test_to_and_si_settle_in_about_the_same_time(two_mass):
 def test_stable_range_is_wider_than_h_infinity(two_mass, method):
     s = two_mass["sweep"][method]
     lo, hi = s["stable_range"]
-    assert lo <= 0.4 and hi >= 3.5  # contains the seed's Fig. 9 cases
+    assert lo <= 0.4 and hi >= 3.5  # contains the paper's Fig. 9 cases
     assert lo < 0.44 and hi > 3.27 and (hi - lo) > (3.27 - 0.44)
     assert 0.25 < lo < 0.35 and 8.0 < hi < 16.0  # where the demo's tuning puts the ends (see its docstring)
     assert not s["open_low"] and not s["open_high"]
@@ -150,17 +142,17 @@ def test_stable_range_is_wider_than_h_infinity(two_mass, method):
 def test_sweep_failure_modes_match_the_derivation():
     # low end: bounded and converging, only too slow for 40 s; high end: a limit cycle at the actuator limits
     _, slow, _, faulted = tm_demo.simulate("TO-SMCPE", 0.1)
-    assert not faulted and not sweep.is_stable(slow, tm_demo.DT)
+    assert not faulted and not tm_demo.is_stable(slow, tm_demo.DT)
     assert np.max(np.abs(slow[:, :2])) < 2.0
     _, slow_long, _, _ = tm_demo.simulate("TO-SMCPE", 0.1, t_end=120.0)
-    assert sweep.tail_error(slow_long[:, 1], tm_demo.DT) < sweep.TOLERANCE
+    assert tm_demo.tail_error(slow_long[:, 1], tm_demo.DT) < tm_demo.TOLERANCE
     _, stiff, u, _ = tm_demo.simulate("TO-SMCPE", 20.0)
-    assert not sweep.is_stable(stiff, tm_demo.DT)
+    assert not tm_demo.is_stable(stiff, tm_demo.DT)
     assert np.mean(np.abs(u[-10000:]) > 0.999) > 0.5
 
 
 def test_stiffness_sweep_on_a_coarse_grid(capsys):
-    r = sweep.stiffness_sweep("SI-SMCPE", [0.15, 0.4, 1.0, 3.5, 20.0], refine=False, progress=True)
+    r = tm_demo.stiffness_sweep("SI-SMCPE", [0.15, 0.4, 1.0, 3.5, 20.0], refine=False, progress=True)
     assert r["stable"] == [False, True, True, True, False]
     assert r["stable_range"] == [0.4, 3.5]
     assert r["brackets"] == {"low": [0.15, 0.4], "high": [3.5, 20.0]}
@@ -168,32 +160,32 @@ def test_stiffness_sweep_on_a_coarse_grid(capsys):
     out, err = capsys.readouterr()
     assert out == "" and "stiffness sweep SI-SMCPE" in err and "5/" in err  # progress on stderr only
     with pytest.raises(ValueError, match="method"):
-        sweep.stiffness_sweep("H-infinity", [0.5, 1.0])
+        tm_demo.stiffness_sweep("H-infinity", [0.5, 1.0])
     with pytest.raises(ValueError, match="k_values"):
-        sweep.stiffness_sweep("TO-SMCPE", [1.0, 0.5])
+        tm_demo.stiffness_sweep("TO-SMCPE", [1.0, 0.5])
     with pytest.raises(ValueError, match="k_values"):
-        sweep.stiffness_sweep("TO-SMCPE", [20.0, 30.0], refine=False)  # nothing stable near nominal
+        tm_demo.stiffness_sweep("TO-SMCPE", [20.0, 30.0], refine=False)  # nothing stable near nominal
 
 
 def test_stability_definition_edges():
     x = np.zeros((3001, 4))
     x[:, 1] = 1.0
-    assert sweep.is_stable(x, 1e-3)
-    assert not sweep.is_stable(x, 1e-3, faulted=True)
+    assert tm_demo.is_stable(x, 1e-3)
+    assert not tm_demo.is_stable(x, 1e-3, faulted=True)
     y = x.copy()
-    y[-1500, 1] = 1.0 + 2 * sweep.TOLERANCE  # inside the final 2 s: not converged
-    assert not sweep.is_stable(y, 1e-3)
+    y[-1500, 1] = 1.0 + 2 * tm_demo.TOLERANCE  # inside the final 2 s: not converged
+    assert not tm_demo.is_stable(y, 1e-3)
     y = x.copy()
-    y[0, 1] = 1.0 + 2 * sweep.TOLERANCE  # before the final 2 s: irrelevant
-    assert sweep.is_stable(y, 1e-3)
+    y[0, 1] = 1.0 + 2 * tm_demo.TOLERANCE  # before the final 2 s: irrelevant
+    assert tm_demo.is_stable(y, 1e-3)
     y = x.copy()
-    y[10, 0] = sweep.BOUND * 1.01
-    assert not sweep.is_stable(y, 1e-3)
+    y[10, 0] = tm_demo.BOUND * 1.01
+    assert not tm_demo.is_stable(y, 1e-3)
     y[10, 0] = math.nan
-    assert not sweep.is_stable(y, 1e-3)
+    assert not tm_demo.is_stable(y, 1e-3)
 
 
-# ----------------------------------------------------------------------------------- hub-beam, seed Figs. 4-5
+# ----------------------------------------------------------------------------------- hub-beam, Figs. 4-5
 
 
 def _hb_to(metrics):
@@ -212,7 +204,8 @@ def test_hub_beam_cases_are_complete(hub_beam):
 
 def test_hub_beam_to_matches_the_prototype_figures(hub_beam):
     to = _hb_to(hub_beam)
-    # ALGORITHMS.md sec. 8: overshoot 0.38 / 0.14 / 0.01 %, residual ~1070 / 490 / 42 mm for gamma 1 / 10 / 100
+    # the demo's published prototype numbers (Fig. 4 set-up): overshoot 0.38 / 0.14 / 0.01 %, residual
+    # ~1070 / 490 / 42 mm for gamma 1 / 10 / 100
     for gamma, overshoot_pct, tol_pct, residual_mm in ((1.0, 0.38, 0.03, 1070), (10.0, 0.14, 0.02, 490),
                                                        (100.0, 0.01, 0.005, 42)):
         c = to[gamma]
@@ -229,7 +222,7 @@ def test_hub_beam_overshoot_torque_and_vibration_fall_with_gamma(hub_beam):
     to = _hb_to(hub_beam)
     assert to[1.0]["overshoot"] > to[10.0]["overshoot"] > to[100.0]["overshoot"]
     assert to[1.0]["peak_torque"] > to[10.0]["peak_torque"] > to[100.0]["peak_torque"]
-    # seed Fig. 4: gamma = 100 is the best of the four in overshoot, control effort and beam vibration
+    # Jalili & Olgac (1998), Fig. 4: gamma = 100 is the best of the four in overshoot, control effort and beam vibration
     for key in ("overshoot", "peak_torque", "residual_tip_vibration", "max_du"):
         assert to[100.0][key] < 0.25 * min(to[g][key] for g in (0.0, 1.0, 10.0)), key
     # time-optimal gamma = 1 saturates the actuator; TO's largest jump is ~2 M / gamma (the jump of xd'')
@@ -249,7 +242,7 @@ def test_hub_beam_gamma_1_is_beyond_the_model(hub_beam):
 def test_hub_beam_to_beats_si(hub_beam):
     to = _hb_to(hub_beam)[hb_demo.GAMMA_VS_SI]
     si = _hb_si(hub_beam)["linear-modes"]
-    # seed Fig. 5 / conclusions: the SI torque jumps at each impulse, TO's does not; TO leaves less vibration
+    # Jalili & Olgac (1998), Fig. 5 / conclusions: the SI torque jumps at each impulse, TO's does not; TO leaves less vibration
     assert to["max_du"] < si["max_du"] / 3
     assert to["residual_tip_vibration"] < si["residual_tip_vibration"] / 3
     assert to["peak_torque"] < si["peak_torque"] / 3
@@ -265,11 +258,9 @@ def test_hub_beam_to_beats_si(hub_beam):
 # ----------------------------------------------------------------------------------- plots
 
 
-@pytest.mark.parametrize("demo, fixture", [(tm_demo, "two_mass"), (hb_demo, "hub_beam")])
-def test_plots_are_written(demo, fixture, request, tmp_path):
-    import matplotlib  # noqa: F401  (in the test extra)
-    png = tmp_path / f"{demo.NAME}.png"
-    demo.plot(request.getfixturevalue(fixture), str(png))
+@pytest.mark.parametrize("name", ["two-mass", "hub-beam"])
+def test_plots_are_written(name):
+    png = _demo_cache.plot(name)  # written by the same (only) run of the demo
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
 
 

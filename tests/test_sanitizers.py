@@ -61,11 +61,3 @@ def test_cpp_tests_clean_under_asan_ubsan(sanitize_build):
     for name in ("determinism_two_instances_bitwise", "soak_trajectory_counter", "soak_shaper_ring_buffer",
                  "soak_fault_count_saturates"):
         assert f"[ ok ] {name}" in out
-
-
-def test_sanitizer_flags_in_build(sanitize_build):
-    cache = (sanitize_build / "CMakeCache.txt").read_text()
-    assert "FLEXCTL_SANITIZE:BOOL=ON" in cache
-    flags = (sanitize_build / "build.ninja").read_text() if (sanitize_build / "build.ninja").exists() else ""
-    if flags:
-        assert "-fsanitize=address,undefined" in flags

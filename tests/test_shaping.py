@@ -1,4 +1,5 @@
-"""Shaper design: closed forms, seed 003's ZV^n equivalence, residual-vibration properties, bad input."""
+"""Shaper design: closed forms, Singh & Vadali (1993)'s ZV^n equivalence, residual vibration, bad input; and the
+contract of the reference ImpulseShaper (storable bound, limits, field names)."""
 
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ def test_zv_closed_form():
 @pytest.mark.parametrize("n", range(1, 7))
 @pytest.mark.parametrize("zeta", [0.0, 0.05, 0.4])
 def test_zv_n_is_convolution_of_n_zv(n, zeta):
-    """Seed 003: a PPMD controller with n delays ((1 + K e^{-s dT})/(1 + K))^n is the (n+1)-impulse ZV^n."""
+    """Singh & Vadali (1993): a PPMD controller with n delays ((1 + K e^{-s dT})/(1 + K))^n is the (n+1)-impulse ZV^n."""
     direct = shaping.zv_n(2.5, zeta, n)
     conv = shaping.convolve(*[shaping.zv(2.5, zeta)] * n)
     assert len(direct) == len(conv) == n + 1
@@ -211,3 +212,88 @@ def test_ei_either_meets_its_definition_or_names_the_parameter(zeta, vtol, humps
     else:
         assert at_wn < 1e-9
     assert np.all(s.amplitudes > 0) and s.amplitudes.sum() == pytest.approx(1.0)
+
+
+# -- the reference ImpulseShaper's configuration contract and storable bound -------------------------------------
+from flexctl.reference import ImpulseShaper as RefShaper  # noqa: E402
+
+SHAPER_GOOD = dict(amplitudes=[1.0, 1.0], times=[0.0, 0.1], dt=1e-3)
+
+
+@pytest.mark.parametrize("name,over", [
+    ("amplitudes", dict(amplitudes=[1e308, 1e308])),  # the sum overflows
+    ("amplitudes", dict(amplitudes=[1.0, math.nan])),
+    ("amplitudes", dict(amplitudes=[1.0, -1.0])),
+    ("amplitudes", dict(amplitudes=[], times=[])),
+    ("times", dict(times=[0.0, -0.1])),
+    ("times", dict(times=[0.1, 0.0])),
+    ("times", dict(times=[0.0])),
+    ("times", dict(times=[0.0, 100.0])),  # too long for the history
+    ("times", dict(dt=5e-324)),  # t_i / dt overflows
+    ("count", dict(amplitudes=np.ones(129), times=np.zeros(129))),  # the core's 128 impulses
+    ("dt", dict(dt=0.0)),
+    ("dt", dict(dt=math.inf)),
+    ("rounding", dict(rounding="floor")),
+    ("y_min", dict(y_min=1.0, y_max=0.0)),
+    ("y_min", dict(y_min=math.nan)),
+    ("y_max", dict(y_max=math.nan)),
+    ("y_min", dict(y_min=[0.0, 1.0])),  # an array is not a limit
+    ("y_max", dict(y_max=np.array([1.0]))),
+])
+def test_reference_shaper_rejections_start_with_the_field(name, over):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning from summing 1e308 + 1e308
+        with pytest.raises(ValueError, match="^" + name + ":"):
+            RefShaper(**dict(SHAPER_GOOD, **over))
+
+
+@pytest.mark.parametrize("name", ["y_min", "y_max"])
+@pytest.mark.parametrize("junk", [None, "abc", True])
+def test_reference_shaper_limits_must_be_real_numbers(name, junk):
+    with pytest.raises(TypeError, match="^" + name):
+        RefShaper(**dict(SHAPER_GOOD, **{name: junk}))
+
+
+def test_reference_shaper_infinite_limits_are_fine():
+    s = RefShaper(**dict(SHAPER_GOOD, y_min=-math.inf, y_max=math.inf))
+    assert s.step(1.0) == 0.5
+
+
+def test_reference_shaper_storable_bound():
+    s = RefShaper(**SHAPER_GOOD)
+    x_bound = 2.0**1022  # S = sum |w| = 1 = 0.5 * 2^1 -> X = 2^(1023 - 1)
+    assert s.input_bound == x_bound
+    assert s.step(x_bound) == 0.5 * x_bound and not s.fault
+    held = s.step(np.nextafter(x_bound, math.inf))  # finite but not storable: a fault
+    assert held == 0.5 * x_bound and s.fault and s.fault_count == 1
+    # the last accepted input was stored in its place: the delayed tap later reads x_bound, no overflow
+    ys = s.run(np.full(200, -x_bound))
+    assert np.all(np.isfinite(ys)) and not s.fault
+    # cancelling weights: S = 3 (1.5 = 0.75 * 2^2) -> X = 2^1021
+    c = RefShaper([2.0, -1.0], [0.0, 0.1], 1e-3)
+    assert c.input_bound == 2.0**1021
+    c.step(2.0**1021)
+    assert not c.fault
+    c.step(1.5 * 2.0**1021)
+    assert c.fault
+
+
+def test_reference_shaper_reset_with_unstorable_x0():
+    s = RefShaper(**SHAPER_GOOD)
+    s.reset(1e308)
+    assert s.fault and s.fault_count == 1
+    assert s.step(0.0) == 0.0 and not s.fault  # the history is 0
+    s.reset(math.nan)
+    assert s.fault
+    s.reset(2.0)
+    assert not s.fault and s.step(2.0) == 2.0
+
+
+def test_reference_shaper_fault_count_saturates():
+    s = RefShaper(**SHAPER_GOOD)
+    s.fault_count = 2**32 - 2
+    s.step(math.nan)
+    s.step(math.inf)
+    assert s.fault_count == 2**32 - 1

@@ -1,4 +1,6 @@
-"""flexctl._core.Smcpe (C++) against flexctl.reference.Smcpe (written from ALGORITHMS.md section 1)."""
+"""flexctl._core.Smcpe (C++) against flexctl.reference.Smcpe (written from Jalili & Olgac 1998, eq. 8-15).
+
+Invalid configurations, fault semantics and determinism are contract tests (test_contract.py)."""
 
 from __future__ import annotations
 
@@ -7,7 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from flexctl import _core, reference, testing
+from flexctl import _core, reference
+from flexctl import _testing as testing
 
 IMPLS = [_core.Smcpe, reference.Smcpe]
 SHAPES = [(1, 1), (1, 2), (1, 3), (1, 4), (2, 2), (2, 3), (3, 2), (3, 4)]
@@ -133,23 +136,6 @@ def test_set_input_matrix_state_dependent():
 
 
 GOOD = dict(dt=1e-3, surface=[1.0, 3.0, 3.0], P=1.0, k=0.5, eps=0.1, B=1.0, u_min=-1.0, u_max=1.0)
-BAD = [
-    ("dt", 0.0), ("dt", -1e-3), ("dt", float("nan")),
-    ("surface", [1.0, -3.0, 3.0]), ("surface", [10.0, 1.0, 1.0]), ("surface", [1.0, float("nan"), 3.0]),
-    ("surface", [[1.0, 3.0, 3.0], [1.0, 3.0, 3.0]]),
-    ("P", -1.0), ("P", float("inf")), ("k", -0.1), ("k", [1.0, 2.0]), ("eps", 0.0), ("eps", -1.0),
-    ("B", 0.0), ("B", float("nan")), ("B", [[1.0, 2.0], [2.0, 4.0]]), ("u_min", 1.0), ("u_max", float("nan")),
-]
-
-
-@pytest.mark.parametrize("impl", IMPLS, ids=["core", "reference"])
-@pytest.mark.parametrize("param,value", BAD)
-def test_bad_config_names_parameter(impl, param, value):
-    args = dict(GOOD, **{param: value})
-    if param == "B" and np.ndim(value) == 2:
-        args["surface"] = [[1.0, 3.0, 3.0]] * 2
-    with pytest.raises(ValueError, match=rf"^{param}|^u_min/u_max|^u_min|^u_max"):
-        impl(**args)
 
 
 @pytest.mark.parametrize("impl", IMPLS, ids=["core", "reference"])
@@ -161,13 +147,6 @@ def test_bad_shapes(impl):
         c.step(np.zeros(4), np.zeros(4))
     with pytest.raises(ValueError, match="^X"):
         c.run(np.zeros((10, 3)), np.zeros((10, 5)))
-
-
-def test_deterministic_bitwise():
-    gen = testing.rng(5)
-    cfg = random_config(gen, 3, 2)
-    X, XD = random_inputs(gen, 5000, 3, 2, faults=True)
-    assert _core.Smcpe(**cfg).run(X, XD).tobytes() == _core.Smcpe(**cfg).run(X, XD).tobytes()
 
 
 def test_overflow_of_finite_inputs_is_the_same_fault_in_both():

@@ -1,4 +1,4 @@
-"""flexctl.reference.Smcpe against hand-computed values of the law (ALGORITHMS.md section 1, seed 000 eq. 9-15).
+"""flexctl.reference.Smcpe against hand-computed values of the law (Jalili & Olgac 1998, eq. 9-15).
 
 The numbers below were worked out on paper from the equations, not by running either implementation.
 """
@@ -157,13 +157,17 @@ def test_non_finite_result_is_a_fault():
     np.testing.assert_array_equal(held, u1)
     assert c.fault and c.fault_count == 1
     assert c.s[0] == pytest.approx(0.4)
-    # a backward difference that overflows while the rest of the law does not:
-    # (1e306 - (-1e306)) / 0.01 = 2e308 = inf, -P s = 3e306 is finite
+    # the storable bound: dt = 0.01, ||B^-1|| = 0.25 -> Lx = largest power of two <= DBL_MAX / 800 = 2^1014
+    lx = 2.0**1014
+    assert c.storable_bound == lx
     c.reset()
-    c.step([0.0, -1e306], [0.0, 0.0, 0.0])
+    c.step([0.0, -lx], [0.0, 0.0, 0.0])
     assert not c.fault
-    c.step([0.0, 1e306], [0.0, 0.0, 0.0])
-    assert c.fault and c.fault_count == 1
+    c.step([0.0, lx], [0.0, 0.0, 0.0])  # (2 Lx) / dt = 3.5e307: finite, so no fault
+    assert not c.fault
+    held = c.u
+    np.testing.assert_array_equal(c.step([0.0, np.nextafter(lx, math.inf)], [0.0, 0.0, 0.0]), held)
+    assert c.fault and c.fault_count == 1  # beyond Lx: not storable, whatever the rest of the law gives
 
 
 # -- sliding-surface validation -------------------------------------------------------------------------------------
@@ -365,3 +369,109 @@ def test_estimator_loop_stable_inside_0_2_and_not_outside():
         assert np.max(np.abs(np.diff(u[-500:]))) < 0.5, ratio  # no chatter
     u, e = closed_loop(2.5, 1.0)
     assert np.max(np.abs(np.diff(u[-500:]))) > 10.0  # the estimator loop oscillates sample to sample
+
+
+# -- the contract of SPEC.md: rest value, increment form, storable bound, configuration checks ----------------------
+def test_rest_value_is_clamped_into_the_limits():
+    # reset() holds u = clip(0, u_min, u_max); a fault before the first good step returns it
+    c = second_order(u_min=0.5, u_max=2.0)
+    np.testing.assert_array_equal(c.u, [0.5])
+    np.testing.assert_array_equal(c.step([math.nan, 0.0], [0.0, 0.0, 1.0]), [0.5])
+    assert c.fault
+    d = second_order(u_min=-3.0, u_max=-1.0)
+    np.testing.assert_array_equal(d.u, [-1.0])
+    d.step([0.3, -0.2], [0.0, 0.0, 1.0])
+    d.reset()
+    np.testing.assert_array_equal(d.u, [-1.0])
+
+
+def test_increment_form_reuses_the_estimator_pair_after_a_fault():
+    # u(t) = clip(u(t - dt) + B^-1 [w - xhat]); after a fault: clip(u_e + B^-1 [w - xhat_e])
+    c = second_order(u_min=-1.0, u_max=1.0)
+    c.step([0.3, -0.2], [0.0, 0.0, 1.0])  # u = -0.075
+    c.step([0.31, -0.1], [0.0, 0.0, 1.0])  # clipped to -1; xhat_e = 10, u_e = -0.075
+    c.step([math.inf, 0.0], [0.0, 0.0, 1.0])  # fault: nothing committed
+    # e = (0, 0): w = x_d'' = 10.3 -> u_e + (10.3 - 10) / 4 = -0.075 + 0.075 = 0
+    assert c.step([0.0, 0.0], [0.0, 0.0, 10.3])[0] == pytest.approx(0.0, abs=1e-12)
+    assert c.perturbation[0] == pytest.approx(10.3, rel=1e-12)
+
+
+def test_fault_count_saturates():
+    c = second_order()
+    c._fault_count = 2**32 - 2
+    c.step([math.nan, 0.0], [0.0, 0.0, 0.0])
+    c.step([math.nan, 0.0], [0.0, 0.0, 0.0])
+    assert c.fault_count == 2**32 - 1
+
+
+@pytest.mark.parametrize("name,bad", [
+    ("dt", dict(dt=5e-324)),  # 1/dt overflows
+    ("dt", dict(dt=math.inf)),
+    ("eps", dict(eps=5e-324)),  # 1/eps overflows
+    ("B", dict(B=5e-324)),  # B^-1 = inv(B/scale)/scale overflows
+    ("B", dict(B=-0.0)),
+    ("B", dict(B=[[1e-300, 0.0], [0.0, 5e-324]], surface=[2.0])),  # B/scale singular
+])
+def test_derived_quantities_must_be_finite(name, bad):
+    kw = dict(GOOD)
+    kw.update(bad)
+    with pytest.raises(ValueError, match="^" + name + ":"):
+        Smcpe(**kw)
+
+
+def test_huge_but_invertible_input_matrix_is_accepted():
+    # the singularity test is made on B/scale, so a huge or tiny well-conditioned B is fine
+    for scale in (1e300, 1e-300):
+        c = Smcpe(1e-3, [2.0], 1.0, 1.0, 0.1, scale * np.array([[1.0, 0.5], [0.5, 1.0]]), -1.0, 1.0)
+        assert c.M == 2 and np.all(np.isfinite(c.config["B"]))
+
+
+def test_checks_are_made_in_the_contract_order():
+    order = ["dt", "surface", "P", "k", "eps", "B", "u_min"]
+    bad = dict(dt=0.0, surface=[-1.0], P=-1.0, k=-1.0, eps=0.0, B=0.0, u_min=2.0)
+    for i, name in enumerate(order):
+        kw = dict(GOOD)
+        kw.update({n: bad[n] for n in order[i:]})
+        with pytest.raises(ValueError, match="^" + name + ":") as exc:
+            Smcpe(**kw)
+        assert exc.value.field == name
+    kw = dict(GOOD, u_max=math.nan)
+    with pytest.raises(ValueError, match="^u_max:"):
+        Smcpe(**kw)
+    kw = dict(GOOD, u_min=math.nan, u_max=math.nan)
+    with pytest.raises(ValueError, match="^u_min:"):
+        Smcpe(**kw)
+
+
+@pytest.mark.parametrize("name,bad,status", [
+    ("dt", 5e-324, "NotFinite"), ("dt", 0.0, "OutOfRange"), ("surface", [-1.0], "NotHurwitz"),
+    ("surface", [math.nan], "NotFinite"), ("P", -1.0, "OutOfRange"), ("eps", 5e-324, "NotFinite"),
+    ("B", 0.0, "Singular"), ("B", 5e-324, "NotFinite"), ("u_min", 1.0, "NotOrdered"), ("u_max", math.inf, "NotFinite"),
+])
+def test_rejections_carry_the_status(name, bad, status):
+    with pytest.raises(ValueError) as exc:
+        Smcpe(**dict(GOOD, **{name: bad}))
+    assert (exc.value.field, exc.value.status) == (name, status)
+
+
+def test_config_is_a_copy_of_the_fields_in_force():
+    c = Smcpe(**GOOD)
+    cfg = c.config
+    assert list(cfg) == ["dt", "surface", "P", "k", "eps", "B", "u_min", "u_max"]
+    assert cfg["dt"] == 1e-3
+    np.testing.assert_array_equal(cfg["surface"], [[2.0]])
+    np.testing.assert_array_equal(cfg["B"], [[1.0]])
+    cfg["P"][0] = 99.0
+    assert c.config["P"][0] == 1.0
+    c.set_input_matrix(2.0)
+    np.testing.assert_array_equal(c.config["B"], [[2.0]])
+    assert c.storable_bound == 2.0**1011  # largest power of two <= DBL_MAX / (8 * 1000)
+
+
+def test_perturbation_keeps_the_input_matrix_it_was_formed_with():
+    c = second_order()
+    c.step([0.3, -0.2], [0.0, 0.0, 1.0])
+    c.step([0.31, -0.1], [0.0, 0.0, 1.0])
+    before = c.perturbation  # 10 - 4 * (-0.075) = 10.3
+    c.set_input_matrix(2.0)
+    np.testing.assert_array_equal(c.perturbation, before)

@@ -1,4 +1,4 @@
-"""Shaped steps on the two-mass plant (seed 000 eq. 27) and the analytic residual-vibration curve."""
+"""Shaped steps on the two-mass plant (Jalili & Olgac 1998, eq. 27) and the analytic residual-vibration curve."""
 
 from __future__ import annotations
 
@@ -107,3 +107,18 @@ def test_discrete_shaper_residual_matches_analytic_on_damped_plant():
     measured = _envelope(x[0], x[1], 1.0, wn * 1.2, zeta) * math.exp(zeta * wn * 1.2 * 10 * dt)
     predicted = float(shaping.residual_vibration(s, wn * 1.2, zeta)) * _envelope(0, 0, 1.0, wn * 1.2, zeta)
     assert measured == pytest.approx(predicted, rel=2e-3)
+
+
+@pytest.mark.parametrize("kw, name", [(dict(m1=5e-324), "m1"), (dict(m2=1e-320), "m2"), (dict(k=1e308), "k"),
+                                      (dict(k=5e-324, m1=1e10), "k")])
+def test_parameters_with_non_finite_matrices_are_rejected(kw, name):
+    with pytest.raises(ValueError, match="^" + name + ":"):
+        TwoMass(**kw)
+
+
+@pytest.mark.parametrize("dt", [1e100, 1e300])
+def test_discretize_with_non_finite_result_names_dt(dt):
+    with pytest.raises(ValueError, match="^dt:"):
+        TwoMass().discretize(dt)
+    ad, bd = TwoMass().discretize(1e-3)
+    assert np.all(np.isfinite(ad)) and np.all(np.isfinite(bd))

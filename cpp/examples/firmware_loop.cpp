@@ -2,10 +2,10 @@
 //
 // One fixed-rate loop (1 kHz; time is the integer sample counter, never an
 // accumulated float) feeds two command paths into the same robust tracker:
-//   TO: TimeOptimalTrajectory -> Smcpe<Scalar,1,4> -> actuator clamp   (seed 000 sec. 4.2.2)
-//   SI: unit step -> ImpulseShaper (ZV * ZVD) -> Smcpe -> clamp         (seed 000 sec. 4.2.3)
-// around the two-mass-spring plant of seed 000 eq. 27 with the true spring
-// k = 0.4, 1, 3.5 (nominal 1; the seed's H-infinity reference design is
+//   TO: TimeOptimalTrajectory -> Smcpe<Scalar,1,4> -> actuator clamp   (Jalili & Olgac 1998, sec. 4.2.2)
+//   SI: unit step -> ImpulseShaper (ZV * ZVD) -> Smcpe -> clamp         (Jalili & Olgac 1998, sec. 4.2.3)
+// around the two-mass-spring plant of Jalili & Olgac (1998), eq. 27, with the true
+// spring k = 0.4, 1, 3.5 (nominal 1; the paper's H-infinity reference design is
 // stable only for 0.44 < k < 3.27, so 0.4 and 3.5 lie outside it).
 //
 // The rules firmware needs hold here as in the library: every object is
@@ -49,14 +49,14 @@ namespace {
 
 constexpr double kDt = 1e-3;                 // 1 kHz
 constexpr std::uint32_t kSteps = 40000;      // 40 s per case
-constexpr double kM1 = 1.0, kM2 = 1.0;       // seed 000 sec. 4.2
+constexpr double kM1 = 1.0, kM2 = 1.0;       // Jalili & Olgac 1998, sec. 4.2
 constexpr double kKNom = 1.0;                // nominal spring: B_nom = k_nom / (m1 m2) = 1
-constexpr Scalar kULim = Scalar(1);          // actuator |u| <= 1 (seed 000 sec. 4.2.2)
+constexpr Scalar kULim = Scalar(1);          // actuator |u| <= 1 (Jalili & Olgac 1998, sec. 4.2.2)
 constexpr double kFinalErrorBound = 1e-3;    // |x2(40 s) - 1| above this counts as diverged
 constexpr int kSubsteps = 4;                 // RK4 sub-steps per sample (h = 0.25 ms, wn h ~ 4e-4)
 
 // ---------------------------------------------------------------------------
-// Plant (seed 000 eq. 27): m1 x1'' + k (x1 - x2) = u, m2 x2'' - k (x1 - x2) = 0,
+// Plant (Jalili & Olgac 1998, eq. 27): m1 x1'' + k (x1 - x2) = u, m2 x2'' - k (x1 - x2) = 0,
 // state [x1, x2, v1, v2], force on body 1, output x2. Simulated in double on
 // both builds: it stands for the physical machine, not for firmware code, and
 // keeping it exact makes the host/target comparison one of the controllers.
@@ -109,8 +109,8 @@ volatile std::uint32_t g_heap_calls = 0;
 
 enum class Path : std::uint8_t { TimeOptimal, Shaped };
 
-// Sliding surface s = e''' + 3 e'' + 3 e' + e = (d/dt + 1)^3 e. The seed
-// (sec. 4.2.1, eq. 29) leaves C1..C3 and k, eps unnumbered in the text we have
+// Sliding surface s = e''' + 3 e'' + 3 e' + e = (d/dt + 1)^3 e. The paper
+// (sec. 4.2.1, eq. 29) leaves C1..C3 and k, eps without numbers
 // (its Fig. 7 only states P = 0 for the constrained runs), so this is our own
 // Hurwitz choice: a triple pole at -1 rad/s, P = 1, k = 0.5, eps = 0.1.
 // With x2'' reconstructed from the nominal k, the sliding dynamics become
@@ -119,7 +119,7 @@ enum class Path : std::uint8_t { TimeOptimal, Shaped };
 Tracker::Config tracker_config() {
   Tracker::Config c;
   c.dt = Scalar(kDt);
-  c.C << Scalar(1), Scalar(3), Scalar(3);  // C_{0,0..2}: coefficients of e, e', e''
+  c.surface << Scalar(1), Scalar(3), Scalar(3);  // C_{0,0..2}: coefficients of e, e', e''
   c.P << Scalar(1);
   c.k << Scalar(0.5);
   c.eps << Scalar(0.1);
@@ -132,9 +132,9 @@ Tracker::Config tracker_config() {
 Trajectory::Config trajectory_config() {
   Trajectory::Config c;
   c.distance = Scalar(1);
-  c.inertia = Scalar(kM1 + kM2);  // rigidized model (m1 + m2) x'' = u (seed 000 eq. 31)
+  c.inertia = Scalar(kM1 + kM2);  // rigidized model (m1 + m2) x'' = u (Jalili & Olgac 1998, eq. 31)
   c.u_max = Scalar(1);
-  c.gamma = Scalar(20);           // inertia scaling (seed 000 eq. 24; gamma = 20 in Fig. 9)
+  c.gamma = Scalar(20);           // inertia scaling (Jalili & Olgac 1998, eq. 24; gamma = 20 in Fig. 9)
   c.dt = Scalar(kDt);
   return c;
 }
@@ -167,12 +167,28 @@ Shaper::Config shaper_config(Scalar wn, Scalar zeta) {
 }
 
 // Configure everything (once, before the loop; the only place libm's
-// sqrt/exp run) and start from rest.
-flexctl::Status configure_all() {
-  flexctl::Status s = g_traj.configure(trajectory_config());
-  if (s == flexctl::Status::Ok) s = g_smc.configure(tracker_config());
-  if (s == flexctl::Status::Ok) s = g_shaper.configure(shaper_config(Scalar(std::sqrt(2.0)), Scalar(0)));
-  return s;
+// sqrt/exp run) and start from rest. A rejection is logged as block, field and status:
+// the two bytes of flexctl::Result, named by the block's own kFields.
+bool configure_all() {
+  flexctl::Result r = g_traj.configure(trajectory_config());
+  if (!r.ok()) {
+    std::printf("configure failed: block=trajectory field=%s status=%s\n", flexctl::field_name<Trajectory>(r),
+                flexctl::to_string(r.status));
+    return false;
+  }
+  r = g_smc.configure(tracker_config());
+  if (!r.ok()) {
+    std::printf("configure failed: block=smcpe field=%s status=%s\n", flexctl::field_name<Tracker>(r),
+                flexctl::to_string(r.status));
+    return false;
+  }
+  r = g_shaper.configure(shaper_config(Scalar(std::sqrt(2.0)), Scalar(0)));
+  if (!r.ok()) {
+    std::printf("configure failed: block=shaper field=%s status=%s\n", flexctl::field_name<Shaper>(r),
+                flexctl::to_string(r.status));
+    return false;
+  }
+  return true;
 }
 
 void reset_all(double k_true) {
@@ -184,7 +200,7 @@ void reset_all(double k_true) {
 }
 
 // Sensors: x2 and x2' are measured; x2'' and x2''' are reconstructed from the
-// spring deflection with the NOMINAL stiffness (seed 000 eq. 30), so the
+// spring deflection with the NOMINAL stiffness (Jalili & Olgac 1998, eq. 30), so the
 // input gain the tracker sees is exactly B_nom = k_nom / (m1 m2) and the
 // stiffness error lands in the perturbation the estimator cancels.
 Tracker::Measured sense(const TwoMassPlant& p) {
@@ -313,9 +329,7 @@ void* __wrap_realloc(void* p, std::size_t n) {
 int main() {
   std::printf("flexctl firmware_loop scalar=%s dt=%.6e steps=%lu final_error_bound=%.6e\n", FLEXCTL_STR(FLEXCTL_SCALAR),
               kDt, static_cast<unsigned long>(kSteps), kFinalErrorBound);
-  const flexctl::Status st = configure_all();
-  if (st != flexctl::Status::Ok) {
-    std::printf("configure failed: %s (%s)\n", flexctl::to_string(st), flexctl::parameter(st));
+  if (!configure_all()) {
     std::fflush(stdout);
     return 2;
   }

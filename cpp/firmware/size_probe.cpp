@@ -18,7 +18,7 @@ namespace {
 volatile float g_in = 0.5f;
 volatile float g_out = 0.0f;
 volatile int g_steps = 3;
-[[maybe_unused]] bool ok(flexctl::Status s) { return s == flexctl::Status::Ok; }
+[[maybe_unused]] bool ok(flexctl::Result r) { return r.ok(); }
 }  // namespace
 
 #if FLEXCTL_PROBE == 0
@@ -56,7 +56,7 @@ int main() {
   const float v = g_in;  // Eigen takes const Scalar&, not volatile
   Probe::Config c;
   c.dt = 1e-3f;
-  c.C.setConstant(6.0f * v);  // lambda^3 + 3 lambda^2 + 3 lambda + 3 (1x4) or lambda + 3 (3x2): Hurwitz
+  c.surface.setConstant(6.0f * v);  // lambda^3 + 3 lambda^2 + 3 lambda + 3 (1x4) or lambda + 3 (3x2): Hurwitz
   c.P.setConstant(v);
   c.k.setConstant(v);
   c.eps.setConstant(v);

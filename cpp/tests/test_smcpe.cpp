@@ -1,8 +1,9 @@
 // Smcpe: the law on hand-computed steps, statuses, fault path, no heap.
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <string>
 
-#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/smcpe.hpp"
 #include "random.hpp"
@@ -16,7 +17,7 @@ template <typename Scalar>
 typename S14<Scalar>::Config config14() {
   typename S14<Scalar>::Config c;
   c.dt = Scalar(0.001);
-  c.C << Scalar(1), Scalar(3), Scalar(3);  // (lambda + 1)^3
+  c.surface << Scalar(1), Scalar(3), Scalar(3);  // (lambda + 1)^3
   c.P << Scalar(2);
   c.k << Scalar(0.5);
   c.eps << Scalar(0.1);
@@ -29,7 +30,7 @@ typename S14<Scalar>::Config config14() {
 template <typename Scalar>
 void two_steps() {
   static S14<Scalar> s;
-  CHECK(s.configure(config14<Scalar>()) == flexctl::Status::Ok);
+  CHECK(s.configure(config14<Scalar>()).ok());
   typename S14<Scalar>::Measured x;
   typename S14<Scalar>::Desired xd;
   x << Scalar(0.01), Scalar(0.02), Scalar(-0.03), Scalar(0.04);
@@ -70,61 +71,170 @@ FLEXCTL_TEST(smcpe_hurwitz_routh) {
   CHECK((flexctl::monic_hurwitz<double, 1>(A1{0.1})));
   CHECK(!(flexctl::monic_hurwitz<double, 1>(A1{-0.1})));
   CHECK((flexctl::monic_hurwitz<double, 0>(A1{-5})));  // s = e: nothing to check
+  CHECK((flexctl::monic_hurwitz<double, 3>(A3{1e308, 1e308, 1e308})));  // a1 a2 > a0, no overflow
+  CHECK(!(flexctl::monic_hurwitz<double, 3>(A3{1e308, 1.0, 1.0})));
 }
 
 FLEXCTL_TEST(smcpe_rejects_bad_configs) {
   using S = S14<double>;
   using flexctl::Status;
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
   struct Case {
-    int field;
+    int which;
     double value;
     Status want;
+    std::uint8_t field;
   };
   const Case cases[] = {
-      {0, 0.0, Status::InvalidDt},          {0, nan, Status::InvalidDt},
-      {1, -1.0, Status::InvalidSurface},    {1, nan, Status::InvalidSurface},
-      {2, -1.0, Status::InvalidGainP},      {2, nan, Status::InvalidGainP},
-      {3, -1.0, Status::InvalidGain},       {4, 0.0, Status::InvalidBoundaryLayer},
-      {4, nan, Status::InvalidBoundaryLayer}, {5, 0.0, Status::SingularInputMatrix},
-      {5, nan, Status::SingularInputMatrix}, {6, 20.0, Status::InvalidLimits},
-      {6, nan, Status::InvalidLimits},
+      {0, 0.0, Status::OutOfRange, S::kDt},        {0, nan, Status::NotFinite, S::kDt},
+      {0, 5e-324, Status::NotFinite, S::kDt},      // 1/dt overflows
+      {1, -1.0, Status::NotHurwitz, S::kSurface},  {1, nan, Status::NotFinite, S::kSurface},
+      {2, -1.0, Status::OutOfRange, S::kP},        {2, nan, Status::NotFinite, S::kP},
+      {3, -1.0, Status::OutOfRange, S::kK},        {4, 0.0, Status::OutOfRange, S::kEps},
+      {4, nan, Status::NotFinite, S::kEps},        {4, 5e-324, Status::NotFinite, S::kEps},  // 1/eps overflows
+      {5, 0.0, Status::Singular, S::kB},           {5, nan, Status::NotFinite, S::kB},
+      {5, 1e-320, Status::NotFinite, S::kB},       // invertible, but 1/B overflows
+      {6, 20.0, Status::NotOrdered, S::kUMin},     {6, nan, Status::NotFinite, S::kUMin},
+      {7, inf, Status::NotFinite, S::kUMax},
   };
   for (const Case& k : cases) {
     S::Config c = config14<double>();
-    switch (k.field) {
+    switch (k.which) {
       case 0: c.dt = k.value; break;
-      case 1: c.C(0, 1) = k.value; break;
+      case 1: c.surface(0, 1) = k.value; break;
       case 2: c.P(0) = k.value; break;
       case 3: c.k(0) = k.value; break;
       case 4: c.eps(0) = k.value; break;
       case 5: c.B(0, 0) = k.value; break;
-      default: c.u_min(0) = k.value; break;
+      case 6: c.u_min(0) = k.value; break;
+      default: c.u_max(0) = k.value; break;
     }
-    CHECK(S::validate(c) == k.want);
+    const flexctl::Result r = S::validate(c);
+    CHECK(r.status == k.want);
+    CHECK(r.field == k.field);
   }
-  // a singular 3x3 and a rejected configure() that keeps the old configuration
+  CHECK(std::string(flexctl::field_name<S>(flexctl::reject(Status::NotFinite, S::kSurface))) == "surface");
+  // a singular 3x3, a huge but well-conditioned one, and a rejected configure() that keeps the old configuration
   using S3 = flexctl::Smcpe<double, 3, 2>;
   S3::Config c3;
   c3.dt = 1e-3;
-  c3.C << 1.0, 1.0, 1.0;
+  c3.surface << 1.0, 1.0, 1.0;
   c3.B << 1, 2, 3, 2, 4, 6, 0, 0, 1;
-  CHECK(S3::validate(c3) == Status::SingularInputMatrix);
+  CHECK(S3::validate(c3).status == Status::Singular);
+  c3.B = 1e200 * S3::Matrix::Identity();  // det = 1e600 overflows: the scale-free test still accepts it
+  CHECK(S3::validate(c3).ok());
   static S s;
-  CHECK(s.configure(config14<double>()) == Status::Ok);
+  CHECK(s.configure(config14<double>()).ok());
   S::Config bad = config14<double>();
   bad.eps(0) = -1.0;
-  CHECK(s.configure(bad) == Status::InvalidBoundaryLayer);
+  CHECK(s.configure(bad).status == Status::OutOfRange);
   CHECK(s.config().eps(0) == 0.1);
   S::Matrix b0;
   b0 << 0.0;
-  CHECK(s.set_input_matrix(b0) == Status::SingularInputMatrix);
+  CHECK(s.set_input_matrix(b0).status == Status::Singular);
+}
+
+// Regressions: the rest value is clamped; huge finite inputs never leave a later moderate input faulting.
+FLEXCTL_TEST(smcpe_rest_value_is_clamped) {
+  using S = S14<double>;
+  static S s;
+  S::Config c = config14<double>();
+  c.u_min << 0.5;
+  c.u_max << 1.0;
+  CHECK(s.configure(c).ok());
+  S::Measured x = S::Measured::Zero();
+  x(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  CHECK(s.step(x, S::Desired::Zero())(0) == 0.5);
+  CHECK(s.fault());
+}
+
+FLEXCTL_TEST(smcpe_huge_finite_inputs_do_not_poison_the_state) {
+  using S = flexctl::Smcpe<double, 1, 1>;
+  static S s;
+  S::Config c;
+  c.dt = 1.0;
+  c.P << 0.0;
+  c.k << 0.0;
+  c.eps << 1.0;
+  c.B << 1e308;
+  CHECK(s.configure(c).ok());
+  const double big = 1e308, nan = std::numeric_limits<double>::quiet_NaN();
+  S::Measured x;
+  S::Desired xd;
+  x << 0.0;
+  xd << 0.0, -big;
+  s.step(x, xd);
+  CHECK(!s.fault());
+  x << big;  // not storable: |x| > Lx
+  xd << 0.0, 0.0;
+  s.step(x, xd);
+  CHECK(s.fault());
+  x << nan;
+  s.step(x, xd);
+  for (int i = 0; i < 100; ++i) {
+    x << 0.0;
+    s.step(x, xd);
+    CHECK(!s.fault());
+  }
+  CHECK(std::isfinite(s.perturbation()(0)));
+  // an intermediate sum that overflows while the law does not: u = -1e308 is inside [-1e308, 1e308]
+  static S t;
+  c.B << 1.0;
+  c.u_min << -1e308;
+  c.u_max << 1e308;
+  CHECK(t.configure(c).ok());
+  x << 0.0;
+  xd << 0.0, -1e308;
+  CHECK(t.step(x, xd)(0) == -1e308);
+  CHECK(!t.fault());
+}
+
+template <typename Scalar, int M, int N>
+void one_huge_then_moderate(flexctl_test::Rng& rng) {
+  using S = flexctl::Smcpe<Scalar, M, N>;
+  static S s;
+  typename S::Config c;
+  c.dt = Scalar(1e-3);
+  for (int j = 0; j < M; ++j)
+    for (int i = 0; i + 1 < N; ++i) c.surface(j, i) = Scalar(i == N - 2 ? 3 : 2 + i);
+  c.P.setConstant(Scalar(1));
+  c.k.setConstant(Scalar(0.5));
+  c.eps.setConstant(Scalar(0.1));
+  for (int trial = 0; trial < 200; ++trial) {
+    CHECK(s.configure(c).ok());
+    typename S::Measured x;
+    typename S::Desired xd;
+    const int at = static_cast<int>(rng.uniform(0.0, 20.0));
+    for (int k = 0; k < 40; ++k) {
+      for (int i = 0; i < x.size(); ++i) x(i) = Scalar(rng.normal());
+      for (int i = 0; i < xd.size(); ++i) xd(i) = Scalar(rng.normal());
+      const bool huge = k == at;
+      if (huge) {  // one huge finite value in any input, either sign, up to the largest float
+        const double mag = std::pow(10.0, rng.uniform(0.0, 1.0)) * 0.1 * double(std::numeric_limits<Scalar>::max());
+        const Scalar v = Scalar(rng.uniform(0.0, 1.0) < 0.5 ? -mag : mag);
+        if (rng.uniform(0.0, 1.0) < 0.5) x(static_cast<int>(rng.uniform(0.0, double(x.size())))) = v;
+        else xd(static_cast<int>(rng.uniform(0.0, double(xd.size())))) = v;
+      }
+      const auto& u = s.step(x, xd);
+      for (int j = 0; j < M; ++j) CHECK(std::isfinite(double(u(j))) && u(j) >= c.u_min(j) && u(j) <= c.u_max(j));
+      if (!huge) CHECK(!s.fault());
+    }
+  }
+}
+
+FLEXCTL_TEST(smcpe_one_huge_value_then_no_moderate_input_faults) {
+  flexctl_test::Rng rng(11);
+  one_huge_then_moderate<double, 1, 4>(rng);
+  one_huge_then_moderate<double, 3, 2>(rng);
+  one_huge_then_moderate<float, 1, 4>(rng);
+  one_huge_then_moderate<float, 2, 3>(rng);
 }
 
 template <typename Scalar>
 void fault_path() {
   static S14<Scalar> s;
-  CHECK(s.configure(config14<Scalar>()) == flexctl::Status::Ok);
+  CHECK(s.configure(config14<Scalar>()).ok());
   typename S14<Scalar>::Measured x = S14<Scalar>::Measured::Constant(Scalar(0.01));
   typename S14<Scalar>::Desired xd = S14<Scalar>::Desired::Zero();
   s.step(x, xd);
@@ -160,44 +270,6 @@ void fault_path() {
 FLEXCTL_TEST(smcpe_fault_holds_and_recovers) {
   fault_path<double>();
   fault_path<float>();
-}
-
-template <typename Scalar, int M, int N>
-std::size_t smcpe_allocations(flexctl_test::Rng& rng) {
-  using S = flexctl::Smcpe<Scalar, M, N>;
-  static S s;
-  typename S::Config c;
-  c.dt = Scalar(1e-3);
-  for (int j = 0; j < M; ++j)
-    for (int i = 0; i + 1 < N; ++i) c.C(j, i) = Scalar(i == N - 2 ? 3 : 2 + i);
-  c.P.setConstant(Scalar(1));
-  c.k.setConstant(Scalar(0.5));
-  c.eps.setConstant(Scalar(0.1));
-  typename S::Measured x;
-  typename S::Desired xd;
-  flexctl_test::NoHeap guard;
-  (void)s.configure(c);
-  s.reset();
-  Scalar acc = 0;
-  for (int k = 0; k < 5000; ++k) {
-    for (int i = 0; i < x.size(); ++i) x(i) = Scalar(0.1 * rng.normal());
-    for (int i = 0; i < xd.size(); ++i) xd(i) = Scalar(0.1 * rng.normal());
-    acc += s.step(x, xd)(0);
-    acc += s.perturbation()(0);
-  }
-  CHECK(std::isfinite(static_cast<double>(acc)));
-  return guard.count();
-}
-
-FLEXCTL_TEST(smcpe_no_heap) {
-#ifndef FLEXCTL_NO_ALLOC_COUNTER
-  flexctl_test::Rng rng(3);
-  CHECK((smcpe_allocations<double, 1, 4>(rng)) == 0u);
-  CHECK((smcpe_allocations<float, 1, 4>(rng)) == 0u);
-  CHECK((smcpe_allocations<double, 3, 2>(rng)) == 0u);
-  CHECK((smcpe_allocations<float, 3, 2>(rng)) == 0u);
-  CHECK((smcpe_allocations<double, 2, 3>(rng)) == 0u);
-#endif
 }
 
 }  // namespace

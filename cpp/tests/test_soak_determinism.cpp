@@ -1,5 +1,6 @@
-// Determinism (two instances, same inputs -> bitwise-identical outputs) and long-run
-// soak tests of every controller's time-dependent state.
+// Determinism (two instances, same inputs -> bitwise-identical outputs), long-run
+// soak tests of every controller's time-dependent state, and the one no-heap test that
+// covers every controller (configure, validate, reset, step, run).
 //
 // Soak length: FLEXCTL_SOAK_STEPS (read with std::getenv; "1000000" or "1e6"), default
 // 1e8. The sanitizer build (tests/test_sanitizers.py) sets it to 1e6.
@@ -12,7 +13,7 @@
 //    4.66 h at 1 kHz). Past those limits t is rounded to a neighbouring sample time, but
 //    it stays monotone and finite, and every sample after the end of the move is exactly
 //    (D, 0, 0, 0, 0), so a parked trajectory is correct for the whole uint64 range.
-//  * ImpulseShaper: the ring-buffer head is an int in [0, span) that wraps to 0 by
+//  * ImpulseShaper: the ring head is an int in [0, span) that wraps to 0 by
 //    design at every span-th step, so no run length overflows it (unbounded); the output
 //    is a pure function of the last span inputs, so there is no drift either.
 //  * Smcpe: no time-dependent state except fault_count (uint32 faulted steps since reset),
@@ -21,11 +22,13 @@
 //    unbounded in run length.
 //  * ImpulseShaper::fault_count: same uint32 saturation as Smcpe.
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
 
+#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "flexctl/smcpe.hpp"
@@ -82,8 +85,8 @@ void shaper_determinism(std::uint64_t seed) {
   c.y_min = Scalar(-2);
   c.y_max = Scalar(3);
   static S a, b;  // static: the delay line is not a stack object
-  CHECK(a.configure(c) == flexctl::Status::Ok);
-  CHECK(b.configure(c) == flexctl::Status::Ok);
+  CHECK(a.configure(c) .ok());
+  CHECK(b.configure(c) .ok());
   int mismatches = 0;
   for (int k = 0; k < 20000; ++k) {
     const Scalar x = fuzz_value<Scalar>(r);
@@ -102,8 +105,8 @@ void smcpe_determinism(std::uint64_t seed) {
   c.dt = Scalar(0.001);
   for (int j = 0; j < 2; ++j) {
     const double p = r.uniform(0.5, 5.0), q = r.uniform(0.5, 5.0);  // (l + p)(l + q)
-    c.C(j, 0) = static_cast<Scalar>(p * q);
-    c.C(j, 1) = static_cast<Scalar>(p + q);
+    c.surface(j, 0) = static_cast<Scalar>(p * q);
+    c.surface(j, 1) = static_cast<Scalar>(p + q);
     c.P(j) = static_cast<Scalar>(r.uniform(0.0, 5.0));
     c.k(j) = static_cast<Scalar>(r.uniform(0.0, 2.0));
     c.eps(j) = static_cast<Scalar>(r.uniform(0.01, 0.5));
@@ -112,8 +115,8 @@ void smcpe_determinism(std::uint64_t seed) {
     for (int i = 0; i < 2; ++i) c.B(j, i) = static_cast<Scalar>((i == j ? 1.0 : 0.0) + 0.3 * r.normal());
   }
   S a, b;
-  CHECK(a.configure(c) == flexctl::Status::Ok);
-  CHECK(b.configure(c) == flexctl::Status::Ok);
+  CHECK(a.configure(c) .ok());
+  CHECK(b.configure(c) .ok());
   typename S::Measured x = S::Measured::Zero();
   typename S::Desired xd = S::Desired::Zero();
   int mismatches = 0;
@@ -148,8 +151,8 @@ void trajectory_determinism(std::uint64_t seed) {
     c.jerk_max = static_cast<Scalar>(rep % 2 ? 0.0 : r.uniform(0.5, 50.0));
     c.dt = Scalar(0.001);
     T a, b;
-    CHECK(a.configure(c) == flexctl::Status::Ok);
-    CHECK(b.configure(c) == flexctl::Status::Ok);
+    CHECK(a.configure(c) .ok());
+    CHECK(b.configure(c) .ok());
     const int n = static_cast<int>(a.duration() / c.dt) + 50;
     int mismatches = 0;
     for (int k = 0; k < n; ++k) {
@@ -185,7 +188,7 @@ void trajectory_soak(std::uint64_t n) {
   c.jerk_max = Scalar(8);
   c.dt = Scalar(0.001);  // 1 kHz
   T tr;
-  CHECK(tr.configure(c) == flexctl::Status::Ok);
+  CHECK(tr.configure(c) .ok());
   const Scalar D = c.distance, T_end = tr.duration();
   std::uint64_t bad = 0, step_vs_sample = 0;
   for (std::uint64_t k = 0; k < n; ++k) {
@@ -242,14 +245,14 @@ FLEXCTL_TEST(soak_shaper_ring_buffer) {
   c.y_min = -10.0;
   c.y_max = 10.0;
   static S dy, fr;
-  CHECK(dy.configure(c) == flexctl::Status::Ok);
+  CHECK(dy.configure(c) .ok());
   CHECK(dy.delay_samples() == 997);
   // Fractional delays, split: weights are not dyadic; the steady output must still be
   // bitwise constant forever (a function of the history only, nothing accumulates).
   S::Config f = c;
   f.amplitudes = {0.3, 0.45, 0.25, 0.0};
   f.times = {0.0, 0.3337, 0.6231, 0.0};
-  CHECK(fr.configure(f) == flexctl::Status::Ok);
+  CHECK(fr.configure(f) .ok());
   const int span_d = dy.delay_samples() + 1, span_f = fr.delay_samples() + 1;
   const double x = 1.5;
   double y_dy = 0.0, y_fr = 0.0, steady_fr = 0.0;
@@ -289,7 +292,7 @@ FLEXCTL_TEST(soak_fault_count_saturates) {
   using S = flexctl::Smcpe<double, 1, 2>;
   S::Config c;
   c.dt = 1e-3;
-  c.C << 2.0;
+  c.surface << 2.0;
   c.P << 1.0;
   c.k << 0.5;
   c.eps << 0.1;
@@ -297,7 +300,7 @@ FLEXCTL_TEST(soak_fault_count_saturates) {
   c.u_min << -3.0;
   c.u_max << 3.0;
   S s;
-  CHECK(s.configure(c) == flexctl::Status::Ok);
+  CHECK(s.configure(c) .ok());
   S::Measured x;
   S::Desired xd;
   x << 0.1, 0.2;
@@ -326,12 +329,144 @@ FLEXCTL_TEST(soak_fault_count_saturates) {
     sc.times = {0.0};
     sc.dt = 1e-3;
     Sh sh;
-    CHECK(sh.configure(sc) == flexctl::Status::Ok);
+    CHECK(sh.configure(sc) .ok());
     const double nan = std::numeric_limits<double>::quiet_NaN();
     for (std::uint64_t k = 0; k < u32max + 16; ++k) sh.step(nan);
     CHECK(sh.fault_count() == std::numeric_limits<std::uint32_t>::max());
     CHECK(sh.fault());
   }
+}
+
+}  // namespace
+
+namespace {
+
+// ---------------------------------------------------------------- (c) no heap
+// One generic check: Exercise(obj) configures, validates, resets and steps one controller;
+// no allocation may happen anywhere inside (counted by alloc_counter.cpp).
+// Prints "no_heap NAME: N allocations": tests/test_contract.py checks one such line per core class
+// of its registry, so a controller without a case here fails there.
+template <typename Controller, typename Exercise>
+std::size_t allocations_of(const char* name, Controller& obj, Exercise exercise) {
+  std::size_t n = 0;
+  {
+    flexctl_test::NoHeap guard;
+    exercise(obj);
+    n = guard.count();
+  }
+  std::printf("no_heap %s: %zu allocations\n", name, n);
+  return n;
+}
+
+template <typename Scalar>
+void no_heap_every_controller() {
+  {  // ImpulseShaper: ZVD with split delays, step() and run()
+    using S = flexctl::ImpulseShaper<Scalar, 8, 4096>;
+    static S s;
+    CHECK(allocations_of("ImpulseShaper", s, [](S& o) {
+            typename S::Config c;
+            c.count = 3;
+            c.amplitudes = {Scalar(0.25), Scalar(0.5), Scalar(0.25)};
+            c.times = {Scalar(0), Scalar(0.2503), Scalar(0.5006)};
+            c.dt = Scalar(1e-3);
+            CHECK(S::validate(c).ok());
+            CHECK(o.configure(c).ok());
+            o.reset(Scalar(0.5));
+            static Scalar buf[1000];
+            Scalar acc = 0;
+            for (int k = 0; k < 10000; ++k) acc += o.step(Scalar(k % 7));
+            for (int k = 0; k < 1000; ++k) buf[k] = Scalar(k % 5);
+            o.run(buf, buf, 1000);
+            CHECK(std::isfinite(static_cast<double>(acc + buf[999])));
+          }) == 0u);
+  }
+  {  // Smcpe 1x4 and 3x2
+    using S = flexctl::Smcpe<Scalar, 1, 4>;
+    S s;
+    CHECK(allocations_of("Smcpe", s, [](S& o) {
+            typename S::Config c;
+            c.dt = Scalar(1e-3);
+            c.surface << Scalar(1), Scalar(3), Scalar(3);
+            c.P << Scalar(1);
+            c.k << Scalar(0.5);
+            c.eps << Scalar(0.1);
+            c.B << Scalar(1);
+            CHECK(S::validate(c).ok());
+            CHECK(o.configure(c).ok());
+            o.reset();
+            typename S::Measured x = S::Measured::Constant(Scalar(0.1));
+            const typename S::Desired xd = S::Desired::Constant(Scalar(0.2));
+            Scalar acc = 0;
+            for (int k = 0; k < 10000; ++k) {
+              x(0, 0) = Scalar(k % 3) * Scalar(0.01);
+              acc += o.step(x, xd)(0);
+            }
+            CHECK(std::isfinite(static_cast<double>(acc)));
+          }) == 0u);
+    using S3 = flexctl::Smcpe<Scalar, 3, 2>;
+    S3 s3;
+    CHECK(allocations_of("Smcpe", s3, [](S3& o) {
+            typename S3::Config c;
+            c.dt = Scalar(1e-3);
+            c.surface.setConstant(Scalar(30));
+            c.P.setConstant(Scalar(10));
+            c.k << Scalar(1), Scalar(2), Scalar(3);
+            c.eps.setConstant(Scalar(0.05));
+            c.B << Scalar(2), Scalar(0.1), Scalar(0), Scalar(0.1), Scalar(1.5), Scalar(0.2), Scalar(0), Scalar(0.2), Scalar(1);
+            CHECK(o.configure(c).ok());
+            const typename S3::Measured x = S3::Measured::Constant(Scalar(0.1));
+            const typename S3::Desired xd = S3::Desired::Constant(Scalar(0.2));
+            Scalar acc = 0;
+            for (int k = 0; k < 10000; ++k) acc += o.step(x, xd)(1);
+            CHECK(std::isfinite(static_cast<double>(acc)));
+          }) == 0u);
+  }
+  {  // TimeOptimalTrajectory: jerk-limited, step(), sample(), at()
+    using T = flexctl::TimeOptimalTrajectory<Scalar>;
+    T t;
+    CHECK(allocations_of("TimeOptimalTrajectory", t, [](T& o) {
+            typename T::Config c;
+            c.distance = Scalar(1.5707963267948966);
+            c.inertia = Scalar(4.075e-3);
+            c.u_max = Scalar(1);
+            c.jerk_max = Scalar(500);
+            c.dt = Scalar(1e-3);
+            CHECK(T::validate(c).ok());
+            CHECK(o.configure(c).ok());
+            o.reset();
+            Scalar acc = 0;
+            for (int k = 0; k < 10000; ++k) acc += o.step()(0) + o.sample(static_cast<std::uint64_t>(k))(1);
+            acc += o.at(Scalar(0.01))(2);
+            CHECK(std::isfinite(static_cast<double>(acc)));
+          }) == 0u);
+  }
+}
+
+FLEXCTL_TEST(no_heap) {
+#ifndef FLEXCTL_NO_ALLOC_COUNTER
+  no_heap_every_controller<double>();
+  no_heap_every_controller<float>();
+  // The counter itself works: every kind of allocation inside the guard is seen.
+  {
+    struct alignas(64) Wide {
+      double v[8];
+    };
+    flexctl_test::NoHeap guard;
+    int* volatile p = new int(3);
+    CHECK(guard.count() == 1u);
+    Wide* volatile w = new Wide();
+    CHECK(guard.count() == 2u);
+    void* volatile q = nullptr;
+    CHECK(posix_memalign(const_cast<void**>(&q), 64, 128) == 0);
+    CHECK(guard.count() == 3u);
+    void* volatile r = std::malloc(16);
+    CHECK(guard.count() == 4u);
+    delete p;
+    delete w;
+    std::free(q);
+    std::free(r);
+  }
+#endif
 }
 
 }  // namespace

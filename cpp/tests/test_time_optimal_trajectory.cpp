@@ -1,12 +1,13 @@
 // TimeOptimalTrajectory: eq. 23-25 in closed form, the jerk-limited profile,
-// statuses for every invalid field, and no heap.
+// (status, field) for every invalid field, plans that cannot reproduce the move, and the
+// cached-phase step() against random access. (No-heap: test_soak_determinism.cpp.)
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <limits>
 #include <string_view>
 #include <type_traits>
 
-#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/time_optimal_trajectory.hpp"
 #include "random.hpp"
@@ -20,7 +21,7 @@ template <typename Scalar>
 typename Traj<Scalar>::Config base_config() {
   typename Traj<Scalar>::Config c;
   c.distance = Scalar(1.5707963267948966);  // pi / 2, the hub-beam target
-  c.inertia = Scalar(4.075e-3);             // hub + table beam (ALGORITHMS.md section 8)
+  c.inertia = Scalar(4.075e-3);             // hub + table beam (Jalili & Olgac 1998, sec. 4)
   c.u_max = Scalar(1);
   c.gamma = Scalar(1);
   c.dt = Scalar(1e-3);
@@ -39,7 +40,7 @@ void bang_bang_closed_form(double gamma, double distance) {
   auto c = base_config<Scalar>();
   c.gamma = Scalar(gamma);
   c.distance = Scalar(distance);
-  CHECK(t.configure(c) == flexctl::Status::Ok);
+  CHECK(t.configure(c) .ok());
   const double I = static_cast<double>(c.inertia), D = static_cast<double>(c.distance);
   const double ts = 2.0 * std::sqrt(gamma * I * std::fabs(D) / 1.0);
   const double a = 1.0 / (gamma * I), sg = D < 0 ? -1.0 : 1.0;
@@ -79,14 +80,14 @@ FLEXCTL_TEST(trajectory_bang_bang_closed_form) {
   bang_bang_closed_form<float>(3.0, -0.4);
 }
 
-// The seed's numbers: I_t = 4.075e-3, D = pi/2, M = 1 -> t_s = 0.16 s (gamma 1) and 1.6 s (gamma 100).
-FLEXCTL_TEST(trajectory_seed_settling_times) {
+// The paper's numbers (Jalili & Olgac 1998, sec. 4): I_t = 4.075e-3, D = pi/2, M = 1 -> t_s = 0.16 s (gamma 1) and 1.6 s (gamma 100).
+FLEXCTL_TEST(trajectory_paper_settling_times) {
   Traj<double> t;
   auto c = base_config<double>();
-  CHECK(t.configure(c) == flexctl::Status::Ok);
+  CHECK(t.configure(c) .ok());
   CHECK_NEAR(t.duration(), 0.16, 0.01, 0.0);
   c.gamma = 100;
-  CHECK(t.configure(c) == flexctl::Status::Ok);
+  CHECK(t.configure(c) .ok());
   CHECK_NEAR(t.duration(), 1.6, 0.01, 0.0);
   CHECK_NEAR(t.duration(), 2.0 * std::sqrt(100.0 * 4.075e-3 * 1.5707963267948966), 1e-15, 0.0);
 }
@@ -97,7 +98,7 @@ FLEXCTL_TEST(trajectory_boundary_conventions) {
   Traj<double> t;
   Traj<double>::Config c;
   c.distance = 1, c.inertia = 1, c.u_max = 1, c.dt = 0.25;
-  CHECK(t.configure(c) == flexctl::Status::Ok);
+  CHECK(t.configure(c) .ok());
   CHECK(t.duration() == 2.0);
   CHECK(t.sample(0)(2) == 1.0 && t.sample(0)(0) == 0.0);
   CHECK(t.sample(4)(2) == -1.0 && t.sample(4)(0) == 0.5 && t.sample(4)(1) == 1.0);
@@ -111,7 +112,7 @@ FLEXCTL_TEST(trajectory_raw_step_gamma_zero) {
   Traj<double> t;
   auto c = base_config<double>();
   c.gamma = 0;
-  CHECK(t.configure(c) == flexctl::Status::Ok);
+  CHECK(t.configure(c) .ok());
   CHECK(t.duration() == 0.0);
   CHECK(std::isinf(t.peak_acceleration()));
   const auto d = t.step();
@@ -123,11 +124,11 @@ FLEXCTL_TEST(trajectory_zero_distance) {
   Traj<double> t;
   auto c = base_config<double>();
   c.distance = 0;
-  CHECK(t.configure(c) == flexctl::Status::Ok);
+  CHECK(t.configure(c) .ok());
   CHECK(t.duration() == 0.0);
   CHECK(t.step().isZero(0.0));
   c.jerk_max = 10;
-  CHECK(t.configure(c) == flexctl::Status::Ok);
+  CHECK(t.configure(c) .ok());
   CHECK(t.duration() == 0.0);
   CHECK(t.step().isZero(0.0));
 }
@@ -139,7 +140,7 @@ void jerk_limited_case(double D, double want_tj, double want_ta, double want_ap)
   Traj<Scalar> t;
   typename Traj<Scalar>::Config c;
   c.distance = Scalar(D), c.inertia = 1, c.u_max = 1, c.jerk_max = 2, c.dt = Scalar(1e-3);
-  CHECK(t.configure(c) == flexctl::Status::Ok);
+  CHECK(t.configure(c) .ok());
   const double eps = tol<Scalar>();
   CHECK_NEAR(t.jerk_time(), want_tj, eps, eps);
   CHECK_NEAR(t.constant_acceleration_time(), want_ta, eps, eps);
@@ -185,12 +186,12 @@ FLEXCTL_TEST(trajectory_jerk_limited_closed_form) {
 FLEXCTL_TEST(trajectory_jerk_limit_tends_to_bang_bang) {
   Traj<double> bb, jl;
   auto c = base_config<double>();
-  CHECK(bb.configure(c) == flexctl::Status::Ok);
+  CHECK(bb.configure(c) .ok());
   double last = 1e300;
   const double a = bb.peak_acceleration();
   for (double J : {1e3, 1e4, 1e5, 1e6, 1e8, 1e10}) {
     c.jerk_max = J;
-    CHECK(jl.configure(c) == flexctl::Status::Ok);
+    CHECK(jl.configure(c) .ok());
     CHECK(jl.duration() >= bb.duration());
     CHECK(jl.duration() <= last);
     last = jl.duration();
@@ -200,7 +201,7 @@ FLEXCTL_TEST(trajectory_jerk_limit_tends_to_bang_bang) {
   CHECK_NEAR(last, bb.duration(), 1e-6, 0.0);
   // gamma = 0 with a jerk limit: the pure-jerk profile (no acceleration limit).
   c.gamma = 0, c.jerk_max = 4;
-  CHECK(jl.configure(c) == flexctl::Status::Ok);
+  CHECK(jl.configure(c) .ok());
   const double tj = std::cbrt(c.distance / 8.0);
   CHECK_NEAR(jl.duration(), 4 * tj, 1e-14, 0.0);
   CHECK_NEAR(jl.peak_acceleration(), 4 * tj, 1e-14, 0.0);
@@ -210,7 +211,7 @@ FLEXCTL_TEST(trajectory_counter_and_reset) {
   Traj<double> t;
   CHECK(t.step().isZero(0.0));  // not configured: rest, counter does not move
   CHECK(t.index() == 0u);
-  CHECK(t.configure(base_config<double>()) == flexctl::Status::Ok);
+  CHECK(t.configure(base_config<double>()) .ok());
   for (int k = 0; k < 37; ++k) (void)t.step();
   CHECK(t.index() == 37u);
   const auto d = t.sample(37);
@@ -225,52 +226,153 @@ FLEXCTL_TEST(trajectory_counter_and_reset) {
 
 FLEXCTL_TEST(trajectory_rejects_bad_configs) {
   using S = flexctl::Status;
+  using T = Traj<double>;
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  auto expect = [](Traj<double>::Config c, S want) {
-    CHECK(Traj<double>::validate(c) == want);
+  auto expect = [](T::Config c, S want, const char* field) {
+    const flexctl::Result r = T::validate(c);
+    CHECK(r.status == want);
+    CHECK(std::string_view(flexctl::field_name<T>(r)) == field);
     Traj<float>::Config f;
     f.distance = static_cast<float>(c.distance), f.inertia = static_cast<float>(c.inertia);
     f.u_max = static_cast<float>(c.u_max), f.gamma = static_cast<float>(c.gamma);
     f.jerk_max = static_cast<float>(c.jerk_max), f.dt = static_cast<float>(c.dt);
-    CHECK(Traj<float>::validate(f) == want);
+    const flexctl::Result rf = Traj<float>::validate(f);
+    CHECK(rf.status == want);
+    CHECK(std::string_view(flexctl::field_name<Traj<float>>(rf)) == field);
   };
   auto c = base_config<double>();
-  expect(c, S::Ok);
+  expect(c, S::Ok, "");
   for (double bad : {nan, inf, -inf}) {
-    auto d = c; d.distance = bad; expect(d, S::InvalidDistance);
+    auto d = c; d.distance = bad; expect(d, S::NotFinite, "distance");
   }
-  for (double bad : {nan, inf, 0.0, -1.0}) {
-    auto d = c; d.inertia = bad; expect(d, S::InvalidInertia);
+  for (double bad : {nan, inf}) {
+    auto d = c; d.inertia = bad; expect(d, S::NotFinite, "inertia");
+    d = c; d.u_max = bad; expect(d, S::NotFinite, "u_max");
+    d = c; d.gamma = bad; expect(d, S::NotFinite, "gamma");
+    d = c; d.jerk_max = bad; expect(d, S::NotFinite, "jerk_max");
+    d = c; d.dt = bad; expect(d, S::NotFinite, "dt");
   }
-  for (double bad : {nan, inf, 0.0, -1.0}) {
-    auto d = c; d.u_max = bad; expect(d, S::InvalidInputBound);
+  for (double bad : {0.0, -1.0}) {
+    auto d = c; d.inertia = bad; expect(d, S::OutOfRange, "inertia");
+    d = c; d.u_max = bad; expect(d, S::OutOfRange, "u_max");
+    d = c; d.dt = bad; expect(d, S::OutOfRange, "dt");
   }
-  for (double bad : {nan, inf, -1e-9}) {
-    auto d = c; d.gamma = bad; expect(d, S::InvalidGamma);
-  }
-  for (double bad : {nan, inf, -1.0}) {
-    auto d = c; d.jerk_max = bad; expect(d, S::InvalidJerk);
-  }
-  for (double bad : {nan, inf, 0.0, -1e-3}) {
-    auto d = c; d.dt = bad; expect(d, S::InvalidDt);
-  }
-  {  // u_max / (gamma I) overflows
+  { auto d = c; d.gamma = -1e-9; expect(d, S::OutOfRange, "gamma"); }
+  { auto d = c; d.jerk_max = -1.0; expect(d, S::OutOfRange, "jerk_max"); }
+  {  // a = u_max / (gamma I): gamma I underflows to 0, a infinite
     auto d = c; d.gamma = 1e-200; d.inertia = 1e-200;
-    CHECK(Traj<double>::validate(d) == S::InvalidTrajectory);
+    const flexctl::Result r = T::validate(d);
+    CHECK(r.status == S::NotFinite && r.field == T::kUMax);
+  }
+  {  // a subnormal
+    auto d = c; d.u_max = 1e-300; d.inertia = 1e10;
+    const flexctl::Result r = T::validate(d);
+    CHECK(r.status == S::OutOfRange && r.field == T::kUMax);
   }
   {  // the duration overflows
-    auto d = c; d.distance = 1e300; d.inertia = 1e300; d.gamma = 1e10;
-    CHECK(Traj<double>::validate(d) == S::InvalidTrajectory);
+    auto d = c; d.distance = 1e300; d.inertia = 1; d.u_max = 1e-300;
+    const flexctl::Result r = T::validate(d);
+    CHECK(r.status == S::NotFinite && r.field == T::kDistance);
   }
-  CHECK(std::string_view(flexctl::parameter(S::InvalidJerk)) == "jerk_max");
-  CHECK(std::string_view(flexctl::parameter(S::InvalidInputBound)) == "u_max");
-  // A rejected configure() keeps the previous profile.
+  CHECK(T::kFields.size() == 6u);
+  const char* names[] = {"distance", "inertia", "u_max", "gamma", "jerk_max", "dt"};
+  for (int i = 0; i < 6; ++i) CHECK(std::string_view(T::kFields[static_cast<std::size_t>(i)].name) == names[i]);
+  CHECK(T::kJerkMax == 4 && T::kUMax == 2);
+  // A rejected configure() keeps the previous profile and config().
   Traj<double> t;
-  CHECK(t.configure(c) == S::Ok);
+  CHECK(t.configure(c).ok());
   const double dur = t.duration();
   auto d = c; d.inertia = -1;
-  CHECK(t.configure(d) == S::InvalidInertia);
+  const flexctl::Result r = t.configure(d);
+  CHECK(r.status == S::OutOfRange && r.field == T::kInertia);
   CHECK(t.duration() == dur && t.configured());
+  CHECK(t.config().inertia == c.inertia && t.config().distance == c.distance);
+}
+
+// Regression: underflowed intermediate quantities used to give a "plan" whose positions are
+// 1e68 |D| (the spec's example); it must be rejected, naming distance.
+FLEXCTL_TEST(trajectory_rejects_plans_that_do_not_reproduce_the_move) {
+  using T = Traj<double>;
+  T::Config c;
+  c.distance = 1e-300;
+  c.inertia = 3.79e145;
+  c.u_max = 2.77e152;
+  c.gamma = 2.9e-122;
+  c.dt = 2.18e-180;
+  c.jerk_max = 1.797e308;
+  const flexctl::Result r = T::validate(c);
+  CHECK(r.status == flexctl::Status::NotFinite);
+  CHECK(std::string_view(flexctl::field_name<T>(r)) == "distance");
+  T t;
+  CHECK(!t.configure(c).ok() && !t.configured());
+}
+
+// Hypothesis-style: log-uniform configurations over the whole double range. Every accepted
+// plan has its midpoint at |D|/2 (1e-9 relative) and every sampled position in [0, |D|]
+// (times sign(D)), with finite derivatives; step() (cached phase) equals sample(k) bitwise.
+template <typename Scalar>
+void random_extreme_plans(int trials, double lo_exp, double hi_exp) {
+  flexctl_test::Rng rng(31337);
+  Traj<Scalar> t;
+  int accepted = 0;
+  auto logu = [&](double lo, double hi) { return static_cast<Scalar>(std::pow(10.0, rng.uniform(lo, hi))); };
+  for (int trial = 0; trial < trials; ++trial) {
+    typename Traj<Scalar>::Config c;
+    c.distance = (rng.uniform() < 0.5 ? Scalar(-1) : Scalar(1)) * logu(lo_exp, hi_exp);
+    c.inertia = logu(lo_exp, hi_exp);
+    c.u_max = logu(lo_exp, hi_exp);
+    const double g = rng.uniform();
+    c.gamma = g < 0.1 ? Scalar(0) : logu(lo_exp, hi_exp);
+    c.jerk_max = rng.uniform() < 0.3 ? Scalar(0) : logu(lo_exp, hi_exp);
+    c.dt = logu(lo_exp, hi_exp);
+    if (!t.configure(c).ok()) continue;
+    ++accepted;
+    const double D = static_cast<double>(c.distance), aD = std::fabs(D);
+    const Scalar T = t.duration();
+    CHECK(std::isfinite(static_cast<double>(T)) && T >= Scalar(0));
+    int bad = 0;
+    auto check_pos = [&](const typename Traj<Scalar>::Derivatives& d) {
+      const double x = static_cast<double>(d(0)) * (D < 0 ? -1.0 : 1.0);
+      bad += !(x >= 0.0 && x <= aD);
+      for (int i = 0; i < 5; ++i) bad += !std::isfinite(static_cast<double>(d(i))) && t.peak_acceleration() < std::numeric_limits<Scalar>::infinity();
+    };
+    if (T > Scalar(0)) {
+      const double mid = static_cast<double>(t.at(T / Scalar(2))(0));
+      const double rel = std::is_same<Scalar, float>::value ? 1e-4 : 1e-9;
+      CHECK_NEAR(mid, D / 2, rel, 0.0);
+      // Boundaries, their neighbours and random times.
+      const Scalar tj = t.jerk_time(), ta = t.constant_acceleration_time();
+      const Scalar bs[] = {Scalar(0), tj, tj + ta, T / Scalar(2), T - tj - ta, T - tj, T};
+      for (Scalar b : bs) {
+        check_pos(t.at(b));
+        check_pos(t.at(std::nextafter(b, Scalar(0))));
+        check_pos(t.at(std::nextafter(b, T + T)));
+      }
+      for (int k = 0; k < 200; ++k) check_pos(t.at(static_cast<Scalar>(rng.uniform()) * T));
+    }
+    // step() against sample(k) over the move (at most ~4000 samples, spread by a coarser dt).
+    const double steps = static_cast<double>(T) / static_cast<double>(c.dt);
+    if (steps < 4000.0) {
+      int mism = 0;
+      t.reset();
+      for (std::uint64_t k = 0; k < static_cast<std::uint64_t>(steps) + 3; ++k) {
+        const auto a = t.step();
+        const auto s = t.sample(k);
+        check_pos(a);
+        mism += std::memcmp(a.data(), s.data(), sizeof(Scalar) * 5) != 0;
+      }
+      CHECK(mism == 0);
+    }
+    CHECK(bad == 0);
+  }
+  CHECK(accepted > trials / 10);
+}
+
+FLEXCTL_TEST(trajectory_random_extreme_plans_stay_in_range) {
+  random_extreme_plans<double>(3000, -300.0, 300.0);
+  random_extreme_plans<double>(3000, -12.0, 12.0);
+  random_extreme_plans<float>(3000, -30.0, 30.0);
+  random_extreme_plans<float>(3000, -6.0, 6.0);
 }
 
 // Random configurations: continuity of position/velocity everywhere, the D/2 midpoint,
@@ -286,7 +388,7 @@ FLEXCTL_TEST(trajectory_random_configs_consistent) {
     c.gamma = rng.uniform(0, 50);
     c.jerk_max = rng.uniform() < 0.5 ? 0.0 : std::exp(rng.uniform(-2, 8));
     c.dt = 1e-3;
-    CHECK(t.configure(c) == flexctl::Status::Ok);
+    CHECK(t.configure(c) .ok());
     const double T = t.duration();
     if (!(T > 0)) continue;
     CHECK_NEAR(t.at(T / 2)(0), c.distance / 2, 1e-12, 1e-12 * std::fabs(c.distance));
@@ -301,28 +403,6 @@ FLEXCTL_TEST(trajectory_random_configs_consistent) {
       CHECK_NEAR(l(1), r(1), 0.0, 1e-7 * vpk);
     }
   }
-}
-
-template <typename Scalar>
-std::size_t trajectory_allocations() {
-  Traj<Scalar> t;
-  auto c = base_config<Scalar>();
-  c.jerk_max = Scalar(500);
-  flexctl_test::NoHeap guard;
-  (void)t.configure(c);
-  t.reset();
-  Scalar acc = 0;
-  for (int k = 0; k < 10000; ++k) acc += t.step()(0);
-  (void)Traj<Scalar>::validate(c);
-  CHECK(std::isfinite(static_cast<double>(acc)));
-  return guard.count();
-}
-
-FLEXCTL_TEST(trajectory_no_heap) {
-#ifndef FLEXCTL_NO_ALLOC_COUNTER
-  CHECK(trajectory_allocations<double>() == 0u);
-  CHECK(trajectory_allocations<float>() == 0u);
-#endif
 }
 
 }  // namespace

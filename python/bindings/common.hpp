@@ -1,60 +1,435 @@
-// Shared glue for the pybind11 bindings (never included by the core).
+// Shared binding layer of flexctl._core (never included by the core).
+//
+// Every controller binding is built from the same pieces:
+//   * argument converters (real, real_array, index): one rule set for every parameter, a
+//     zero-allocation fast path for Python floats/ints and float64 C-contiguous numpy arrays,
+//     and TypeError/ValueError messages that start with the parameter name (built only on
+//     failure);
+//   * raise_if_rejected<Core>(Result): the ValueError "field: status (rule)" from the core's
+//     own kFields, so no binding renames a field;
+//   * guard(&Wrapper::method): every method/property checks that __init__ ran (an object made
+//     by cls.__new__(cls) raises TypeError instead of running on unconstructed memory) and that
+//     no batch run() of the same object is in progress in another thread;
+//   * init(factory) / FastInit: __init__ from a factory (Config, then configure());
+//   * batch(): long loops release the GIL;
+//   * dispatch_size<MaxM, MaxN>(m, n, f): runtime shape -> compile-time instantiation.
 #pragma once
 
-#include <pybind11/pybind11.h>
 #include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
 
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 
-#include "flexctl/numeric.hpp"
 #include "flexctl/status.hpp"
 
 namespace flexctl_py {
 
 namespace py = pybind11;
+using py::detail::npy_api;
 
-/// Raise ValueError naming the parameter when a configure() status is not Ok.
-inline void check(flexctl::Status s, const char* param_override = nullptr) {
-  if (s == flexctl::Status::Ok) return;
-  const char* p = param_override ? param_override : flexctl::parameter(s);
-  throw py::value_error(std::string(p) + ": " + flexctl::to_string(s));
+// -- module-wide handles (set once by init_common() at import) --------------------------------
+
+struct Globals {
+  const npy_api* api = nullptr;
+  PyObject* f64 = nullptr;         // dtype('float64'), one reference kept
+  PyObject* np_integer = nullptr;  // numpy.integer, one reference kept
+};
+inline Globals& globals() {
+  static Globals g;
+  return g;
+}
+void init_common();
+
+// -- errors: messages are built here, on the failure path only ----------------------------------
+
+[[noreturn]] inline void raise_type(const char* name, const char* what, py::handle got = py::handle()) {
+  std::string msg = std::string(name) + ": " + what;
+  if (got) msg += std::string(", got ") + Py_TYPE(got.ptr())->tp_name;
+  throw py::type_error(msg);
+}
+[[noreturn]] inline void raise_value(const char* name, const std::string& what) {
+  throw py::value_error(std::string(name) + ": " + what);
+}
+inline std::string shape_str(int nd, const py::ssize_t* shape) {
+  std::string s = "(";
+  for (int i = 0; i < nd; ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
+  return s + (nd == 1 ? ",)" : ")");
 }
 
-/// A finite float parameter, or ValueError naming it.
-inline double finite(double v, const char* name) {
-  if (!flexctl::is_finite(v)) throw py::value_error(std::string(name) + ": must be finite");
-  return v;
+// -- converters ----------------------------------------------------------------------------------
+
+/// A read-only C-contiguous float64 view. Fast path (a float64, aligned, native-order,
+/// C-contiguous ndarray): points into the caller's array, `keep` stays empty. Otherwise
+/// `keep` owns the converted copy.
+struct RealArray {
+  const double* data = nullptr;
+  const py::ssize_t* shape = nullptr;
+  py::ssize_t size = 1;
+  int ndim = 0;
+  py::object keep;
+
+  bool is(py::ssize_t n0) const noexcept { return ndim == 1 && shape[0] == n0; }
+  bool is(py::ssize_t n0, py::ssize_t n1) const noexcept { return ndim == 2 && shape[0] == n0 && shape[1] == n1; }
+};
+
+namespace detail {
+inline bool fast_f64(PyObject* o, int extra_flags) noexcept {
+  const Globals& g = globals();
+  if (!PyObject_TypeCheck(o, g.api->PyArray_Type_)) return false;
+  const auto* a = py::detail::array_proxy(o);
+  const auto* d = py::detail::array_descriptor_proxy(a->descr);
+  const int need = npy_api::NPY_ARRAY_C_CONTIGUOUS_ | npy_api::NPY_ARRAY_ALIGNED_ | extra_flags;
+  constexpr char kSwapped = PY_LITTLE_ENDIAN ? '>' : '<';
+  return d->type_num == npy_api::NPY_DOUBLE_ && d->byteorder != kSwapped && (a->flags & need) == need;
 }
+inline void fill_view(PyObject* o, RealArray& v) noexcept {
+  const auto* a = py::detail::array_proxy(o);
+  v.data = reinterpret_cast<const double*>(a->data);
+  v.ndim = a->nd;
+  v.shape = a->dimensions;
+  v.size = 1;
+  for (int i = 0; i < a->nd; ++i) v.size *= a->dimensions[i];
+}
+/// Objects that numpy would read as numbers but that are not real numbers to us.
+inline bool never_real(PyObject* o) noexcept {
+  return o == Py_None || PyBool_Check(o) || PyUnicode_Check(o) || PyBytes_Check(o) || PyByteArray_Check(o) ||
+         PyMemoryView_Check(o) || PyComplex_Check(o);
+}
+py::array as_ndarray(py::handle obj, const char* name);
+RealArray real_array_slow(py::handle obj, const char* name);
+double real_slow(py::handle obj, const char* name);
+std::int64_t index_slow(py::handle obj, const char* name);
+}  // namespace detail
 
-using DArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-/// A C-contiguous float64 view of real numbers (ints and floats of any width); bool, complex,
-/// object and string input raise TypeError naming the parameter instead of being coerced.
-inline DArray real_array(py::handle obj, const char* name) {
-  const std::string what = std::string(name) + ": expected real numbers";
-  if (obj.is_none() || py::isinstance<py::str>(obj) || py::isinstance<py::bytes>(obj) ||
-      py::isinstance<py::bool_>(obj))
-    throw py::type_error(what);
-  py::array raw;
-  try {
-    raw = py::array::ensure(obj);
-  } catch (py::error_already_set&) {
-    throw py::type_error(what);
+/// Real numbers of any shape (ints and floats of any width, numpy or Python); bool, str, bytes,
+/// bytearray, memoryview, complex, object arrays and None raise TypeError naming `name`.
+inline RealArray real_array(py::handle obj, const char* name) {
+  if (detail::fast_f64(obj.ptr(), 0)) {
+    RealArray v;
+    detail::fill_view(obj.ptr(), v);
+    return v;
   }
-  if (!raw) throw py::type_error(what);
-  const char kind = raw.dtype().kind();
-  if (kind != 'i' && kind != 'u' && kind != 'f')
-    throw py::type_error(what + ", got dtype " + std::string(py::str(raw.dtype())));
-  return DArray::ensure(raw);
+  return detail::real_array_slow(obj, name);
 }
 
-/// A real scalar (0-d or a plain number), TypeError/ValueError naming the parameter otherwise.
-inline double real_scalar(py::handle obj, const char* name) {
-  DArray a = real_array(obj, name);
-  if (a.ndim() != 0) throw py::type_error(std::string(name) + ": expected a real number");
-  return a.data()[0];
+/// A real scalar (Python float/int read with the C API; numpy scalars and 0-d arrays too).
+inline double real(py::handle obj, const char* name) {
+  PyObject* o = obj.ptr();
+  if (PyFloat_Check(o)) return PyFloat_AS_DOUBLE(o);
+  if (PyLong_CheckExact(o)) {
+    const double v = PyLong_AsDouble(o);
+    if (v == -1.0 && PyErr_Occurred()) {
+      PyErr_Clear();
+      raise_value(name, "integer too large for a float64");
+    }
+    return v;
+  }
+  return detail::real_slow(obj, name);
 }
 
+/// A non-negative 64-bit integer (Python int or numpy integer; bool and float are TypeErrors).
+inline std::int64_t index(py::handle obj, const char* name) {
+  PyObject* o = obj.ptr();
+  if (PyLong_CheckExact(o)) {
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(o, &overflow);
+    if (!overflow && v >= 0) return v;
+    if (v == -1 && PyErr_Occurred()) throw py::error_already_set();
+  }
+  return detail::index_slow(obj, name);
+}
+
+/// Non-negative 64-bit sample indices: an integer or a 0-/1-D integer array (bool, float and
+/// object arrays are TypeErrors, an empty array of any dtype is accepted; values outside
+/// [0, 2**63 - 1] raise ValueError naming `name`).
+struct IndexArray {
+  const std::int64_t* data = nullptr;
+  py::ssize_t size = 0;
+  py::object keep;
+};
+IndexArray index_array(py::handle obj, const char* name);
+
+/// A new uninitialised C-contiguous float64 array.
+inline py::array new_f64(int nd, const py::ssize_t* shape) {
+  const Globals& g = globals();
+  Py_INCREF(g.f64);  // stolen by NewFromDescr
+  PyObject* a = g.api->PyArray_NewFromDescr_(g.api->PyArray_Type_, g.f64, nd, shape, nullptr, nullptr, 0, nullptr);
+  if (!a) throw py::error_already_set();
+  return py::reinterpret_steal<py::array>(a);
+}
+inline py::array new_f64(py::ssize_t n0) { return new_f64(1, &n0); }
+inline py::array new_f64(py::ssize_t n0, py::ssize_t n1) {
+  const py::ssize_t s[2] = {n0, n1};
+  return new_f64(2, s);
+}
+inline double* data_of(const py::array& a) noexcept {
+  return reinterpret_cast<double*>(py::detail::array_proxy(a.ptr())->data);
+}
+/// A writable float64 C-contiguous array of exactly n elements (the `out` of step_into).
+inline double* out_array(py::handle obj, const char* name, py::ssize_t n) {
+  if (!detail::fast_f64(obj.ptr(), npy_api::NPY_ARRAY_WRITEABLE_))
+    raise_type(name, "expected a writable C-contiguous float64 numpy array", obj);
+  RealArray v;
+  detail::fill_view(obj.ptr(), v);
+  if (v.ndim != 1 || v.size != n) raise_value(name, "expected shape (" + std::to_string(n) + ",), got " +
+                                                        shape_str(v.ndim, v.shape));
+  return const_cast<double*>(v.data);
+}
+
+// -- Status / Result ------------------------------------------------------------------------------
+
+/// flexctl::Result with the controller's field name and rule resolved (what Python sees).
+struct PyResult {
+  static constexpr const char* kName = "Result";
+  flexctl::Result r;
+  const char* field = "";
+  const char* rule = "";
+};
+template <class Core>
+PyResult result_of(flexctl::Result r) noexcept {
+  return PyResult{r, flexctl::field_name<Core>(r), flexctl::field_rule<Core>(r)};
+}
+std::string message_of(const PyResult& r);
+/// Raise ValueError "field: to_string(status) (rule)" when the core rejected a config.
+template <class Core>
+inline void raise_if_rejected(flexctl::Result r) {
+  if (!r.ok()) throw py::value_error(message_of(result_of<Core>(r)));
+}
+
+// -- the __init__ / busy guard ----------------------------------------------------------------------
+//
+// pybind11 hands a method of an object made by cls.__new__(cls) a pointer to freshly allocated,
+// unconstructed memory. So every bound method takes `self` as a handle and finds the C++ object
+// itself: TypeError unless self is an initialised instance of the class.
+
+/// Base of every bound controller: `busy` while a batch runs without the GIL.
+struct Bound {
+  bool busy = false;
+};
+
+/// The Python type of W (set by bind_class<W>()).
+template <class W>
+PyTypeObject*& type_slot() {
+  static PyTypeObject* t = nullptr;
+  return t;
+}
+template <class W, class... Extra>
+py::class_<W> bind_class(py::handle scope, const char* name, const char* doc) {
+  py::class_<W> cls(scope, name, doc);
+  type_slot<W>() = reinterpret_cast<PyTypeObject*>(cls.ptr());
+  return cls;
+}
+
+/// The C++ object of an initialised W, nullptr otherwise (not a W, or __init__ did not run).
+template <class W>
+W* instance_of(py::handle h) noexcept {
+  PyTypeObject* t = type_slot<W>();
+  if (!t || !PyObject_TypeCheck(h.ptr(), t)) return nullptr;
+  auto* inst = reinterpret_cast<py::detail::instance*>(h.ptr());
+  if (inst->simple_layout)
+    return inst->simple_holder_constructed ? static_cast<W*>(inst->simple_value_holder[0]) : nullptr;
+  auto vh = inst->get_value_and_holder(py::detail::get_type_info(typeid(W)), false);
+  return vh && vh.holder_constructed() ? vh.template value_ptr<W>() : nullptr;
+}
+
+/// An initialised W passed as argument `name` (TypeError naming it otherwise).
+template <class W>
+W& arg_of(py::handle h, const char* name) {
+  W* w = instance_of<W>(h);
+  if (w) return *w;
+  if (type_slot<W>() && PyObject_TypeCheck(h.ptr(), type_slot<W>()))
+    raise_type(name, (std::string(W::kName) + ".__init__ was not called").c_str());
+  raise_type(name, (std::string("expected ") + W::kName).c_str(), h);
+}
+
+/// `self` of a method: TypeError "<Class>: __init__ was not called" for an uninitialised object.
+template <class W>
+W& self(py::handle h) {
+  W* w = instance_of<W>(h);
+  if (!w) {
+    if (type_slot<W>() && PyObject_TypeCheck(h.ptr(), type_slot<W>())) raise_type(W::kName, "__init__ was not called");
+    raise_type(W::kName, "expected an instance of this class as self", h);
+  }
+  if constexpr (std::is_base_of_v<Bound, W>) {
+    if (w->busy) throw std::runtime_error(std::string(W::kName) + ": in use by a run() in another thread");
+  }
+  return *w;
+}
+
+/// A bound method or property getter/setter from a member function, guarded by self<W>().
+template <class W, class R, class... A>
+auto guard(R (W::*f)(A...)) {
+  return [f](py::handle h, A... a) -> R { return (self<W>(h).*f)(std::forward<A>(a)...); };
+}
+template <class W, class R, class... A>
+auto guard(R (W::*f)(A...) const) {
+  return [f](py::handle h, A... a) -> R { return (self<W>(h).*f)(std::forward<A>(a)...); };
+}
+
+/// A read-only property forwarding to a const member function of the core (W::core()).
+template <class W, class Core, class R>
+auto core_getter(R (Core::*f)() const noexcept) {
+  return [f](py::handle h) { return (self<W>(h).core().*f)(); };
+}
+
+/// A read/write float property over member `m` of the struct at `W::*core` (a core Config).
+template <class W, class S>
+void def_real(py::class_<W>& cls, const char* name, S W::*core, double S::*m, const char* doc) {
+  cls.def_property(
+      name, [core, m](py::handle h) { return (self<W>(h).*core).*m; },
+      [core, m, name](py::handle h, py::handle v) { (self<W>(h).*core).*m = real(v, name); }, doc);
+}
+
+template <class W>
+void def_real(py::class_<W>& cls, const char* name, double W::*m, const char* doc) {
+  cls.def_property(
+      name, [m](py::handle h) { return self<W>(h).*m; },
+      [m, name](py::handle h, py::handle v) { self<W>(h).*m = real(v, name); }, doc);
+}
+
+/// Config.__repr__ from the core's own field list: "Smcpe.Config(dt=0.001, surface=array(...), ...)",
+/// every kFields name the Python Config exposes, so a retuned Config can be read (and pasted) at a glance.
+template <class Core, class W>
+void def_config_repr(py::class_<W>& cls) {
+  cls.def("__repr__", [](py::handle h) {
+    (void)self<W>(h);
+    std::string out = std::string(W::kName) + "(";
+    bool first = true;
+    for (const flexctl::FieldInfo& f : Core::kFields) {
+      if (!py::hasattr(h, f.name)) continue;
+      out += (first ? "" : ", ") + std::string(f.name) + "=" + py::repr(h.attr(f.name)).cast<std::string>();
+      first = false;
+    }
+    return out + ")";
+  });
+}
+
+/// __init__ from a factory returning W or std::unique_ptr<W> (pybind11 ignores a second
+/// __init__ of an initialised object; retune with configure()).
+template <class R>
+struct made { using type = R; };
+template <class W>
+struct made<std::unique_ptr<W>> { using type = W; };
+template <class R, class... A>
+auto init(R (*make)(A...)) {
+  using W = typename made<R>::type;
+  return [make](py::detail::value_and_holder& v_h, A... a) {
+    py::detail::initimpl::construct<py::class_<W>>(v_h, make(std::forward<A>(a)...), false);
+  };
+}
+#define FLEXCTL_INIT(factory) "__init__", ::flexctl_py::init(factory), ::pybind11::detail::is_new_style_constructor()
+
+/// The constructor's C-level fast path: sets tp_init of the class to a plain CPython function that
+/// takes positional/keyword arguments by name (no pybind11 dispatcher, no py::kwargs) and calls the
+/// same factory as the bound __init__ (which stays, for introspection and super().__init__).
+/// Call it after the last .def(): setting a type attribute resets the slot.
+template <class W, int K>
+struct FastInit {
+  using Make = std::unique_ptr<W> (*)(PyObject* const* argv);
+  static inline Make make = nullptr;
+  static inline PyObject* names[K] = {};     // interned keyword names
+  static inline PyObject* defaults[K] = {};  // nullptr: required
+  static inline py::detail::type_info* tinfo = nullptr;
+
+  static int tp_init(PyObject* self, PyObject* args, PyObject* kwargs) noexcept {
+    try {
+      PyObject* argv[K] = {};
+      const Py_ssize_t npos = PyTuple_GET_SIZE(args);
+      if (npos > K) raise_type(W::kName, ("takes at most " + std::to_string(K) + " arguments").c_str());
+      for (Py_ssize_t i = 0; i < npos; ++i) argv[i] = PyTuple_GET_ITEM(args, i);
+      if (kwargs) {
+        Py_ssize_t pos = 0;
+        PyObject *key, *value;
+        while (PyDict_Next(kwargs, &pos, &key, &value)) {
+          int i = 0;
+          while (i < K && key != names[i]) ++i;
+          for (int j = 0; i == K && j < K; ++j)
+            if (PyUnicode_Compare(key, names[j]) == 0) i = j;
+          if (i == K) raise_type(W::kName, ("unexpected argument '" + std::string(py::str(key)) + "'").c_str());
+          if (argv[i]) raise_type(W::kName, ("argument '" + std::string(py::str(key)) + "' given twice").c_str());
+          argv[i] = value;
+        }
+      }
+      for (int i = 0; i < K; ++i)
+        if (!argv[i] && !(argv[i] = defaults[i]))
+          raise_type(W::kName, ("missing argument '" + std::string(py::str(names[i])) + "'").c_str());
+      auto v_h = reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder(tinfo, true);
+      if (v_h.holder_constructed()) return 0;  // as pybind11: a second __init__ is ignored
+      // The holder is set up directly and the instance is not entered in pybind11's registry
+      // of C++ pointers (nothing maps a W* back to its Python object; deallocation only
+      // deregisters registered instances): saves a hash-map insert and erase per object.
+      std::unique_ptr<W> w = make(argv);
+      v_h.value_ptr() = w.get();
+      new (std::addressof(v_h.holder<std::unique_ptr<W>>())) std::unique_ptr<W>(std::move(w));
+      v_h.set_holder_constructed();
+      return 0;
+    } catch (py::error_already_set& e) {
+      e.restore();
+    } catch (py::builtin_exception& e) {
+      e.set_error();
+    } catch (const std::exception& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+    }
+    return -1;
+  }
+  /// names[i] with defaults[i] (a null handle: required).
+  static void install(py::class_<W>& cls, Make f, const char* const (&name)[K], const py::object (&dflt)[K]) {
+    make = f;
+    for (int i = 0; i < K; ++i) {
+      names[i] = PyUnicode_InternFromString(name[i]);
+      defaults[i] = dflt[i] ? py::object(dflt[i]).release().ptr() : nullptr;
+    }
+    tinfo = py::detail::get_type_info(typeid(W));
+    reinterpret_cast<PyTypeObject*>(cls.ptr())->tp_init = &tp_init;
+  }
+};
+
+// -- batch loops ------------------------------------------------------------------------------------
+
+/// Run f() with the GIL released when `work` (samples) is large enough to pay for it. The
+/// object is marked busy meanwhile, so other threads get an error instead of a data race.
+template <class W, class F>
+void batch(W& w, py::ssize_t work, F&& f) {
+  if (work < 2048) {
+    f();
+    return;
+  }
+  w.busy = true;
+  {
+    py::gil_scoped_release nogil;
+    f();  // noexcept core code only
+  }
+  w.busy = false;
+}
+
+// -- runtime shape -> compile-time instantiation ---------------------------------------------------
+
+namespace detail {
+template <int MaxN, class F, int... I>
+decltype(auto) dispatch_table(int i, F& f, std::integer_sequence<int, I...>) {
+  using R = decltype(f(std::integral_constant<int, 1>{}, std::integral_constant<int, 1>{}));
+  using Fn = R (*)(F&);
+  static constexpr Fn table[] = {[](F& g) -> R {
+    return g(std::integral_constant<int, I / MaxN + 1>{}, std::integral_constant<int, I % MaxN + 1>{});
+  }...};
+  return table[i](f);
+}
+}  // namespace detail
+
+/// f(integral_constant<M>, integral_constant<N>) for 1 <= m <= MaxM, 1 <= n <= MaxN (checked by
+/// the caller): one jump table, every (M, N) instantiated once.
+template <int MaxM, int MaxN, class F>
+decltype(auto) dispatch_size(int m, int n, F&& f) {
+  return detail::dispatch_table<MaxN>((m - 1) * MaxN + (n - 1), f, std::make_integer_sequence<int, MaxM * MaxN>{});
+}
+
+void bind_status(py::module_& m);
 void bind_impulse_shaper(py::module_& m);
 void bind_smcpe(py::module_& m);
 void bind_time_optimal_trajectory(py::module_& m);

@@ -1,10 +1,10 @@
-// Binding of flexctl::ImpulseShaper (double, bounded capacity).
+// Binding of flexctl::ImpulseShaper<double, 128, 65536>.
+#include <algorithm>
 #include <limits>
 #include <memory>
-#include <string>
-#include <utility>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "flexctl/impulse_shaper.hpp"
 
 namespace flexctl_py {
@@ -15,146 +15,176 @@ namespace {
 constexpr int kMaxImpulses = 128;
 constexpr int kCapacity = 1 << 16;
 using Core = flexctl::ImpulseShaper<double, kMaxImpulses, kCapacity>;
+using Array = std::array<double, kMaxImpulses>;
 
-flexctl::DelayRounding parse_rounding(const std::string& r) {
-  if (r == "split") return flexctl::DelayRounding::Split;
-  if (r == "nearest" || r == "round") return flexctl::DelayRounding::Nearest;
-  throw py::value_error("rounding: must be 'split' or 'nearest', got '" + r + "'");
-}
+/// An object with `amplitudes` and `times` (flexctl.shaping.Shaper). Loads without conversion
+/// only when both attributes exist, so ImpulseShaper(amplitudes, times, dt) picks the other overload.
+struct ShaperArg {
+  py::handle obj;
+};
 
-DArray as_vector(py::handle obj, const char* name) {
-  DArray a = real_array(obj, name);
-  if (a.ndim() != 1) throw py::value_error(std::string(name) + ": expected a 1-D array");
-  return a;
-}
+struct Config {
+  static constexpr const char* kName = "ImpulseShaper.Config";
+  Core::Config c;
+  int n_times = 0;  // len(times): must equal c.count = len(amplitudes)
 
-class PyImpulseShaper {
- public:
-  PyImpulseShaper(py::handle amplitudes, py::handle times, double dt, const std::string& rounding,
-                  double y_min, double y_max)
-      : core_(std::make_unique<Core>()) {
-    DArray a = as_vector(amplitudes, "amplitudes");
-    DArray t = as_vector(times, "times");
-    if (a.size() != t.size()) throw py::value_error("times: must have the same length as amplitudes");
-    if (a.size() < 1) throw py::value_error("amplitudes: at least one impulse is required");
-    if (a.size() > kMaxImpulses)
-      throw py::value_error("amplitudes: at most " + std::to_string(kMaxImpulses) + " impulses");
-    Core::Config c;
-    c.count = static_cast<int>(a.size());
-    for (int i = 0; i < c.count; ++i) {
-      c.amplitudes[i] = a.at(i);
-      c.times[i] = t.at(i);
-    }
-    c.dt = dt;
-    c.rounding = parse_rounding(rounding);
-    c.y_min = y_min;
-    c.y_max = y_max;
-    const flexctl::Status s = core_->configure(c);
-    if (s == flexctl::Status::TooLong)
-      throw py::value_error("times: the longest delay needs more than " + std::to_string(kCapacity - 1) +
-                            " samples of history (capacity of flexctl._core.ImpulseShaper)");
-    check(s, s == flexctl::Status::InvalidLimits ? "y_min/y_max" : nullptr);
+  static int load(py::handle v, const char* name, Array& dst) {
+    const RealArray a = real_array(v, name);
+    if (a.ndim != 1) raise_value(name, "expected a 1-D array, got shape " + shape_str(a.ndim, a.shape));
+    if (a.size > kMaxImpulses)
+      raise_value(name, "at most " + std::to_string(kMaxImpulses) + " impulses (capacity of flexctl._core."
+                        "ImpulseShaper), got " + std::to_string(a.size));
+    dst.fill(0.0);
+    std::copy(a.data, a.data + a.size, dst.begin());
+    return static_cast<int>(a.size);
+  }
+  static py::array get(const Array& src, int n) {
+    py::array a = new_f64(n);
+    std::copy(src.begin(), src.begin() + n, data_of(a));
+    return a;
+  }
+  py::array amplitudes() const { return get(c.amplitudes, c.count); }
+  void set_amplitudes(py::handle v) { c.count = load(v, "amplitudes", c.amplitudes); }
+  py::array times() const { return get(c.times, n_times); }
+  void set_times(py::handle v) { n_times = load(v, "times", c.times); }
+  int count() const { return c.count; }
+  const char* rounding() const { return c.rounding == flexctl::DelayRounding::Nearest ? "nearest" : "split"; }
+  void set_rounding(py::handle v) {
+    if (!PyUnicode_Check(v.ptr())) raise_type("rounding", "expected 'split' or 'nearest'", v);
+    const std::string r = py::str(v);
+    if (r != "split" && r != "nearest" && r != "round") raise_value("rounding", "must be 'split' or 'nearest', got '" + r + "'");
+    c.rounding = r == "split" ? flexctl::DelayRounding::Split : flexctl::DelayRounding::Nearest;
+  }
+  /// The binding-level shape checks (the core checks the values).
+  const Core::Config& checked() const {
+    if (c.count < 1) raise_value("amplitudes", "at least one impulse is required");
+    if (n_times != c.count)
+      raise_value("times", "must have the same length as amplitudes (" + std::to_string(n_times) + " != " +
+                               std::to_string(c.count) + ")");
+    return c;
   }
 
-  double step(double x) { return core_->step(x); }
+  static Config defaults() { return Config{}; }
+  static Config make(py::handle a, py::handle t, py::handle dt, py::handle rounding, py::handle lo, py::handle hi) {
+    Config k;
+    k.set_amplitudes(a), k.set_times(t), k.set_rounding(rounding);
+    k.c.dt = real(dt, "dt"), k.c.y_min = real(lo, "y_min"), k.c.y_max = real(hi, "y_max");
+    return k;
+  }
+  static Config from_shaper(ShaperArg s, py::handle dt, py::handle rounding, py::handle lo, py::handle hi) {
+    if (!py::hasattr(s.obj, "amplitudes") || !py::hasattr(s.obj, "times"))
+      raise_type("shaper", "expected an object with 'amplitudes' and 'times' (flexctl.shaping.Shaper)", s.obj);
+    return make(s.obj.attr("amplitudes"), s.obj.attr("times"), dt, rounding, lo, hi);
+  }
+};
 
-  DArray run(py::handle obj) {
-    DArray x = as_vector(obj, "x");
-    const py::ssize_t n = x.size();
-    DArray y(n);
-    const double* in = x.data();
-    double* out = y.mutable_data();
-    {
-      py::gil_scoped_release nogil;
-      for (py::ssize_t i = 0; i < n; ++i) out[i] = core_->step(in[i]);
-    }
+class Shaper : public Bound {
+ public:
+  static constexpr const char* kName = "ImpulseShaper";
+  static std::unique_ptr<Shaper> from(const Config& c) {
+    auto s = std::make_unique<Shaper>();
+    s->adopt(c);
+    return s;
+  }
+  static std::unique_ptr<Shaper> make(py::handle a, py::handle t, py::handle dt, py::handle r, py::handle lo,
+                                      py::handle hi) {
+    return from(Config::make(a, t, dt, r, lo, hi));
+  }
+  static std::unique_ptr<Shaper> from_shaper(ShaperArg s, py::handle dt, py::handle r, py::handle lo, py::handle hi) {
+    return from(Config::from_shaper(s, dt, r, lo, hi));
+  }
+  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
+  void adopt(const Config& c) { raise_if_rejected<Core>(core_->configure(c.checked())); }
+  Config config() const { return Config{core_->config(), core_->config().count}; }
+  double step(py::handle x) { return core_->step(real(x, "x")); }
+  py::array run(py::handle x) {
+    const RealArray in = real_array(x, "x");
+    if (in.ndim != 1) raise_value("x", "expected a 1-D array, got shape " + shape_str(in.ndim, in.shape));
+    py::array y = new_f64(in.size);
+    double* out = data_of(y);
+    constexpr py::ssize_t kChunk = std::numeric_limits<int>::max();
+    batch(*this, in.size, [&] {
+      for (py::ssize_t i = 0; i < in.size; i += kChunk)
+        core_->run(in.data + i, out + i, static_cast<int>(std::min(in.size - i, kChunk)));
+    });
     return y;
   }
-
-  void reset(double x0) { core_->reset(x0); }
-
+  void reset(py::handle x0) { core_->reset(real(x0, "x0")); }
   py::tuple taps() const {
     const int n = core_->tap_count();
     py::array_t<long long> d(n);
-    DArray w(n);
-    for (int j = 0; j < n; ++j) {
-      d.mutable_at(j) = core_->tap_delay(j);
-      w.mutable_at(j) = core_->tap_weight(j);
-    }
+    py::array w = new_f64(n);
+    for (int j = 0; j < n; ++j) d.mutable_at(j) = core_->tap_delay(j), data_of(w)[j] = core_->tap_weight(j);
     return py::make_tuple(d, w);
   }
-
-  int delay_samples() const { return core_->delay_samples(); }
-  bool fault() const { return core_->fault(); }
-  unsigned fault_count() const { return core_->fault_count(); }
+  const Core& core() const { return *core_; }
 
  private:
-  std::unique_ptr<Core> core_;  // ~0.5 MiB of history: on the heap of the Python object, not the stack
+  std::unique_ptr<Core> core_ = std::make_unique<Core>();  // ~1 MiB of history: on the heap
 };
 
-// ImpulseShaper(shaper, dt, rounding="split", y_min=..., y_max=...) or
-// ImpulseShaper(amplitudes, times, dt, rounding="split", y_min=..., y_max=...), positional or keyword.
-PyImpulseShaper* make(const py::args& args, const py::kwargs& kw) {
-  const bool by_shaper = kw.contains("shaper") || (args.size() >= 1 && py::hasattr(args[0], "amplitudes"));
-  const char* const with_shaper[] = {"shaper", "dt", "rounding", "y_min", "y_max"};
-  const char* const with_arrays[] = {"amplitudes", "times", "dt", "rounding", "y_min", "y_max"};
-  const char* const* names = by_shaper ? with_shaper : with_arrays;
-  const std::size_t count = by_shaper ? 5 : 6;
-  if (args.size() > count) throw py::type_error("ImpulseShaper: too many positional arguments");
-  py::dict got;
-  for (std::size_t i = 0; i < args.size(); ++i) got[names[i]] = args[i];
-  for (auto item : kw) {
-    const std::string key = py::str(item.first);
-    bool known = false;
-    for (std::size_t i = 0; i < count; ++i) known = known || key == names[i];
-    if (!known) throw py::type_error("ImpulseShaper: unexpected argument '" + key + "'");
-    if (got.contains(item.first)) throw py::type_error("ImpulseShaper: '" + key + "' given twice");
-    got[item.first] = item.second;
-  }
-  for (std::size_t i = 0; i < (by_shaper ? 2u : 3u); ++i)
-    if (!got.contains(names[i])) throw py::type_error(std::string("ImpulseShaper: missing '") + names[i] + "'");
-  py::object amplitudes, times;
-  if (by_shaper) {
-    py::object shaper = got["shaper"];
-    if (!py::hasattr(shaper, "amplitudes") || !py::hasattr(shaper, "times"))
-      throw py::type_error("shaper: expected an object with 'amplitudes' and 'times' (flexctl.shaping.Shaper)");
-    amplitudes = shaper.attr("amplitudes");
-    times = shaper.attr("times");
-  } else {
-    amplitudes = got["amplitudes"];
-    times = got["times"];
-  }
-  std::string rounding = "split";
-  if (got.contains("rounding")) {
-    if (!py::isinstance<py::str>(got["rounding"])) throw py::type_error("rounding: expected 'split' or 'nearest'");
-    rounding = py::str(got["rounding"]);
-  }
-  const double y_min = got.contains("y_min") ? real_scalar(got["y_min"], "y_min") : std::numeric_limits<double>::lowest();
-  const double y_max = got.contains("y_max") ? real_scalar(got["y_max"], "y_max") : std::numeric_limits<double>::max();
-  return new PyImpulseShaper(amplitudes, times, real_scalar(got["dt"], "dt"), rounding, y_min, y_max);
-}
+constexpr double kLowest = std::numeric_limits<double>::lowest();
+constexpr double kMax = std::numeric_limits<double>::max();
 
 }  // namespace
+}  // namespace flexctl_py
+
+namespace pybind11::detail {
+template <>
+struct type_caster<flexctl_py::ShaperArg> {
+  PYBIND11_TYPE_CASTER(flexctl_py::ShaperArg, const_name("flexctl.shaping.Shaper"));
+  bool load(handle src, bool convert) {
+    // First pass: only real shapers. Second pass: anything, so that the error names `shaper`.
+    if (!convert && !(hasattr(src, "amplitudes") && hasattr(src, "times"))) return false;
+    value.obj = src;
+    return true;
+  }
+  static handle cast(const flexctl_py::ShaperArg& s, return_value_policy, handle) { return s.obj.inc_ref(); }
+};
+}  // namespace pybind11::detail
+
+namespace flexctl_py {
 
 void bind_impulse_shaper(py::module_& m) {
-  py::class_<PyImpulseShaper>(m, "ImpulseShaper", R"doc(
-Runtime impulse-train shaper (seed 000 eq. 7): y_k = sum_i A_i x(t_k - t_i).
+  using C = Config;
+  using S = Shaper;
+  auto cls = bind_class<S>(m, "ImpulseShaper", doc::impulse_shaper);
+  auto cfg = bind_class<C>(cls, "Config", doc::impulse_shaper_config);
+  def_config_repr<Core>(cfg);
+  cfg.def(FLEXCTL_INIT(&C::defaults))
+      .def(FLEXCTL_INIT(&C::from_shaper), py::arg("shaper"), py::arg("dt"), py::arg("rounding") = "split",
+           py::arg("y_min") = kLowest, py::arg("y_max") = kMax)
+      .def(FLEXCTL_INIT(&C::make), py::arg("amplitudes"), py::arg("times"), py::arg("dt"),
+           py::arg("rounding") = "split", py::arg("y_min") = kLowest, py::arg("y_max") = kMax)
+      .def_property("amplitudes", guard(&C::amplitudes), guard(&C::set_amplitudes), "Impulse amplitudes A_i.")
+      .def_property("times", guard(&C::times), guard(&C::set_times), "Impulse times t_i, s.")
+      .def_property_readonly("count", guard(&C::count), "Number of impulses, len(amplitudes).")
+      .def_property("rounding", guard(&C::rounding), guard(&C::set_rounding), "'split' or 'nearest'.");
+  def_real(cfg, "dt", &C::c, &Core::Config::dt, "Sample period, s.");
+  def_real(cfg, "y_min", &C::c, &Core::Config::y_min, "Lower output limit.");
+  def_real(cfg, "y_max", &C::c, &Core::Config::y_max, "Upper output limit.");
 
-ImpulseShaper(shaper, dt, rounding="split", y_min=-inf, y_max=inf) or
-ImpulseShaper(amplitudes, times, dt, rounding="split", y_min=-inf, y_max=inf) (positional or keyword).
-Amplitudes are normalised by their sum. rounding="split" divides a delay that falls between two samples
-linearly between them (linear interpolation of the delayed input); "nearest" rounds it to the nearest sample.
-Capacity: 128 impulses and 65535 samples of delay. y_min/y_max clamp the output. A non-finite input holds the
-last output and sets `fault`.
-)doc")
-      .def(py::init([](py::args args, const py::kwargs& kw) { return make(args, kw); }))
-      .def("step", &PyImpulseShaper::step, py::arg("x"), "Push one sample, return the shaped sample.")
-      .def("run", &PyImpulseShaper::run, py::arg("x"), "Shape a whole 1-D array (loop in C++); state carries over.")
-      .def("reset", &PyImpulseShaper::reset, py::arg("x0") = 0.0, "Fill the history with x0.")
-      .def_property_readonly("taps", &PyImpulseShaper::taps, "(delays in samples, weights) of the realised FIR.")
-      .def_property_readonly("delay_samples", &PyImpulseShaper::delay_samples, "Longest delay in samples.")
-      .def_property_readonly("fault", &PyImpulseShaper::fault, "True when the last input was not finite.")
-      .def_property_readonly("fault_count", &PyImpulseShaper::fault_count, "Faulted steps since reset().");
+  cls.def(FLEXCTL_INIT(&S::from_shaper),
+          py::arg("shaper"), py::arg("dt"), py::arg("rounding") = "split", py::arg("y_min") = kLowest,
+          py::arg("y_max") = kMax)
+      .def(FLEXCTL_INIT(&S::make),
+           py::arg("amplitudes"), py::arg("times"), py::arg("dt"), py::arg("rounding") = "split",
+           py::arg("y_min") = kLowest, py::arg("y_max") = kMax)
+      .def_static("validate", [](py::handle c) { return result_of<Core>(Core::validate(arg_of<C>(c, "config").checked())); },
+                  py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
+      .def("configure", guard(&S::configure), py::arg("config"),
+           "Adopt a Config (then reset(0)); ValueError naming the field, the old one kept, when rejected.")
+      .def_property_readonly("config", guard(&S::config), "A copy of the Config in force.")
+      .def_property_readonly("configured", core_getter<S>(&Core::configured), "True once a Config was accepted.")
+      .def("step", guard(&S::step), py::arg("x"), "Push one sample, return the shaped sample (a float).")
+      .def("run", guard(&S::run), py::arg("x"), "Shape a 1-D array (bit for bit n step() calls); the state carries over.")
+      .def("reset", guard(&S::reset), py::arg("x0") = 0.0, "Fill the history with x0 (faults if not storable).")
+      .def_property_readonly("taps", guard(&S::taps), "(delays in samples, weights) of the realised FIR.")
+      .def_property_readonly("delay_samples", core_getter<S>(&Core::delay_samples), "Longest delay in samples.")
+      .def_property_readonly("input_bound", core_getter<S>(&Core::input_bound),
+                             "Largest storable |input| (a power of two): larger inputs fault.")
+      .def_property_readonly("fault", core_getter<S>(&Core::fault), "True when the last input was not stored.")
+      .def_property_readonly("fault_count", core_getter<S>(&Core::fault_count), "Faulted steps since reset().");
 }
 
 }  // namespace flexctl_py

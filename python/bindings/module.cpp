@@ -2,7 +2,15 @@
 #include "common.hpp"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "flexctl C++ core (header-only, Eigen) bound with pybind11; double precision.";
+  m.doc() = R"doc(
+flexctl C++ core (header-only C++17/Eigen), double precision, bound with pybind11.
+
+Every controller has a ``Config`` (fields read/write), ``validate(config) -> Result`` (static),
+``configure(config)`` (ValueError ``"<field>: <status> (<rule>)"``, the old configuration kept),
+``config`` (a copy of the one in force) and ``configured``. Its constructor is Config + configure.
+)doc";
+  flexctl_py::init_common();
+  flexctl_py::bind_status(m);
   flexctl_py::bind_impulse_shaper(m);
   flexctl_py::bind_smcpe(m);
   flexctl_py::bind_time_optimal_trajectory(m);

@@ -1,10 +1,9 @@
-// Binding of flexctl::Smcpe<double, M, N> for M = 1..3, N = 1..4, chosen at
-// construction from the shapes of B and the surface. The dispatch (a virtual
-// interface) lives here in the binding, never in the core.
+// Binding of flexctl::Smcpe<double, M, N> for M = 1..3, N = 1..4, chosen at configure() from the
+// shapes of B and surface. The virtual dispatch lives here, never in the core.
 #include <memory>
-#include <string>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "flexctl/smcpe.hpp"
 
 namespace flexctl_py {
@@ -12,247 +11,289 @@ namespace {
 
 constexpr int kMaxM = 3;
 constexpr int kMaxN = 4;
+using Any = flexctl::Smcpe<double, 1, 1>;  // kFields is the same for every (M, N)
 
-struct Parsed {
-  int m = 1, n = 1;
-  double dt = 0.0;
-  double b[kMaxM][kMaxM] = {};
-  double c[kMaxM][kMaxN] = {};
-  double p[kMaxM] = {}, k[kMaxM] = {}, eps[kMaxM] = {}, lo[kMaxM] = {}, hi[kMaxM] = {};
+/// A float64 value of at most 3 x 3 entries, kept with the shape it was given.
+struct Small {
+  std::array<double, kMaxM * kMaxM> v{};
+  int nd = 0;
+  py::ssize_t shape[2] = {1, 1};
+  py::object get() const {
+    if (nd == 0) return py::float_(v[0]);
+    py::array a = new_f64(nd, shape);
+    std::copy(v.begin(), v.begin() + (nd == 1 ? shape[0] : shape[0] * shape[1]), data_of(a));
+    return std::move(a);
+  }
 };
 
-void per_axis(py::handle obj, const char* name, int m, double* out) {
-  DArray a = real_array(obj, name);
-  if (!a) throw py::type_error(std::string(name) + ": expected a number or an array of length M");
-  if (a.ndim() == 0) {
-    for (int j = 0; j < m; ++j) out[j] = a.data()[0];
-  } else if (a.ndim() == 1 && a.size() == m) {
-    for (int j = 0; j < m; ++j) out[j] = a.data()[j];
-  } else {
-    throw py::value_error(std::string(name) + ": expected a scalar or shape (" + std::to_string(m) + ",)");
-  }
+// The array fields, in kFields order (dt, a float, is kept apart); their per-field shape rules.
+enum { kSurface, kP, kK, kEps, kB, kUMin, kUMax, kArrays };
+constexpr const char* kNames[kArrays] = {"surface", "P", "k", "eps", "B", "u_min", "u_max"};
+constexpr int kAxes[] = {kP, kK, kEps, kUMin, kUMax};
+bool shape_ok(int f, int nd, py::ssize_t r, py::ssize_t c) {
+  if (f == kSurface) return (nd == 1 && r < kMaxN) || (nd == 2 && r >= 1 && r <= kMaxM && c < kMaxN);
+  if (f == kB) return nd == 0 || (nd == 1 && r == 1) || (nd == 2 && r == c && r >= 1 && r <= kMaxM);
+  return nd == 0 || (nd == 1 && r >= 1 && r <= kMaxM);
 }
+constexpr const char* kRules[kArrays] = {
+    "shape (N-1,) or (M, N-1) with M <= 3, N <= 4", "a scalar or shape (M,)", "a scalar or shape (M,)",
+    "a scalar or shape (M,)", "a scalar or a square (M, M) array with 1 <= M <= 3", "a scalar or shape (M,)",
+    "a scalar or shape (M,)"};
 
-Parsed parse(double dt, py::handle surface, py::handle P, py::handle k, py::handle eps, py::handle B,
-             py::handle u_min, py::handle u_max) {
-  Parsed r;
-  r.dt = dt;
-  DArray b = real_array(B, "B");
-  if (!b) throw py::type_error("B: expected a number or an (M, M) array");
-  if (b.ndim() == 0 || (b.ndim() == 1 && b.size() == 1)) {
-    r.m = 1;
-    r.b[0][0] = b.data()[0];
-  } else if (b.ndim() == 2 && b.shape(0) == b.shape(1) && b.shape(0) >= 1 && b.shape(0) <= kMaxM) {
-    r.m = static_cast<int>(b.shape(0));
-    for (int i = 0; i < r.m; ++i)
-      for (int j = 0; j < r.m; ++j) r.b[i][j] = b.at(i, j);
-  } else {
-    throw py::value_error("B: expected a scalar or a square (M, M) array with M <= " + std::to_string(kMaxM));
+struct Config {
+  static constexpr const char* kName = "Smcpe.Config";
+  double dt = 0.0;
+  Small f[kArrays] = {{{}, 1, {0, 1}}, {}, {}, {{1.0}}, {{1.0}}, {{-1.0}}, {{1.0}}};  // the C++ defaults, M = N = 1
+
+  void set(int i, py::handle obj) {
+    const RealArray a = real_array(obj, kNames[i]);
+    if (a.ndim > 2 || !shape_ok(i, a.ndim, a.ndim > 0 ? a.shape[0] : 1, a.ndim > 1 ? a.shape[1] : 1))
+      raise_value(kNames[i], std::string("expected ") + kRules[i] + ", got shape " + shape_str(a.ndim, a.shape));
+    f[i].nd = a.ndim;
+    std::copy(a.shape, a.shape + a.ndim, f[i].shape);
+    std::copy(a.data, a.data + a.size, f[i].v.begin());
   }
-  DArray c = real_array(surface, "surface");
-  if (!c) throw py::type_error("surface: expected an array of coefficients");
-  if (c.ndim() == 1) {
-    r.n = static_cast<int>(c.size()) + 1;
-    if (r.n > kMaxN) throw py::value_error("surface: at most " + std::to_string(kMaxN - 1) + " coefficients");
-    for (int j = 0; j < r.m; ++j)
-      for (int i = 0; i + 1 < r.n; ++i) r.c[j][i] = c.data()[i];
-  } else if (c.ndim() == 2 && c.shape(0) == r.m) {
-    r.n = static_cast<int>(c.shape(1)) + 1;
-    if (r.n > kMaxN) throw py::value_error("surface: at most " + std::to_string(kMaxN - 1) + " coefficients");
-    for (int j = 0; j < r.m; ++j)
-      for (int i = 0; i + 1 < r.n; ++i) r.c[j][i] = c.at(j, i);
-  } else {
-    throw py::value_error("surface: expected shape (N-1,) or (M, N-1) with M = " + std::to_string(r.m));
+  static Config defaults() { return Config{}; }
+  static Config make(py::handle dt, py::handle surface, py::handle P, py::handle k, py::handle eps, py::handle B,
+                     py::handle u_min, py::handle u_max) {
+    Config c;
+    c.dt = real(dt, "dt");
+    const py::handle v[kArrays] = {surface, P, k, eps, B, u_min, u_max};
+    for (int i = 0; i < kArrays; ++i) c.set(i, v[i]);
+    return c;
   }
-  per_axis(P, "P", r.m, r.p);
-  per_axis(k, "k", r.m, r.k);
-  per_axis(eps, "eps", r.m, r.eps);
-  per_axis(u_min, "u_min", r.m, r.lo);
-  per_axis(u_max, "u_max", r.m, r.hi);
-  return r;
-}
+  int m() const { return f[kB].nd == 2 ? static_cast<int>(f[kB].shape[0]) : 1; }
+  int n() const { return static_cast<int>(f[kSurface].shape[f[kSurface].nd - 1]) + 1; }
 
-const char* param_of(flexctl::Status s) {
-  return s == flexctl::Status::InvalidLimits ? "u_min/u_max" : flexctl::parameter(s);
-}
+  /// The cross-field shape checks (M from B, N from surface), then the typed core Config.
+  template <class CC, int M, int N>
+  CC to_core() const {
+    const Small& s = f[kSurface];
+    if (s.nd == 2 && s.shape[0] != M)
+      raise_value("surface", "expected shape (N-1,) or (M, N-1) with M = " + std::to_string(M) + " (from B), got " +
+                                 shape_str(s.nd, s.shape));
+    for (int i : kAxes)
+      if (f[i].nd == 1 && f[i].shape[0] != M)
+        raise_value(kNames[i], "expected a scalar or shape (" + std::to_string(M) + ",) (M from B), got " +
+                                   shape_str(f[i].nd, f[i].shape));
+    CC c;
+    c.dt = dt;
+    decltype(c.P)* axes[] = {&c.P, &c.k, &c.eps, &c.u_min, &c.u_max};
+    for (int j = 0; j < M; ++j) {
+      for (int i = 0; i + 1 < N; ++i) c.surface(j, i) = s.v[(s.nd == 2 ? j * (N - 1) : 0) + i];
+      for (int i = 0; i < M; ++i) c.B(j, i) = f[kB].v[j * M + i];
+      for (int a = 0; a < 5; ++a) (*axes[a])(j) = f[kAxes[a]].v[f[kAxes[a]].nd == 0 ? 0 : j];
+    }
+    return c;
+  }
+  template <class CC, int M, int N>
+  static Config from_core(const CC& c) {
+    Config k;
+    k.dt = c.dt;
+    k.f[kSurface] = {{}, 2, {M, N - 1}};
+    k.f[kB] = {{}, 2, {M, M}};
+    const decltype(c.P)* axes[] = {&c.P, &c.k, &c.eps, &c.u_min, &c.u_max};
+    for (int a = 0; a < 5; ++a) k.f[kAxes[a]] = {{}, 1, {M, 1}};
+    for (int j = 0; j < M; ++j) {
+      for (int i = 0; i + 1 < N; ++i) k.f[kSurface].v[j * (N - 1) + i] = c.surface(j, i);
+      for (int i = 0; i < M; ++i) k.f[kB].v[j * M + i] = c.B(j, i);
+      for (int a = 0; a < 5; ++a) k.f[kAxes[a]].v[j] = (*axes[a])(j);
+    }
+    return k;
+  }
+};
 
+/// The (M, N)-independent interface of the binding.
 class Base {
  public:
   virtual ~Base() = default;
-  virtual py::array step(py::handle x, py::handle xd) = 0;
-  virtual py::array run(py::handle x, py::handle xd) = 0;
+  virtual int m() const noexcept = 0;
+  virtual int n() const noexcept = 0;
+  virtual flexctl::Result configure(const Config& c) = 0;
+  virtual Config config() const = 0;
+  virtual void step(py::handle x, py::handle xd, double* out) = 0;
+  virtual py::array run(Bound& owner, py::handle x, py::handle xd) = 0;
+  virtual flexctl::Result set_input_matrix(py::handle b) = 0;
   virtual void reset() = 0;
-  virtual void set_input_matrix(py::handle b) = 0;
-  virtual py::array s() const = 0;
-  virtual py::array perturbation() const = 0;
-  virtual py::array u() const = 0;
-  virtual bool fault() const = 0;
-  virtual unsigned fault_count() const = 0;
-  virtual int m() const = 0;
-  virtual int n() const = 0;
+  enum Vec { kU, kS, kPerturbation };
+  virtual void get(Vec which, double* out) const = 0;
+  virtual double input_bound() const noexcept = 0;
+  virtual bool fault() const noexcept = 0;
+  virtual std::uint32_t fault_count() const noexcept = 0;
 };
+
+/// (M, cols) C-order numpy -> Eigen (column-major); (cols,) accepted when M = 1.
+template <int M, int Cols, class Dst>
+void load(py::handle obj, const char* name, Dst& dst) {
+  const RealArray a = real_array(obj, name);
+  if (!(a.is(M, Cols) || (M == 1 && a.is(Cols))))
+    raise_value(name, "expected shape (" + std::to_string(M) + ", " + std::to_string(Cols) + ")" +
+                          (M == 1 ? " or (" + std::to_string(Cols) + ",)" : "") + ", got " + shape_str(a.ndim, a.shape));
+  dst = Eigen::Map<const Eigen::Matrix<double, M, Cols, (Cols == 1 && M > 1) ? Eigen::ColMajor : Eigen::RowMajor>>(a.data);
+}
 
 template <int M, int N>
 class Impl final : public Base {
   using Core = flexctl::Smcpe<double, M, N>;
 
  public:
-  explicit Impl(const Parsed& p) {
-    typename Core::Config c;
-    c.dt = p.dt;
-    for (int j = 0; j < M; ++j) {
-      for (int i = 0; i + 1 < N; ++i) c.C(j, i) = p.c[j][i];
-      for (int i = 0; i < M; ++i) c.B(j, i) = p.b[j][i];
-      c.P(j) = p.p[j];
-      c.k(j) = p.k[j];
-      c.eps(j) = p.eps[j];
-      c.u_min(j) = p.lo[j];
-      c.u_max(j) = p.hi[j];
-    }
-    const flexctl::Status s = core_.configure(c);
-    check(s, param_of(s));
-  }
-
-  py::array step(py::handle x, py::handle xd) override {
+  static flexctl::Result validate(const Config& c) { return Core::validate(c.to_core<typename Core::Config, M, N>()); }
+  int m() const noexcept override { return M; }
+  int n() const noexcept override { return N; }
+  flexctl::Result configure(const Config& c) override { return core_.configure(c.to_core<typename Core::Config, M, N>()); }
+  Config config() const override { return Config::from_core<typename Core::Config, M, N>(core_.config()); }
+  void step(py::handle x, py::handle xd, double* out) override {
     typename Core::Measured xm;
     typename Core::Desired xdm;
-    load(x, "x", N, xm.data());
-    load(xd, "xd", N + 1, xdm.data());
-    return vec(core_.step(xm, xdm));
+    load<M, N>(x, "x", xm);
+    load<M, N + 1>(xd, "xd", xdm);
+    put(core_.step(xm, xdm), out);
   }
-
-  py::array run(py::handle x, py::handle xd) override {
-    DArray a = real_array(x, "X"), b = real_array(xd, "XD");
-    const bool flat = M == 1 && a.ndim() == 2;
-    if (!(a.ndim() == 3 || flat) || a.shape(a.ndim() - 1) != N || (!flat && a.shape(1) != M))
-      throw py::value_error("X: expected shape (T, " + std::to_string(M) + ", " + std::to_string(N) + ")");
-    if (b.ndim() != a.ndim() || b.shape(0) != a.shape(0) || b.shape(b.ndim() - 1) != N + 1 ||
-        (!flat && b.shape(1) != M))
-      throw py::value_error("XD: expected shape (T, " + std::to_string(M) + ", " + std::to_string(N + 1) + ")");
-    const py::ssize_t T = a.shape(0);
-    py::array_t<double> out({T, static_cast<py::ssize_t>(M)});
-    const double* pa = a.data();
-    const double* pb = b.data();
-    double* po = out.mutable_data();
-    {
-      py::gil_scoped_release nogil;
-      // (an M x 1 block is the same memory either way; Eigen wants column vectors ColMajor)
+  py::array run(Bound& owner, py::handle x, py::handle xd) override {
+    const RealArray a = real_array(x, "X"), b = real_array(xd, "XD");
+    const bool flat = M == 1 && a.ndim == 2;  // (T, N) when M = 1
+    const py::ssize_t T = a.ndim > 0 ? a.shape[0] : 0;
+    if (!((a.ndim == 3 && a.shape[1] == M && a.shape[2] == N) || (flat && a.shape[1] == N)))
+      raise_value("X", "expected shape (T, " + std::to_string(M) + ", " + std::to_string(N) + "), got " +
+                           shape_str(a.ndim, a.shape));
+    if (!(b.ndim == a.ndim && b.shape[0] == T && b.shape[b.ndim - 1] == N + 1 && (flat || b.shape[1] == M)))
+      raise_value("XD", "expected shape (" + std::to_string(T) + ", " + std::to_string(M) + ", " +
+                            std::to_string(N + 1) + "), got " + shape_str(b.ndim, b.shape));
+    py::array out = new_f64(T, M);
+    double* po = data_of(out);
+    batch(owner, T * M * N, [&] {
       using RowX = Eigen::Matrix<double, M, N, (N == 1 && M > 1) ? Eigen::ColMajor : Eigen::RowMajor>;
       using RowXD = Eigen::Matrix<double, M, N + 1, Eigen::RowMajor>;
       for (py::ssize_t t = 0; t < T; ++t) {
-        // numpy rows are (M, N) C-order blocks: map them as row-major and convert once.
-        const typename Core::Measured xm = Eigen::Map<const RowX>(pa + t * M * N);
-        const typename Core::Desired xdm = Eigen::Map<const RowXD>(pb + t * M * (N + 1));
-        const auto& u = core_.step(xm, xdm);
-        for (int j = 0; j < M; ++j) po[t * M + j] = u(j);
+        const typename Core::Measured xm = Eigen::Map<const RowX>(a.data + t * M * N);
+        const typename Core::Desired xdm = Eigen::Map<const RowXD>(b.data + t * M * (N + 1));
+        put(core_.step(xm, xdm), po + t * M);
       }
-    }
+    });
     return out;
   }
-
-  void reset() override { core_.reset(); }
-
-  void set_input_matrix(py::handle b) override {
-    DArray a = real_array(b, "B");
-    typename Core::Matrix m;
-    if (M == 1 && a.size() == 1) {
-      m(0, 0) = a.data()[0];
-    } else if (a.ndim() == 2 && a.shape(0) == M && a.shape(1) == M) {
-      for (int i = 0; i < M; ++i)
-        for (int j = 0; j < M; ++j) m(i, j) = a.at(i, j);
-    } else {
-      throw py::value_error("B: expected shape (" + std::to_string(M) + ", " + std::to_string(M) + ")");
-    }
-    check(core_.set_input_matrix(m), "B");
+  flexctl::Result set_input_matrix(py::handle b) override {
+    typename Core::Matrix bm;
+    const RealArray a = real_array(b, "B");
+    if (M == 1 && a.size == 1 && a.ndim <= 2)
+      bm(0, 0) = a.data[0];
+    else
+      load<M, M>(b, "B", bm);
+    return core_.set_input_matrix(bm);
   }
-
-  py::array s() const override { return vec(core_.s()); }
-  py::array perturbation() const override { return vec(core_.perturbation()); }
-  py::array u() const override { return vec(core_.u()); }
-  bool fault() const override { return core_.fault(); }
-  unsigned fault_count() const override { return core_.fault_count(); }
-  int m() const override { return M; }
-  int n() const override { return N; }
+  void reset() override { core_.reset(); }
+  void get(Vec which, double* out) const override {
+    put(which == kU ? core_.u() : which == kS ? core_.s() : typename Core::Vector(core_.perturbation()), out);
+  }
+  double input_bound() const noexcept override { return core_.input_bound(); }
+  bool fault() const noexcept override { return core_.fault(); }
+  std::uint32_t fault_count() const noexcept override { return core_.fault_count(); }
 
  private:
-  static py::array vec(const typename Core::Vector& v) {
-    py::array_t<double> out(M);
-    for (int j = 0; j < M; ++j) out.mutable_at(j) = v(j);
-    return out;
+  static void put(const typename Core::Vector& v, double* out) noexcept {
+    for (int j = 0; j < M; ++j) out[j] = v(j);
   }
-
-  // (M, cols) C-order numpy -> column-major Eigen storage; (cols,) accepted when M = 1.
-  static void load(py::handle obj, const char* name, int cols, double* dst) {
-    DArray a = real_array(obj, name);
-    const bool ok = (a.ndim() == 2 && a.shape(0) == M && a.shape(1) == cols) ||
-                    (M == 1 && a.ndim() == 1 && a.size() == cols);
-    if (!ok)
-      throw py::value_error(std::string(name) + ": expected shape (" + std::to_string(M) + ", " +
-                            std::to_string(cols) + ")");
-    const double* p = a.data();
-    for (int j = 0; j < M; ++j)
-      for (int i = 0; i < cols; ++i) dst[i * M + j] = p[j * cols + i];
-  }
-
   Core core_;
 };
 
-template <int M>
-std::unique_ptr<Base> make_n(const Parsed& p) {
-  switch (p.n) {
-    case 1: return std::make_unique<Impl<M, 1>>(p);
-    case 2: return std::make_unique<Impl<M, 2>>(p);
-    case 3: return std::make_unique<Impl<M, 3>>(p);
-    default: return std::make_unique<Impl<M, 4>>(p);
-  }
-}
-
-std::unique_ptr<Base> make(const Parsed& p) {
-  switch (p.m) {
-    case 1: return make_n<1>(p);
-    case 2: return make_n<2>(p);
-    default: return make_n<3>(p);
-  }
-}
-
-class PySmcpe {
+class Smcpe : public Bound {
  public:
-  PySmcpe(py::handle dt, py::handle surface, py::handle P, py::handle k, py::handle eps, py::handle B,
-          py::handle u_min, py::handle u_max)
-      : impl_(make(parse(real_scalar(dt, "dt"), surface, P, k, eps, B, u_min, u_max))) {}
+  static constexpr const char* kName = "Smcpe";
+
+  static std::unique_ptr<Smcpe> make(py::handle dt, py::handle surface, py::handle P, py::handle k, py::handle eps,
+                                     py::handle B, py::handle u_min, py::handle u_max) {
+    auto s = std::make_unique<Smcpe>();
+    s->adopt(Config::make(dt, surface, P, k, eps, B, u_min, u_max));
+    return s;
+  }
+  static PyResult validate(py::handle c) {
+    const Config& k = arg_of<Config>(c, "config");
+    return result_of<Any>(dispatch_size<kMaxM, kMaxN>(k.m(), k.n(), [&](auto M, auto N) {
+      return Impl<decltype(M)::value, decltype(N)::value>::validate(k);
+    }));
+  }
+  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
+  void adopt(const Config& k) {
+    if (impl_ && impl_->m() == k.m() && impl_->n() == k.n()) {
+      raise_if_rejected<Any>(impl_->configure(k));
+      return;
+    }
+    std::unique_ptr<Base> fresh = dispatch_size<kMaxM, kMaxN>(k.m(), k.n(), [](auto M, auto N) -> std::unique_ptr<Base> {
+      return std::make_unique<Impl<decltype(M)::value, decltype(N)::value>>();
+    });
+    raise_if_rejected<Any>(fresh->configure(k));
+    impl_ = std::move(fresh);  // a new (M, N): adopted only once accepted
+  }
+  // impl_ is set for every initialised object: make() raises unless a Config was adopted.
+  const Base& core() const { return *impl_; }
+  Config config() const { return impl_->config(); }
+  bool configured() const { return impl_ != nullptr; }
+  py::array step(py::handle x, py::handle xd) {
+    py::array u = new_f64(impl_->m());
+    impl_->step(x, xd, data_of(u));
+    return u;
+  }
+  py::handle step_into(py::handle out, py::handle x, py::handle xd) {
+    impl_->step(x, xd, out_array(out, "out", impl_->m()));
+    return out.inc_ref();
+  }
+  py::array run(py::handle x, py::handle xd) { return impl_->run(*this, x, xd); }
+  void set_input_matrix(py::handle b) { raise_if_rejected<Any>(impl_->set_input_matrix(b)); }
+  void reset() { impl_->reset(); }
+  template <Base::Vec V>
+  py::array vec() const {
+    py::array v = new_f64(impl_->m());
+    impl_->get(V, data_of(v));
+    return v;
+  }
+
+ private:
   std::unique_ptr<Base> impl_;
 };
 
 }  // namespace
 
 void bind_smcpe(py::module_& m) {
-  py::class_<PySmcpe>(m, "Smcpe", R"doc(
-Sliding mode control with perturbation estimation (seed 000 sec. 3, eq. 9, 12, 15), double precision.
+  using C = Config;
+  using S = Smcpe;
+  auto cls = bind_class<S>(m, "Smcpe", doc::smcpe);
+  auto cfg = bind_class<C>(cls, "Config", doc::smcpe_config);
+  def_config_repr<Any>(cfg);
+  cfg.def(FLEXCTL_INIT(&C::defaults))
+      .def(FLEXCTL_INIT(&C::make), py::arg("dt"), py::arg("surface"), py::arg("P"), py::arg("k"), py::arg("eps"),
+           py::arg("B"), py::arg("u_min"), py::arg("u_max"));
+  def_real(cfg, "dt", &C::dt, "Sample period, s.");
+  for (int i = 0; i < kArrays; ++i)
+    cfg.def_property(
+        kNames[i], [i](py::handle h) { return self<C>(h).f[i].get(); },
+        [i](py::handle h, py::handle v) { self<C>(h).set(i, v); }, kRules[i]);
 
-Smcpe(dt, surface, P, k, eps, B, u_min, u_max). M coordinates (from B: scalar or (M, M), M <= 3) of order N
-(from surface: (N-1,) broadcast, or (M, N-1); N <= 4). Per step
-u = clip(u_prev + B^-1 [-P s - k sat(s/eps) - xhat^(N) + xd^(N) - xi], u_min, u_max); on the first step after
-reset() Psi_hat = 0 (the full law with f = 0). The estimator loop needs every eigenvalue of B_true B^-1 in (0, 2).
-)doc")
-      .def(py::init<py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle>(),
-           py::arg("dt"), py::arg("surface"), py::arg("P"), py::arg("k"), py::arg("eps"), py::arg("B"),
-           py::arg("u_min"), py::arg("u_max"))
-      .def("step", [](PySmcpe& s, py::handle x, py::handle xd) { return s.impl_->step(x, xd); }, py::arg("x"),
-           py::arg("xd"), "One step: x (M, N) measured derivatives, xd (M, N+1) desired; returns u (M,).")
-      .def("run", [](PySmcpe& s, py::handle x, py::handle xd) { return s.impl_->run(x, xd); }, py::arg("X"),
-           py::arg("XD"), "Whole arrays, time on the first axis: X (T, M, N), XD (T, M, N+1) -> U (T, M).")
-      .def("reset", [](PySmcpe& s) { s.impl_->reset(); }, "Forget the past (u_prev = 0, Psi_hat = 0).")
-      .def("set_input_matrix", [](PySmcpe& s, py::handle b) { s.impl_->set_input_matrix(b); }, py::arg("B"),
+  cls.def(FLEXCTL_INIT(&S::make), py::arg("dt"), py::arg("surface"), py::arg("P"), py::arg("k"), py::arg("eps"),
+          py::arg("B"), py::arg("u_min"), py::arg("u_max"))
+      .def_static("validate", &S::validate, py::arg("config"),
+                  "Check a Config (ValueError only for shapes); returns a Result.")
+      .def("configure", guard(&S::configure), py::arg("config"),
+           "Adopt a Config (then reset()); ValueError naming the field, the old one kept, when rejected.")
+      .def_property_readonly("config", guard(&S::config), "A copy of the Config in force.")
+      .def_property_readonly("configured", guard(&S::configured), "True once a Config was accepted.")
+      .def("step", guard(&S::step), py::arg("x"), py::arg("xd"),
+           "One step: x (M, N) measured derivatives 0..N-1, xd (M, N+1) desired 0..N; returns u, a new (M,) array.")
+      .def("step_into", guard(&S::step_into), py::arg("out"), py::arg("x"), py::arg("xd"),
+           "step() writing u into `out`, a float64 (M,) array; returns out.")
+      .def("run", guard(&S::run), py::arg("X"), py::arg("XD"),
+           "Whole arrays, time first: X (T, M, N), XD (T, M, N+1) -> U (T, M).")
+      .def("reset", guard(&S::reset), "Forget the past (u = clamp(0), estimate 0).")
+      .def("set_input_matrix", guard(&S::set_input_matrix), py::arg("B"),
            "Replace the nominal input matrix (state-dependent B(X)); keeps the state.")
-      .def_property_readonly("s", [](const PySmcpe& s) { return s.impl_->s(); }, "Last sliding variable (M,).")
-      .def_property_readonly("perturbation", [](const PySmcpe& s) { return s.impl_->perturbation(); },
-                             "Last perturbation estimate Psi_hat = xhat^(N) - B u(t - dt) (M,).")
-      .def_property_readonly("u", [](const PySmcpe& s) { return s.impl_->u(); }, "Last applied input (M,).")
-      .def_property_readonly("fault", [](const PySmcpe& s) { return s.impl_->fault(); },
-                             "True when the last input was not finite (output held).")
-      .def_property_readonly("fault_count", [](const PySmcpe& s) { return s.impl_->fault_count(); })
-      .def_property_readonly("M", [](const PySmcpe& s) { return s.impl_->m(); })
-      .def_property_readonly("N", [](const PySmcpe& s) { return s.impl_->n(); });
+      .def_property_readonly("u", guard(&S::vec<Base::kU>), "Last applied input (M,).")
+      .def_property_readonly("s", guard(&S::vec<Base::kS>), "Last sliding variable (M,).")
+      .def_property_readonly("perturbation", guard(&S::vec<Base::kPerturbation>),
+                             "Perturbation estimate Psi_hat = xhat^(N) - B u(t - dt) (eq. 9/15 without f), (M,).")
+      .def_property_readonly("input_bound", core_getter<S>(&Base::input_bound), "Largest |x^(N-1)| a step accepts.")
+      .def_property_readonly("fault", core_getter<S>(&Base::fault), "True when the last step faulted (u held).")
+      .def_property_readonly("fault_count", core_getter<S>(&Base::fault_count), "Faulted steps since reset().")
+      .def_property_readonly("M", core_getter<S>(&Base::m), "Number of coordinates.")
+      .def_property_readonly("N", core_getter<S>(&Base::n), "Order of each coordinate.");
 }
 
 }  // namespace flexctl_py

@@ -1,97 +1,87 @@
 // Binding of flexctl::TimeOptimalTrajectory<double>.
-#include <pybind11/stl.h>
-
-#include <cstdint>
-#include <optional>
-#include <string>
-
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "flexctl/time_optimal_trajectory.hpp"
 
 namespace flexctl_py {
 namespace {
 
 using Core = flexctl::TimeOptimalTrajectory<double>;
+using CC = Core::Config;
+struct Real { const char* name; double CC::*m; const char* doc; };
+constexpr Real kReals[] = {{"distance", &CC::distance, "Move D."}, {"inertia", &CC::inertia, "Rigid-body inertia I."},
+                           {"u_max", &CC::u_max, "Actuator bound."}, {"gamma", &CC::gamma, "Inertia scaling (eq. 24)."},
+                           {"dt", &CC::dt, "Sample period, s."}};
 
-void copy_row(const Core::Derivatives& d, double* row) {
+void copy_row(const Core::Derivatives& d, double* row) noexcept {
   for (int i = 0; i < 5; ++i) row[i] = d(i);
 }
 
-class PyTimeOptimalTrajectory {
+struct Config {
+  static constexpr const char* kName = "TimeOptimalTrajectory.Config";
+  CC c;  // jerk_max 0 is Python's None (no jerk limit)
+
+  static Config defaults() { return Config{}; }
+  static Config make(py::handle d, py::handle i, py::handle u, py::handle g, py::handle dt, py::handle j) {
+    Config k;
+    const py::handle v[] = {d, i, u, g, dt};
+    for (int f = 0; f < 5; ++f) k.c.*kReals[f].m = real(v[f], kReals[f].name);
+    k.set_jerk_max(j);
+    return k;
+  }
+  py::object jerk_max() const { return c.jerk_max == 0.0 ? py::object(py::none()) : py::float_(c.jerk_max); }
+  void set_jerk_max(py::handle v) {
+    c.jerk_max = v.is_none() ? 0.0 : real(v, "jerk_max");
+    // 0 means "no limit" in C++; from Python that is None, so an explicit 0 must not drop the limit.
+    if (c.jerk_max == 0.0 && !v.is_none()) raise_value("jerk_max", "must be > 0, or None for no jerk limit");
+  }
+};
+
+class Trajectory : public Bound {
  public:
-  PyTimeOptimalTrajectory(double distance, double inertia, double u_max, double gamma, double dt,
-                          std::optional<double> jerk_max) {
-    Core::Config c;
-    c.distance = distance;
-    c.inertia = inertia;
-    c.u_max = u_max;
-    c.gamma = gamma;
-    c.dt = dt;
-    if (jerk_max) {
-      // 0 means "no limit" in the C++ Config; from Python that is spelled None.
-      if (!flexctl::is_finite(*jerk_max) || !(*jerk_max > 0.0))
-        throw py::value_error("jerk_max: must be finite and > 0, or None for no jerk limit");
-      c.jerk_max = *jerk_max;
-    }
-    const flexctl::Status s = core_.configure(c);
-    check(s, s == flexctl::Status::InvalidTrajectory ? "distance/inertia/u_max/gamma" : nullptr);
+  static constexpr const char* kName = "TimeOptimalTrajectory";
+  static std::unique_ptr<Trajectory> make(py::handle d, py::handle i, py::handle u, py::handle g, py::handle dt,
+                                          py::handle j) {
+    auto t = std::make_unique<Trajectory>();
+    t->adopt(Config::make(d, i, u, g, dt, j));
+    return t;
   }
+  static std::unique_ptr<Trajectory> make_fast(PyObject* const* a) { return make(a[0], a[1], a[2], a[3], a[4], a[5]); }
+  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
+  void adopt(const Config& c) { raise_if_rejected<Core>(core_.configure(c.c)); }
+  Config config() const { return Config{core_.config()}; }
 
-  DArray step() {
-    DArray out(5);
-    copy_row(core_.step(), out.mutable_data());
+  py::array step() {
+    py::array out = new_f64(5);
+    copy_row(core_.step(), data_of(out));
     return out;
   }
-
-  DArray sample_one(long long k) const {
-    if (k < 0) throw py::value_error("k: must be >= 0");
-    DArray out({py::ssize_t(1), py::ssize_t(5)});
-    copy_row(core_.sample(static_cast<std::uint64_t>(k)), out.mutable_data());
+  py::array sample(py::handle k) {
+    if (PyLong_Check(k.ptr()) || PyObject_IsInstance(k.ptr(), globals().np_integer) == 1) {  // bool: TypeError
+      py::array out = new_f64(1, 5);
+      copy_row(core_.sample(static_cast<std::uint64_t>(index(k, "k"))), data_of(out));
+      return out;
+    }
+    const IndexArray ks = index_array(k, "k");
+    py::array out = new_f64(ks.size, 5);
+    double* o = data_of(out);
+    batch(*this, ks.size, [&] {
+      for (py::ssize_t i = 0; i < ks.size; ++i) copy_row(core_.sample(static_cast<std::uint64_t>(ks.data[i])), o + 5 * i);
+    });
     return out;
   }
-
-  DArray sample_many(py::handle ks) const {
-    // Integer indices only: a float array must not be truncated silently by a forcecast.
-    py::array raw = py::array::ensure(ks);
-    if (!raw) {
-      PyErr_Clear();
-      throw py::type_error("k: expected an integer or an array of integers");
-    }
-    if (raw.ndim() > 1) throw py::value_error("k: expected an integer or a 1-D array of integers");
-    const char kind = raw.dtype().kind();
-    if (raw.size() > 0 && kind != 'i' && kind != 'u') throw py::type_error("k: expected integer sample indices");
-    using IArray = py::array_t<long long, py::array::c_style | py::array::forcecast>;
-    IArray k = IArray::ensure(raw);
-    if (!k) throw py::error_already_set();
-    const py::ssize_t n = k.size();
-    const long long* in = k.data();
-    for (py::ssize_t i = 0; i < n; ++i)
-      if (in[i] < 0) throw py::value_error("k: must be >= 0");
-    DArray out({n, py::ssize_t(5)});
-    double* o = out.mutable_data();
-    {
-      py::gil_scoped_release nogil;
-      for (py::ssize_t i = 0; i < n; ++i) copy_row(core_.sample(static_cast<std::uint64_t>(in[i])), o + 5 * i);
-    }
+  py::array run(py::handle n_obj) {
+    const std::int64_t n = index(n_obj, "n");
+    if (n > PY_SSIZE_T_MAX / 40) raise_value("n", "too large: the (n, 5) float64 result cannot be allocated");
+    py::array out = new_f64(static_cast<py::ssize_t>(n), 5);
+    double* o = data_of(out);
+    batch(*this, n, [&] {
+      for (std::int64_t i = 0; i < n; ++i) copy_row(core_.step(), o + 5 * i);
+    });
     return out;
   }
-
-  DArray run(long long n) {
-    if (n < 0) throw py::value_error("n: must be >= 0");
-    DArray out({py::ssize_t(n), py::ssize_t(5)});
-    double* o = out.mutable_data();
-    {
-      py::gil_scoped_release nogil;
-      for (long long i = 0; i < n; ++i) copy_row(core_.step(), o + 5 * i);
-    }
-    return out;
-  }
-
+  const Core& core() const { return core_; }
   void reset() { core_.reset(); }
-  double duration() const { return core_.duration(); }
-  double peak_acceleration() const { return core_.peak_acceleration(); }
-  double dt() const { return core_.dt(); }
-  std::uint64_t index() const { return core_.index(); }
 
  private:
   Core core_;
@@ -100,36 +90,39 @@ class PyTimeOptimalTrajectory {
 }  // namespace
 
 void bind_time_optimal_trajectory(py::module_& m) {
-  py::class_<PyTimeOptimalTrajectory>(m, "TimeOptimalTrajectory", R"doc(
-Time-optimal rest-to-rest profile of the rigidised plant theta'' = u / (gamma I), |u| <= u_max (seed 000 eq. 23-25),
-optionally jerk-limited, sampled at t = k dt from an integer counter.
+  using C = Config;
+  using T = Trajectory;
+  auto cls = bind_class<T>(m, "TimeOptimalTrajectory", doc::trajectory);
+  auto cfg = bind_class<C>(cls, "Config", doc::trajectory_config);
+  def_config_repr<Core>(cfg);
+  cfg.def(FLEXCTL_INIT(&C::defaults))
+      .def(FLEXCTL_INIT(&C::make), py::arg("distance"), py::arg("inertia"), py::arg("u_max"), py::arg("gamma") = 1.0,
+           py::arg("dt") = 1e-3, py::arg("jerk_max") = py::none())
+      .def_property("jerk_max", guard(&C::jerk_max), guard(&C::set_jerk_max), "Jerk bound, or None for no limit.");
+  for (const Real& f : kReals) def_real(cfg, f.name, &C::c, f.m, f.doc);
 
-TimeOptimalTrajectory(distance, inertia, u_max, gamma=1.0, dt=1e-3, jerk_max=None).
-Bang-bang: duration 2 sqrt(gamma I |D| / u_max); gamma = 0 is the raw step. With jerk_max the time-optimal
-profile under |x''| <= u_max / (gamma I) and |x'''| <= jerk_max. Rows are derivatives 0..4 (position, velocity,
-acceleration, jerk, snap; impulses are omitted, so the bang-bang jerk and every snap are 0), right-continuous
-at phase boundaries. Same profile as flexctl.trajectory.TimeOptimal.
-)doc")
-      .def(py::init<double, double, double, double, double, std::optional<double>>(), py::arg("distance"),
-           py::arg("inertia"), py::arg("u_max"), py::arg("gamma") = 1.0, py::arg("dt") = 1e-3,
-           py::arg("jerk_max") = py::none())
-      .def("step", &PyTimeOptimalTrajectory::step, "Derivatives 0..4 at t = index * dt, shape (5,); then index += 1.")
-      .def(
-          "sample",
-          [](const PyTimeOptimalTrajectory& self, py::object k) {
-            if (py::isinstance<py::bool_>(k)) throw py::type_error("k: expected an integer or an array of integers");
-            if (py::isinstance<py::int_>(k)) return self.sample_one(k.cast<long long>());
-            return self.sample_many(k);
-          },
-          py::arg("k"), "Derivatives at t = k dt for an integer or a 1-D integer array k, shape (n, 5); index unchanged.")
-      .def("run", &PyTimeOptimalTrajectory::run, py::arg("n"),
-           "n consecutive step()s (loop in C++), shape (n, 5); the counter continues.")
-      .def("reset", &PyTimeOptimalTrajectory::reset, "Rewind to k = 0.")
-      .def_property_readonly("duration", &PyTimeOptimalTrajectory::duration, "Time to reach distance and rest, s.")
-      .def_property_readonly("peak_acceleration", &PyTimeOptimalTrajectory::peak_acceleration,
-                             "Largest |acceleration| of the profile.")
-      .def_property_readonly("dt", &PyTimeOptimalTrajectory::dt, "Sample period, s.")
-      .def_property_readonly("index", &PyTimeOptimalTrajectory::index, "Index k of the next step().");
+  cls.def(FLEXCTL_INIT(&T::make), py::arg("distance"), py::arg("inertia"), py::arg("u_max"), py::arg("gamma") = 1.0,
+          py::arg("dt") = 1e-3, py::arg("jerk_max") = py::none())
+      .def_static("validate", [](py::handle c) { return result_of<Core>(Core::validate(arg_of<C>(c, "config").c)); },
+                  py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
+      .def("configure", guard(&T::configure), py::arg("config"),
+           "Adopt a Config (then reset()); ValueError naming the field, the old one kept, when rejected.")
+      .def_property_readonly("config", guard(&T::config), "A copy of the Config in force.")
+      .def_property_readonly("configured", core_getter<T>(&Core::configured), "True once a Config was accepted.")
+      .def("step", guard(&T::step), "Derivatives 0..4 at t = index * dt, shape (5,); then index += 1.")
+      .def("sample", guard(&T::sample), py::arg("k"),
+           "Derivatives at t = k dt for an integer or a 1-D integer array k, shape (n, 5); index unchanged.")
+      .def("run", guard(&T::run), py::arg("n"), "n consecutive step()s, shape (n, 5); the counter continues.")
+      .def("reset", guard(&T::reset), "Rewind to k = 0.")
+      .def_property_readonly("duration", core_getter<T>(&Core::duration), "Time to reach distance and rest, s.")
+      .def_property_readonly("peak_acceleration", core_getter<T>(&Core::peak_acceleration), "Largest |acceleration|.")
+      .def_property_readonly("jerk_time", core_getter<T>(&Core::jerk_time), "Length of each jerk ramp, s (0: bang-bang).")
+      .def_property_readonly("constant_acceleration_time", core_getter<T>(&Core::constant_acceleration_time),
+                             "Length of each constant-acceleration phase, s.")
+      .def_property_readonly("dt", core_getter<T>(&Core::dt), "Sample period, s.")
+      .def_property_readonly("index", core_getter<T>(&Core::index), "Index k of the next step().");
+  FastInit<T, 6>::install(cls, &T::make_fast, {"distance", "inertia", "u_max", "gamma", "dt", "jerk_max"},
+                          {py::object(), py::object(), py::object(), py::float_(1.0), py::float_(1e-3), py::none()});
 }
 
 }  // namespace flexctl_py

@@ -85,3 +85,21 @@ def frequencies(value, name: str = "wn") -> np.ndarray:
     if np.any(a <= 0.0):
         raise ValueError(f"{name}: must be > 0")
     return a
+
+
+def blame(values: dict, defaults: dict) -> str:
+    """The parameter to name when a combination gives a non-finite result: the one farthest, in ratio, from
+    its usual (default) value. ``values`` and ``defaults`` map names to positive floats."""
+
+    def distance(name: str) -> float:
+        x, d = float(values[name]), float(defaults[name])
+        if not (x > 0.0 and math.isfinite(x)):
+            return math.inf
+        return abs(math.log(x) - math.log(d))
+
+    return max(values, key=distance)
+
+
+def all_finite(*arrays) -> bool:
+    """True when every entry of every argument is a finite number."""
+    return all(bool(np.all(np.isfinite(np.asarray(a, dtype=np.float64)))) for a in arrays)

@@ -1,13 +1,13 @@
-"""Impulse-train command shapers (seed 000 sec. 2.2, seed 003; ALGORITHMS.md section 3).
+"""Impulse-train command shapers (Jalili & Olgac 1998, sec. 2.2; Singh & Vadali 1993; Singhose et al.).
 
 A shaper is a train of impulses ``A_i`` at times ``t_i`` with ``sum A_i = 1``; the shaped command is
-``x_dm(t) = sum_i A_i x_d(t - t_i)`` (seed 000 eq. 7). Frequencies are natural frequencies in rad/s,
+``x_dm(t) = sum_i A_i x_d(t - t_i)`` (Jalili & Olgac (1998) eq. 7). Frequencies are natural frequencies in rad/s,
 ``zeta`` the damping ratio in [0, 1).
 
 Designs
 -------
 * ``zv``, ``zvd``, ``zvdd``, ``zvddd`` and ``zv_n``: the zero-vibration family, ``(1 + K z)^n / (1 + K)^n``
-  with impulses half a damped period apart. Seed 003 shows that a proportional-plus-multiple-delay (PPMD)
+  with impulses half a damped period apart. Singh & Vadali (1993) show that a proportional-plus-multiple-delay (PPMD)
   controller with ``n`` delay blocks is exactly ``ZV^n``.
 * ``mzv``: the modified ZV of Singhose, Derezinski & Singer, "Extra-insensitive input shapers for
   controlling flexible spacecraft", J. Guidance, Control, and Dynamics 19(2), 1996: three impulses at
@@ -25,9 +25,11 @@ Designs
 
 Robustness
 ----------
-``residual_vibration`` is the percentage-vibration curve of ALGORITHMS.md section 3,
-``V = exp(-zeta w t_last) |sum_i A_i exp(zeta w t_i) exp(1j w_d t_i)|``: the vibration left after the last
-impulse relative to that of an unshaped step applied at that moment (1.0 = unshaped).
+``residual_vibration`` is the percentage-vibration curve of Singer & Seering and Singhose et al. (1994),
+``V = exp(-zeta w t_last) |sum_i A_i exp(zeta w t_i) exp(1j w_d t_i)|``: the amplitude a mode ``(w, zeta)`` is
+left with after the last impulse, relative to that of an unshaped step applied at that moment (1.0 = unshaped).
+It follows from superposing the impulses' damped sinusoids, each ``A_i exp(-zeta w (t - t_i)) sin(w_d (t - t_i))``:
+at ``t >= t_last`` their sum is one sinusoid whose amplitude is the modulus above.
 """
 
 from __future__ import annotations
@@ -143,7 +145,7 @@ def _mode(wn, zeta) -> tuple[float, float, float]:
 def zv_n(wn: float, zeta: float = 0.0, n: int = 1) -> Shaper:
     """ZV^n: ``n + 1`` impulses, binomial in ``K``, half a damped period apart.
 
-    ``n = 1`` is ZV, 2 ZVD, 3 ZVDD, 4 ZVDDD. Seed 003: a PPMD controller with ``n`` delay blocks
+    ``n = 1`` is ZV, 2 ZVD, 3 ZVDD, 4 ZVDDD. Singh & Vadali (1993): a PPMD controller with ``n`` delay blocks
     ``((1 + K exp(-s dT)) / (1 + K))^n`` is this shaper.
     """
     n = v.integer(n, "n", 1)
@@ -344,7 +346,8 @@ def residual_vibration(shaper: Shaper, wn, zeta: float = 0.0) -> np.ndarray:
     """Residual vibration of ``shaper`` on a mode ``(wn, zeta)`` as a fraction of an unshaped step.
 
     ``V = exp(-zeta w t_last) sqrt(C^2 + S^2)`` with ``C, S = sum A_i exp(zeta w t_i) (cos, sin)(w_d t_i)``
-    (ALGORITHMS.md section 3). Vectorised over ``wn`` (any shape); returns float64 of that shape.
+    (the percentage vibration of Singhose et al. 1994). Vectorised over ``wn`` (any shape); returns float64 of
+    that shape.
     """
     if not isinstance(shaper, Shaper):
         raise TypeError(f"shaper: expected a Shaper, got {type(shaper).__name__}")

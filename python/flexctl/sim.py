@@ -8,8 +8,15 @@ from . import _validate as v
 
 
 def time_vector(n: int, dt: float) -> np.ndarray:
-    """t_k = k dt for k = 0..n-1 (computed from the integer index, never accumulated)."""
-    return np.arange(v.integer(n, "n", 0), dtype=np.float64) * v.positive(dt, "dt")
+    """t_k = k dt for k = 0..n-1 (computed from the integer index, never accumulated).
+
+    Raises ValueError naming ``dt`` when the last time ``(n - 1) dt`` is not finite.
+    """
+    n = v.integer(n, "n", 0)
+    dt = v.positive(dt, "dt")
+    if n > 1 and not np.isfinite(float(n - 1) * dt):
+        raise ValueError(f"dt: the time vector overflows ({n - 1} steps of {dt!r} s)")
+    return np.arange(n, dtype=np.float64) * dt
 
 
 def run_linear(plant, u, dt: float, x0=None) -> np.ndarray:
@@ -29,6 +36,12 @@ def run_linear(plant, u, dt: float, x0=None) -> np.ndarray:
     -------
     numpy.ndarray, shape (n + 1, nx)
         States at t_0 .. t_n.
+
+    Raises
+    ------
+    ValueError
+        Naming ``dt`` when the discretisation is not finite, ``u``/``x0`` when they are not finite or
+        the response overflows.
     """
     ad, bd = plant.discretize(dt)
     nx, nu = bd.shape
@@ -42,9 +55,12 @@ def run_linear(plant, u, dt: float, x0=None) -> np.ndarray:
     x = np.zeros(nx) if x0 is None else v.vector(x0, "x0", nx)
     out = np.empty((uu.shape[0] + 1, nx))
     out[0] = x
-    for i in range(uu.shape[0]):
-        x = ad @ x + bd @ uu[i]
-        out[i + 1] = x
+    with np.errstate(all="ignore"):
+        for i in range(uu.shape[0]):
+            x = ad @ x + bd @ uu[i]
+            out[i + 1] = x
+    if not np.all(np.isfinite(out)):
+        raise ValueError("u: the response is not finite (the input or the initial state is too large for this plant)")
     return out
 
 

@@ -1,5 +1,5 @@
-"""Time-optimal rest-to-rest trajectories of the rigidised plant (seed 000 sec. 2.1, eq. 23-25; ALGORITHMS.md
-section 2), with an optional jerk limit.
+"""Time-optimal rest-to-rest trajectories of the rigidised plant (Jalili & Olgac 1998, sec. 2.1, eq. 23-25), with an
+optional jerk limit: the pure-Python twin of :class:`flexctl._core.TimeOptimalTrajectory`.
 
 Bang-bang profile (eq. 23-25)
 -----------------------------
@@ -16,8 +16,8 @@ acceleration ``a = u_max / (gamma I)`` up to the switch at ``t_s / 2``, full dec
 (``sign(D)`` times this for a backward move). ``gamma = 1`` is the true time-optimal profile, ``gamma > 1`` slower
 and gentler, ``gamma = 0`` the raw step (duration 0, ``x = D`` for ``t >= 0``).
 
-Jerk-limited profile (the smoothing the seed suggests)
-------------------------------------------------------
+Jerk-limited profile (the smoothing Jalili & Olgac suggest, sec. 4.2.4)
+------------------------------------------------------------------------
 The bang-bang acceleration jumps by ``2a`` at ``t_s / 2``. With ``|x'''| <= J`` as well as ``|x''| <= a`` (and no
 velocity limit) the time-optimal rest-to-rest profile is the symmetric "double S" with no cruise phase: jerk
 ``+J`` for ``Tj``, 0 for ``Ta``, ``-J`` for ``2 Tj`` (through the velocity peak at the midpoint), 0 for ``Ta``,
@@ -52,17 +52,49 @@ two agree to rounding (numpy's ``cbrt`` and the C library's may differ in the la
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
-from . import _validate as v
+from ._contract import reject
 
-__all__ = ["TimeOptimal"]
+__all__ = ["TimeOptimalTrajectory", "TimeOptimal"]
 
 _MIN_NORMAL = float(np.finfo(np.float64).tiny)
 
+#: Config field names, in the order the checks are made (the first failure is reported).
+FIELDS = ("distance", "inertia", "u_max", "gamma", "jerk_max", "dt")
 
-class TimeOptimal:
+_RULES = {
+    "distance": "finite; the move must be representable at this scale (the plan reaches |D|/2 at the midpoint)",
+    "inertia": "finite, > 0",
+    "u_max": "finite, > 0; with gamma > 0, u_max / (gamma * inertia) must be a normal finite number",
+    "gamma": "finite, >= 0",
+    "jerk_max": "None, or finite and > 0",
+    "dt": "None, or finite and > 0",
+}
+
+
+def _field(value, name: str) -> float:
+    """A real scalar (TypeError naming ``name`` otherwise); NaN/Inf rejected naming it."""
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
+        value = value.item()
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+        raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise reject(name, "NotFinite", _RULES[name], f"got {x}")
+    return x
+
+
+def _positive(value, name: str) -> float:
+    x = _field(value, name)
+    if not x > 0.0:
+        raise reject(name, "OutOfRange", _RULES[name], f"got {x}")
+    return x
+
+
+class TimeOptimalTrajectory:
     """Time-optimal rest-to-rest profile of ``theta'' = u / (gamma I)``, ``|u| <= u_max``, optionally jerk-limited.
 
     Parameters
@@ -77,24 +109,32 @@ class TimeOptimal:
         Inertia scaling of eq. 24, finite and >= 0 (0: the raw step, or the pure-jerk profile with ``jerk_max``).
     jerk_max : float or None
         Jerk bound ``J`` > 0, or None for the bang-bang profile.
+    dt : float or None, keyword-only
+        Sample period, s (finite, > 0), for parity with the core's configuration; the twin samples in seconds
+        (:meth:`sample`) and only validates and stores it.
 
     Raises
     ------
     ValueError
-        A parameter out of range (the message starts with its name), or a combination whose profile does not
-        fit in floating point ("distance/inertia/u_max/gamma: ...").
+        A parameter out of range; the message starts with its name and ``':'`` (a
+        :class:`flexctl._contract.ConfigError`). Checks in the order distance, inertia, u_max, gamma,
+        jerk_max, dt, then two joint ones: with ``gamma > 0``, ``a = u_max / (gamma * inertia)`` must be a normal
+        finite number (else ``u_max``); and the plan must be finite and reproduce the move, the position at the
+        end of the acceleration half within ``1e-9`` relative of ``|D|/2`` (else ``distance``: the move is not
+        representable at this scale, e.g. when ``|D|/a`` underflows). ``D = 0`` is always valid.
     TypeError
         A parameter that is not a real number.
     """
 
-    def __init__(self, distance, inertia, u_max, gamma=1.0, jerk_max=None):
-        self.distance = v.real(distance, "distance")
-        self.inertia = v.positive(inertia, "inertia")
-        self.u_max = v.positive(u_max, "u_max")
-        self.gamma = v.real(gamma, "gamma")
+    def __init__(self, distance, inertia, u_max, gamma=1.0, jerk_max=None, *, dt=None):
+        self.distance = _field(distance, "distance")
+        self.inertia = _positive(inertia, "inertia")
+        self.u_max = _positive(u_max, "u_max")
+        self.gamma = _field(gamma, "gamma")
         if self.gamma < 0.0:
-            raise ValueError(f"gamma: must be >= 0, got {self.gamma}")
-        self.jerk_max = None if jerk_max is None else v.positive(jerk_max, "jerk_max")
+            raise reject("gamma", "OutOfRange", _RULES["gamma"], f"got {self.gamma}")
+        self.jerk_max = None if jerk_max is None else _positive(jerk_max, "jerk_max")
+        self.dt = None if dt is None else _positive(dt, "dt")
         self._plan()
 
     # -- phase times, computed once (same expressions as the C++ configure()) --------------------------------
@@ -106,7 +146,7 @@ class TimeOptimal:
         # gamma = 0: no inertia, no acceleration limit. gamma * I underflowing to 0 is rejected just below.
         a = math.inf if gi == 0.0 else self.u_max / gi
         if self.gamma > 0.0 and not (_MIN_NORMAL <= a < math.inf):
-            raise ValueError("distance/inertia/u_max/gamma: u_max / (gamma * inertia) is out of floating-point range")
+            raise reject("u_max", "OutOfRange", _RULES["u_max"], f"u_max / (gamma * inertia) = {a!r}")
         if self.jerk_max is None:
             j = 0.0
             if self.gamma == 0.0:
@@ -122,7 +162,8 @@ class TimeOptimal:
                 tj = tj_full
                 root = math.sqrt(tj * tj + 4.0 * d_over_a)
                 if not math.isfinite(root):
-                    raise ValueError("distance/inertia/u_max/gamma: the profile is out of floating-point range")
+                    raise reject("distance", "OutOfRange", _RULES["distance"],
+                                 "the move is not representable at this scale")
                 den = 3.0 * tj + root
                 # IEEE semantics (as the C++): 0/0 from an underflowed tj is NaN, rejected below
                 ta = 2.0 * (d_over_a - 2.0 * tj * tj) / den if den != 0.0 else math.nan
@@ -145,8 +186,17 @@ class TimeOptimal:
             self._p2 = self._p1 + self._v1 * ta + 0.5 * ap * ta * ta
         else:
             self._v1 = self._p1 = self._v2 = self._p2 = 0.0
-        if not all(math.isfinite(q) for q in (h, self._T, self._v2, self._p2)):
-            raise ValueError("distance/inertia/u_max/gamma: the profile is out of floating-point range")
+        plan = (j, t1, t2, h, self._T, self._b4, self._b5, self._v1, self._p1, self._v2, self._p2)
+        if not all(math.isfinite(q) for q in plan):
+            raise reject("distance", "OutOfRange", _RULES["distance"], "the move is not representable at this scale")
+        if dist > 0.0 and ap < math.inf:  # (the raw step has no acceleration half)
+            # the acceleration half must end at |D|/2: the position at h from phase C's expression
+            tau = h - t2
+            x_mid = self._p2 + self._v2 * tau + 0.5 * ap * tau * tau - j * tau * tau * tau / 6.0
+            half = 0.5 * dist
+            if not abs(x_mid - half) <= 1e-9 * half:
+                raise reject("distance", "OutOfRange", _RULES["distance"],
+                             f"the move is not representable at this scale (x(h) = {x_mid!r}, |D|/2 = {half!r})")
 
     # -- read-only -----------------------------------------------------------------------------------------
     @property
@@ -235,7 +285,12 @@ class TimeOptimal:
 
     def __repr__(self) -> str:
         jm = "" if self.jerk_max is None else f", jerk_max={self.jerk_max!r}"
+        jm += "" if self.dt is None else f", dt={self.dt!r}"
         return (
-            f"TimeOptimal(distance={self.distance!r}, inertia={self.inertia!r}, u_max={self.u_max!r}, "
+            f"TimeOptimalTrajectory(distance={self.distance!r}, inertia={self.inertia!r}, u_max={self.u_max!r}, "
             f"gamma={self.gamma!r}{jm}) # duration {self._T:.6g} s"
         )
+
+
+#: The former name, kept as an alias.
+TimeOptimal = TimeOptimalTrajectory

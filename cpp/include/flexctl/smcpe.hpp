@@ -1,18 +1,30 @@
-// flexctl/smcpe.hpp - sliding mode control with perturbation estimation
-// (seed 000 sec. 3; Elmali & Olgac 1992; ALGORITHMS.md section 1).
+// flexctl/smcpe.hpp - sliding mode control with perturbation estimation (SMCPE):
+// Jalili & Olgac (1998), "Time-optimal/sliding mode control implementation for robust
+// tracking of uncertain flexible structures", Mechatronics 8, sec. 3, eq. 8-15, after
+// Elmali & Olgac (1992).
 //
-// Plant: M coordinates of order N,  x^(N) = f(X) + B(X) u + Psi.
-// Surface (Hurwitz, C_{j,N-1} = 1):  s_j = sum_{k=0}^{N-1} C_{j,k} e_j^(k),  e = x - x_d.
-// Control (eq. 12 with the estimate of eq. 9/15 substituted, f cancels):
-//   Psi_hat(t) = xhat^(N)(t) - B u(t - dt),  xhat^(N) = [x^(N-1)(t) - x^(N-1)(t - dt)] / dt
-//   u(t) = sat_u( B^-1 [ -P s - k sat(s / eps) - Psi_hat + x_d^(N) - xi ] ),  xi_j = sum_{k=0}^{N-2} C_{j,k} e_j^(k+1)
-// u(t - dt) is the value actually applied (after the actuator clamp).
-// First step after reset(): no previous sample, Psi_hat = 0 (the full law with f = 0).
-// After a faulted step the estimate is not refreshed on the next step (no valid previous
-// sample): the last finite Psi_hat is reused once, then the backward difference resumes.
-// A step faults when an input is not finite or the law overflows: the bracket of the
-// increment form above (with Psi_hat for xhat^(N) when there is no previous sample) or the
-// clamped u is not finite; the last output is then held.
+// Plant: M coordinates of order N,  x^(N) = f(X) + B(X) u + Psi              (eq. 8-9)
+// Surface (Hurwitz, C_{j,N-1} = 1):  s_j = sum_{k=0}^{N-1} C_{j,k} e_j^(k), e = x - x_d   (eq. 10)
+// Target s' = -P s - k sat(s / eps) (eq. 11, 14). Control (eq. 12) with the estimate of
+// eq. 9/15 substituted:
+//   Psi_hat(t) = xhat^(N)(t) - B u(t - dt) - f,  xhat^(N) = [x^(N-1)(t) - x^(N-1)(t - dt)] / dt
+//   u(t) = u(t - dt) + B^-1 [ w - xhat^(N) ],  w = -P s - k sat(s / eps) + x_d^(N) - xi,
+//   xi_j = sum_{k=0}^{N-2} C_{j,k} e_j^(k+1)                                   (eq. 13)
+// f cancels, so only the nominal B is needed; u(t - dt) is the value actually applied
+// (after the actuator clamp), hence the increment form needs no B u product.
+//
+// Without a valid previous sample (after reset(), after a fault) the last estimate
+// Psi_e = xhat_e - B u_e is reused: u = B^-1 (w - Psi_e) = u_e + B^-1 (w - xhat_e), again
+// in increment form (0 after reset: the full law with f = 0).
+//
+// Faults: a step faults when the bracket d (or B^-1 d) is not finite - every input
+// reaches d through s (all C > 0 by the Hurwitz test, so -P s with P >= 0 and xi carry a
+// NaN/Inf) or through x_d^(N) - or when an x^(N-1) is not storable: |x^(N-1)| > Lx with
+// Lx = 2^floor(log2(max / (8 (1/dt) max(1, |B^-1|_inf)))). With both samples of a backward
+// difference below Lx, |B^-1 xhat| <= max / 4, so no moderate input after a huge accepted
+// one can overflow, and a clamped sum u + B^-1 d that overflows to +-inf clamps to its
+// limit (finite). A fault holds u, stores nothing and drops the previous sample.
+//
 // Estimator-loop stability: u_k = (I - B_true B^-1) u_{k-1} + ..., so every eigenvalue of
 // B_true B^-1 must lie in (0, 2).
 #pragma once
@@ -20,6 +32,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -29,7 +42,8 @@
 namespace flexctl {
 
 /// True when the monic polynomial lambda^D + c[D-1] lambda^(D-1) + ... + c[0] is
-/// strictly Hurwitz (Routh: every first-column entry > 0; a zero rejects). D = 0
+/// strictly Hurwitz (Routh: every first-column entry > 0; a zero rejects; no product of two
+/// coefficients is formed, so coefficients up to the largest float are judged correctly). D = 0
 /// (the surface s = e of a first-order coordinate) is trivially Hurwitz.
 template <typename Scalar, int D>
 bool monic_hurwitz(const std::array<Scalar, (D > 0 ? D : 1)>& c) noexcept {
@@ -47,7 +61,10 @@ bool monic_hurwitz(const std::array<Scalar, (D > 0 ? D : 1)>& c) noexcept {
     for (int i = 2; i <= D; ++i) {
       const Scalar p = r[i - 1][0];
       if (!(p > Scalar(0))) return false;
-      for (int j = 0; j + 1 < W; ++j) r[i][j] = (p * r[i - 2][j + 1] - r[i - 2][0] * r[i - 1][j + 1]) / p;
+      // r_i = r_{i-2}[1:] - (r_{i-2}[0] / p) r_{i-1}[1:]: the textbook (p a - b c) / p without
+      // its product, which overflows for coefficients near the largest float.
+      const Scalar q = r[i - 2][0] / p;
+      for (int j = 0; j + 1 < W; ++j) r[i][j] = r[i - 2][j + 1] - q * r[i - 1][j + 1];
     }
     for (int i = 0; i <= D; ++i)
       if (!(r[i][0] > Scalar(0))) return false;
@@ -71,108 +88,122 @@ class Smcpe {
   using Measured = Eigen::Matrix<Scalar, M, N>;          ///< x: column i is the i-th derivative
   using Desired = Eigen::Matrix<Scalar, M, N + 1>;       ///< x_d: derivatives 0..N
 
+  /// Config fields, in the order validate() checks them (index = Field).
+  static constexpr std::array<FieldInfo, 8> kFields{{
+      {"dt", "finite, > 0, with 1/dt finite"},
+      {"surface", "each row lambda^(N-1) + C_{N-2} lambda^(N-2) + ... + C_0 finite and strictly Hurwitz"},
+      {"P", "finite, >= 0"},
+      {"k", "finite, >= 0"},
+      {"eps", "finite, > 0, with 1/eps finite"},
+      {"B", "finite, invertible: |det(B / max|B_ij|)| > 16 machine eps, B^-1 finite"},
+      {"u_min", "finite, u_min < u_max on every axis"},
+      {"u_max", "finite"},
+  }};
+  /// Index of each Config field in kFields (Result::field).
+  enum Field : std::uint8_t { kDt = 0, kSurface, kP, kK, kEps, kB, kUMin, kUMax };
+
   /// Controller parameters (per-axis vectors; B is the nominal input matrix).
   struct Config {
     Scalar dt = Scalar(0);                       ///< sample period tau, s
-    Surface C = Surface::Zero();                 ///< surface coefficients, each row a Hurwitz polynomial
-    Vector P = Vector::Zero();                   ///< linear reaching gain (s' = -P s - ...), >= 0
-    Vector k = Vector::Zero();                   ///< switching gain, >= 0
-    Vector eps = Vector::Ones();                 ///< boundary-layer width, > 0
-    Matrix B = Matrix::Identity();               ///< nominal input matrix, invertible
+    Surface surface = Surface::Zero();           ///< C_{j,0..N-2} of eq. 10, each row a Hurwitz polynomial
+    Vector P = Vector::Zero();                   ///< linear reaching gain (s' = -P s - ..., eq. 11), >= 0
+    Vector k = Vector::Zero();                   ///< switching gain (eq. 11), >= 0
+    Vector eps = Vector::Ones();                 ///< boundary-layer width (eq. 14), > 0
+    Matrix B = Matrix::Identity();               ///< nominal input matrix (eq. 8), invertible
     Vector u_min = Vector::Constant(Scalar(-1)); ///< actuator lower limit
     Vector u_max = Vector::Constant(Scalar(1));  ///< actuator upper limit
   };
 
   /// Run-time state.
   struct State {
-    Vector u = Vector::Zero();         ///< last applied (clamped) input u(t - dt)
-    Vector u_before = Vector::Zero();  ///< the input before that, u(t - 2 dt)
+    Vector u = Vector::Zero();         ///< last output (applied, clamped) u(t - dt); rest: clamp(0)
+    Vector u_e = Vector::Zero();       ///< estimator pair: Psi_hat = xhat_e - B u_e (0 after reset)
+    Vector xhat_e = Vector::Zero();    ///< xhat^(N) of the last estimate
     Vector s = Vector::Zero();         ///< last sliding variable
-    Vector xhat = Vector::Zero();      ///< last xhat^(N); Psi_hat itself when !psi_from_difference
     Vector x_last = Vector::Zero();    ///< x^(N-1) at the previous step
-    bool psi_from_difference = false;  ///< Psi_hat = xhat - B u_before (else Psi_hat = xhat)
     bool primed = false;               ///< x_last holds a valid previous sample
-    bool fault = false;                ///< the last step had a non-finite input (or overflowed)
+    bool fault = false;                ///< the last step faulted (output held)
     std::uint32_t fault_count = 0;     ///< faulted steps since reset (saturates)
   };
 
   /// Check a configuration without touching the instance.
-  static Status validate(const Config& c) noexcept {
+  static Result validate(const Config& c) noexcept {
     Matrix inv;
     return check(c, inv);
   }
 
-  /// Accept a configuration (B^-1 computed here, once); on failure nothing changes.
-  /// A successful configure() is followed by reset().
-  Status configure(const Config& c) noexcept {
+  /// Accept a configuration (B^-1, 1/dt, 1/eps and the storable bound computed here,
+  /// once); on failure nothing changes. A successful configure() is followed by reset().
+  Result configure(const Config& c) noexcept {
     Matrix inv;
-    const Status s = check(c, inv);
-    if (s != Status::Ok) return s;
+    const Result r = check(c, inv);
+    if (!r.ok()) return r;
     cfg_ = c;
-    b_inv_ = inv;
-    inv_dt_ = Scalar(1) / c.dt;
+    adopt(inv);
     inv_eps_ = c.eps.cwiseInverse();
     configured_ = true;
     reset();
-    return Status::Ok;
+    return r;
   }
 
-  /// Replace the nominal input matrix (state-dependent B(X)); keeps the state.
-  Status set_input_matrix(const Matrix& b) noexcept {
+  /// Replace the nominal input matrix (state-dependent B(X)); keeps the state and the
+  /// estimate Psi_hat (re-expressed with the new B so that it is unchanged).
+  Result set_input_matrix(const Matrix& b) noexcept {
     Matrix inv;
-    const Status s = invert(b, inv);
-    if (s != Status::Ok) return s;
-    if (st_.psi_from_difference) {  // freeze the last estimate as formed with the old B
-      st_.xhat = perturbation();
-      st_.psi_from_difference = false;
-    }
+    const Result r = invert(b, inv);
+    if (!r.ok()) return r;
+    // Psi_hat = xhat_e - B_old u_e must survive: with u_e' = 0 it is xhat_e' = Psi_hat.
+    st_.xhat_e = perturbation();
+    st_.u_e.setZero();
     cfg_.B = b;
-    b_inv_ = inv;
-    return Status::Ok;
+    adopt(inv);
+    return r;
   }
 
-  /// Forget the past: u(t - dt) = 0, no previous sample, Psi_hat = 0.
-  void reset() noexcept { st_ = State{}; }
+  /// Forget the past: u(t - dt) = clamp(0, u_min, u_max), no previous sample, Psi_hat = 0.
+  void reset() noexcept {
+    st_ = State{};
+    if (configured_)
+      for (int j = 0; j < M; ++j) st_.u(j) = clamp(Scalar(0), cfg_.u_min(j), cfg_.u_max(j));
+  }
 
   /// One control step. x: measured derivatives 0..N-1, xd: desired derivatives 0..N.
-  /// Returns the clamped input; a non-finite input (or an overflow) holds the last one and sets fault().
+  /// Returns the clamped input; a faulted step holds the last one and sets fault().
   const Vector& step(const Measured& x, const Desired& xd) noexcept {
     if (!configured_) return hold();
-    // w = -P s - k sat(s / eps) + x_d^(N) - xi: eq. 12 without the estimate.
     Vector s, w;
     for (int j = 0; j < M; ++j) {
       Scalar e[N];
       for (int i = 0; i < N; ++i) e[i] = x(j, i) - xd(j, i);
       Scalar sj = e[N - 1], xij = Scalar(0);
       for (int i = 0; i < N - 1; ++i) {
-        sj += cfg_.C(j, i) * e[i];
-        xij += cfg_.C(j, i) * e[i + 1];
+        sj += cfg_.surface(j, i) * e[i];   // eq. 10
+        xij += cfg_.surface(j, i) * e[i + 1];  // eq. 13
       }
       s(j) = sj;
-      w(j) = -cfg_.P(j) * sj - cfg_.k(j) * sat(sj * inv_eps_(j)) + xd(j, N) - xij;
+      // k sat(z) as clamp(k z, -k, k) (equal for k >= 0: rounding is monotonic): with the
+      // constants +-1 folded into k, compilers emit data-dependent branches for k sat(z).
+      const Scalar kj = cfg_.k(j);
+      w(j) = -cfg_.P(j) * sj - clamp(kj * (sj * inv_eps_(j)), -kj, kj) + xd(j, N) - xij;
     }
-    Vector d, u, xhat;
-    if (st_.primed) {
-      // Psi_hat = xhat^(N) - B u(t - dt) substituted: u = u(t - dt) + B^-1 (w - xhat^(N)).
-      xhat = (x.col(N - 1) - st_.x_last) * inv_dt_;
-      d = w - xhat;
-      u = st_.u + b_inv_ * d;
-    } else {
-      // No previous sample: the stored estimate (0 after reset, the last one after a fault).
-      xhat = perturbation();
-      d = w - xhat;
-      u = b_inv_ * d;
+    const bool primed = st_.primed;
+    // The increment form, from u(t - dt) with a fresh backward difference, or from the
+    // stored estimator pair without one (selects, not branches: the cost does not vary).
+    const Vector xhat = (x.col(N - 1) - st_.x_last) * inv_dt_;
+    const Vector d = w - (primed ? xhat : st_.xhat_e);
+    const Vector du = b_inv_ * d;
+    const Vector& base = primed ? st_.u : st_.u_e;
+    Vector u;
+    for (int j = 0; j < M; ++j) u(j) = clamp(base(j) + du(j), cfg_.u_min(j), cfg_.u_max(j));
+    // d * 0 and du * 0 are 0 when finite and NaN otherwise: one sum decides, and cannot
+    // overflow. NaN fails the storable comparison too.
+    const bool finite = all_finite(Vector(d * Scalar(0) + du * Scalar(0)));
+    const bool storable = (x.col(N - 1).cwiseAbs().array() <= x_bound_).all();
+    if (!(finite && storable)) return hold();
+    if (primed) {
+      st_.xhat_e = xhat;
+      st_.u_e = st_.u;
     }
-    for (int j = 0; j < M; ++j) u(j) = clamp(u(j), cfg_.u_min(j), cfg_.u_max(j));
-    // One test covers every input: each x(j, i), xd(j, i) enters d_j through s_j (whose
-    // Hurwitz coefficients are all > 0, so a NaN/Inf there makes -P s non-finite whatever
-    // P >= 0 is) or directly (xd^(N)); u is tested too because Inf - Inf from an
-    // overflow of huge finite values can appear in B^-1 d. d + u is non-finite when
-    // either is (u is clamped, so the sum cannot overflow unless d already nearly has).
-    if (!all_finite(Vector(d + u))) return hold();
-    st_.psi_from_difference = st_.primed;
-    st_.xhat = xhat;  // xhat^(N), or Psi_hat itself when not primed
-    st_.u_before = st_.u;
     st_.u = u;
     st_.s = s;
     st_.x_last = x.col(N - 1);
@@ -187,10 +218,10 @@ class Smcpe {
   const Vector& s() const noexcept { return st_.s; }
   /// Last perturbation estimate Psi_hat = xhat^(N) - B u(t - dt) (eq. 9/15 without f),
   /// formed on demand so that step() needs no B u product.
-  Vector perturbation() const noexcept {
-    return st_.psi_from_difference ? Vector(st_.xhat - cfg_.B * st_.u_before) : st_.xhat;
-  }
-  /// True when the last step() saw a non-finite input or its law overflowed (output held).
+  Vector perturbation() const noexcept { return st_.xhat_e - cfg_.B * st_.u_e; }
+  /// Largest |x^(N-1)| a step accepts (Lx above); larger values fault when they arrive.
+  Scalar input_bound() const noexcept { return x_bound_; }
+  /// True when the last step() faulted (output held).
   bool fault() const noexcept { return st_.fault; }
   /// Faulted steps since the last reset().
   std::uint32_t fault_count() const noexcept { return st_.fault_count; }
@@ -209,40 +240,61 @@ class Smcpe {
     return st_.u;
   }
 
-  // Closed-form inverse (M <= 4); singular when |det| is below a relative
-  // threshold of the matrix scale, so near-singular B are rejected too.
-  static Status invert(const Matrix& b, Matrix& inv) noexcept {
-    if (!b.allFinite()) return Status::SingularInputMatrix;
-    Scalar scale = b.cwiseAbs().maxCoeff();
-    if (!(scale > Scalar(0))) return Status::SingularInputMatrix;
-    Scalar tiny = Scalar(1);
-    for (int j = 0; j < M; ++j) tiny *= scale;
-    tiny *= Scalar(16) * std::numeric_limits<Scalar>::epsilon();
-    Scalar det = Scalar(0);
-    bool ok = false;
-    b.computeInverseAndDetWithCheck(inv, det, ok, tiny);
-    if (!ok || !inv.allFinite()) return Status::SingularInputMatrix;
-    return Status::Ok;
+  // B^-1 and the bound Lx that depends on it.
+  void adopt(const Matrix& inv) noexcept {
+    b_inv_ = inv;
+    inv_dt_ = Scalar(1) / cfg_.dt;
+    const Scalar norm = inv.cwiseAbs().rowwise().sum().maxCoeff();
+    const Scalar gain = Scalar(8) * inv_dt_ * (norm > Scalar(1) ? norm : Scalar(1));
+    x_bound_ = pow2_floor(std::numeric_limits<Scalar>::max() / gain);
   }
 
-  static Status check(const Config& c, Matrix& inv) noexcept {
-    if (!is_finite(c.dt) || !(c.dt > Scalar(0))) return Status::InvalidDt;
+  // Scale-free singularity test on B / max|B_ij| (closed-form inverse, M <= 4), so that
+  // nothing can overflow or underflow in the test itself.
+  static Result invert(const Matrix& b, Matrix& inv) noexcept {
+    if (!b.allFinite()) return reject(Status::NotFinite, kB);
+    const Scalar scale = b.cwiseAbs().maxCoeff();
+    if (!(scale > Scalar(0))) return reject(Status::Singular, kB);
+    const Matrix bn = b / scale;
+    Scalar det = Scalar(0);
+    bool ok = false;
+    Matrix inv_n;
+    bn.computeInverseAndDetWithCheck(inv_n, det, ok, Scalar(16) * std::numeric_limits<Scalar>::epsilon());
+    if (!ok) return reject(Status::Singular, kB);
+    inv = inv_n / scale;
+    if (!inv.allFinite()) return reject(Status::NotFinite, kB);
+    return Result{};
+  }
+
+  static Result check(const Config& c, Matrix& inv) noexcept {
+    if (!is_finite(c.dt)) return reject(Status::NotFinite, kDt);
+    if (!(c.dt > Scalar(0))) return reject(Status::OutOfRange, kDt);
+    if (!is_finite(Scalar(1) / c.dt)) return reject(Status::NotFinite, kDt);
+    if (!c.surface.allFinite()) return reject(Status::NotFinite, kSurface);
     for (int j = 0; j < M; ++j) {
       std::array<Scalar, (N > 1 ? N - 1 : 1)> poly{};
-      for (int i = 0; i < N - 1; ++i) poly[i] = c.C(j, i);
-      if (!monic_hurwitz<Scalar, N - 1>(poly)) return Status::InvalidSurface;
-      if (!is_finite(c.P(j)) || c.P(j) < Scalar(0)) return Status::InvalidGainP;
-      if (!is_finite(c.k(j)) || c.k(j) < Scalar(0)) return Status::InvalidGain;
-      if (!is_finite(c.eps(j)) || !(c.eps(j) > Scalar(0))) return Status::InvalidBoundaryLayer;
-      if (!is_finite(c.u_min(j)) || !is_finite(c.u_max(j)) || !(c.u_min(j) < c.u_max(j)))
-        return Status::InvalidLimits;
+      for (int i = 0; i < N - 1; ++i) poly[i] = c.surface(j, i);
+      if (!monic_hurwitz<Scalar, N - 1>(poly)) return reject(Status::NotHurwitz, kSurface);
     }
-    return invert(c.B, inv);
+    if (!c.P.allFinite()) return reject(Status::NotFinite, kP);
+    if ((c.P.array() < Scalar(0)).any()) return reject(Status::OutOfRange, kP);
+    if (!c.k.allFinite()) return reject(Status::NotFinite, kK);
+    if ((c.k.array() < Scalar(0)).any()) return reject(Status::OutOfRange, kK);
+    if (!c.eps.allFinite()) return reject(Status::NotFinite, kEps);
+    if (!(c.eps.array() > Scalar(0)).all()) return reject(Status::OutOfRange, kEps);
+    if (!c.eps.cwiseInverse().allFinite()) return reject(Status::NotFinite, kEps);
+    const Result r = invert(c.B, inv);
+    if (!r.ok()) return r;
+    if (!c.u_min.allFinite()) return reject(Status::NotFinite, kUMin);
+    if (!c.u_max.allFinite()) return reject(Status::NotFinite, kUMax);
+    if (!(c.u_min.array() < c.u_max.array()).all()) return reject(Status::NotOrdered, kUMin);
+    return Result{};
   }
 
   Config cfg_{};
   Matrix b_inv_ = Matrix::Identity();
   Scalar inv_dt_ = Scalar(0);
+  Scalar x_bound_ = Scalar(0);
   Vector inv_eps_ = Vector::Ones();
   State st_{};
   bool configured_ = false;

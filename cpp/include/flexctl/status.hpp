@@ -1,88 +1,88 @@
-// flexctl/status.hpp - the status every configure()/validate() returns.
+// flexctl/status.hpp - the result every validate()/configure() returns.
 //
-// One enum for the whole library so firmware can log a single byte. Each
-// value names the Config field at fault (parameter()) so the Python bindings
-// can raise a ValueError that names the parameter.
+// A small generic code (in the spirit of CMSIS-DSP's arm_status) plus the index of
+// the Config field at fault, reported by the controller's own check. Two bytes in
+// all, so firmware can log it; each controller names its fields in kFields, so
+// field_name<Controller>(r) gives the string without any table outside the class.
 #pragma once
 
 #include <cstdint>
 
 namespace flexctl {
 
-/// Result of validate()/configure(). Ok is zero; everything else rejects the
-/// configuration and leaves the controller's previous configuration in place.
+/// Why a configuration was rejected (Ok = 0 accepts it). Generic across controllers:
+/// the field index of Result says which Config member the code is about.
 enum class Status : std::uint8_t {
-  Ok = 0,                 ///< accepted
-  InvalidDt,              ///< dt not finite or <= 0
-  InvalidCount,           ///< number of impulses < 1 or > the compile-time maximum
-  InvalidAmplitudes,      ///< an amplitude is not finite, or they do not sum to a finite non-zero value
-  InvalidTimes,           ///< a time is negative, not finite, or the times are not ascending
-  TooLong,                ///< the longest delay does not fit the compile-time ring buffer
-  InvalidLimits,          ///< limits not ordered (min >= max) or NaN; actuator limits must also be finite
-  InvalidSurface,         ///< sliding-surface polynomial not Hurwitz, or not finite
-  InvalidGainP,           ///< linear reaching gain P negative or not finite
-  InvalidGain,            ///< switching gain k negative or not finite
-  InvalidBoundaryLayer,   ///< boundary-layer width <= 0 or not finite
-  SingularInputMatrix,    ///< nominal input matrix not invertible (or not finite)
-  InvalidTrajectory,      ///< trajectory distance / inertia / limit out of range
-  NotConfigured,          ///< reset()/step() before a successful configure()
-  InvalidDistance,        ///< trajectory distance not finite
-  InvalidInertia,         ///< trajectory inertia not finite or <= 0
-  InvalidInputBound,      ///< actuator bound u_max not finite or <= 0
-  InvalidGamma,           ///< inertia scaling gamma not finite or < 0
-  InvalidJerk,            ///< jerk limit not finite or < 0 (0 = no limit)
+  Ok = 0,         ///< accepted
+  NotFinite,      ///< NaN/Inf, or a quantity derived from it (1/dt, B^-1, a plan time) is not finite
+  OutOfRange,     ///< finite, but outside its interval (dt <= 0, a negative gain, a count out of 1..Max)
+  NotOrdered,     ///< must be ascending / min < max
+  NotHurwitz,     ///< a polynomial that must be strictly Hurwitz is not
+  Singular,       ///< a matrix that must be invertible is (numerically) singular
+  TooLong,        ///< does not fit a compile-time capacity
 };
 
-/// Short human-readable description of a status (static storage, never null).
+/// Number of Status values (the last one plus one): lets tests and bindings enumerate them.
+inline constexpr int kStatusCount = static_cast<int>(Status::TooLong) + 1;
+
+/// Outcome of validate()/configure(): a Status and the index of the Config field at fault
+/// (an index into the controller's kFields; 0 and meaningless when ok()).
+struct Result {
+  Status status = Status::Ok;  ///< Ok, or the reason
+  std::uint8_t field = 0;      ///< index into Controller::kFields of the field at fault
+
+  /// True when the configuration was accepted.
+  constexpr bool ok() const noexcept { return status == Status::Ok; }
+};
+static_assert(sizeof(Result) == 2, "Result is meant to be logged in two bytes");
+
+/// A rejection of field index f for reason s.
+constexpr Result reject(Status s, std::uint8_t f) noexcept { return Result{s, f}; }
+
+/// The enumerator's own name ("Ok", "NotFinite", ...), e.g. for a binding's enum.
+constexpr const char* name(Status s) noexcept {
+  switch (s) {
+    case Status::Ok: return "Ok";
+    case Status::NotFinite: return "NotFinite";
+    case Status::OutOfRange: return "OutOfRange";
+    case Status::NotOrdered: return "NotOrdered";
+    case Status::NotHurwitz: return "NotHurwitz";
+    case Status::Singular: return "Singular";
+    case Status::TooLong: return "TooLong";
+  }
+  return "";
+}
+
+/// Short fixed description of a status (static storage, never null).
 constexpr const char* to_string(Status s) noexcept {
   switch (s) {
     case Status::Ok: return "ok";
-    case Status::InvalidDt: return "sample period must be finite and > 0";
-    case Status::InvalidCount: return "number of impulses out of range";
-    case Status::InvalidAmplitudes: return "amplitudes must be finite and sum to a finite non-zero value";
-    case Status::InvalidTimes: return "times must be finite, >= 0 and ascending";
-    case Status::TooLong: return "longest delay exceeds the delay-line capacity";
-    case Status::InvalidLimits: return "limits must be finite-ordered: min < max";
-    case Status::InvalidSurface: return "sliding-surface polynomial must be finite and Hurwitz";
-    case Status::InvalidGainP: return "P must be finite and >= 0";
-    case Status::InvalidGain: return "k must be finite and >= 0";
-    case Status::InvalidBoundaryLayer: return "boundary layer must be finite and > 0";
-    case Status::SingularInputMatrix: return "input matrix must be finite and invertible";
-    case Status::InvalidTrajectory: return "trajectory parameters out of range";
-    case Status::NotConfigured: return "not configured";
-    case Status::InvalidDistance: return "distance must be finite";
-    case Status::InvalidInertia: return "inertia must be finite and > 0";
-    case Status::InvalidInputBound: return "u_max must be finite and > 0";
-    case Status::InvalidGamma: return "gamma must be finite and >= 0";
-    case Status::InvalidJerk: return "jerk limit must be finite and > 0 (0 = none)";
+    case Status::NotFinite: return "must be finite (and so must the quantities derived from it)";
+    case Status::OutOfRange: return "out of range";
+    case Status::NotOrdered: return "must be ascending (min < max)";
+    case Status::NotHurwitz: return "must be a strictly Hurwitz polynomial";
+    case Status::Singular: return "must be invertible (not singular or ill-conditioned)";
+    case Status::TooLong: return "exceeds the compile-time capacity";
   }
   return "unknown status";
 }
 
-/// Name of the configuration parameter a status refers to ("" for Ok).
-constexpr const char* parameter(Status s) noexcept {
-  switch (s) {
-    case Status::Ok: return "";
-    case Status::InvalidDt: return "dt";
-    case Status::InvalidCount: return "amplitudes";
-    case Status::InvalidAmplitudes: return "amplitudes";
-    case Status::InvalidTimes: return "times";
-    case Status::TooLong: return "times";
-    case Status::InvalidLimits: return "limits";
-    case Status::InvalidSurface: return "surface";
-    case Status::InvalidGainP: return "P";
-    case Status::InvalidGain: return "k";
-    case Status::InvalidBoundaryLayer: return "eps";
-    case Status::SingularInputMatrix: return "B";
-    case Status::InvalidTrajectory: return "trajectory";
-    case Status::NotConfigured: return "config";
-    case Status::InvalidDistance: return "distance";
-    case Status::InvalidInertia: return "inertia";
-    case Status::InvalidInputBound: return "u_max";
-    case Status::InvalidGamma: return "gamma";
-    case Status::InvalidJerk: return "jerk_max";
-  }
-  return "";
+/// One entry of a controller's kFields: the Config member's name and what it must satisfy.
+struct FieldInfo {
+  const char* name;  ///< the Config member, spelled as in the struct and as the Python keyword
+  const char* rule;  ///< what a valid value is, e.g. "finite, > 0"
+};
+
+/// Name of the Config field a result refers to, from the controller's own kFields ("" when ok).
+template <class Controller>
+constexpr const char* field_name(Result r) noexcept {
+  return r.ok() || r.field >= Controller::kFields.size() ? "" : Controller::kFields[r.field].name;
+}
+
+/// What that field must satisfy ("" when ok).
+template <class Controller>
+constexpr const char* field_rule(Result r) noexcept {
+  return r.ok() || r.field >= Controller::kFields.size() ? "" : Controller::kFields[r.field].rule;
 }
 
 }  // namespace flexctl

@@ -1,26 +1,27 @@
-"""TO-SMCPE and SI-SMCPE slewing the rotating hub-beam (seed 000 sec. 4.1, Figs. 4 and 5).
+"""TO-SMCPE and SI-SMCPE slewing the rotating hub-beam (Jalili & Olgac (1998) sec. 4.1, Figs. 4 and 5).
 
-Set-up (ALGORITHMS.md section 8)
---------------------------------
+Set-up (Jalili & Olgac 1998, sec. 4.1)
+--------------------------------------
 Plant: :class:`flexctl.plants.HubBeam` with its defaults (nonlinear A5/A6, three clamped-free modes, I_t from
 eq. A9, RK4 with 10 sub-steps per control step), from rest to theta_d = pi/2, ``|T| <= 1`` N m, 1 ms control
-period, 5 s (the seed's time axes).
+period, 5 s (the paper's time axes).
 
 Controller: :class:`flexctl._core.Smcpe` on the rigid-body model (eq. 19-21): M = 1, N = 2,
 ``x = [theta, theta']``, ``xd = [theta_d, theta_d', theta_d'']``, surface ``s = e' + a e`` with a = 10,
 P = 10, k = 1, eps = 0.05, nominal ``B = 1/I_rigid_nominal`` (I_hub + the table's beam inertia,
 4.075e-3 kg m^2). That nominal keeps the estimator loop stable because the gain a torque step sees within
-one sample is about 1/I_high_frequency (2.1e-3) and 4.075e-3 < 2 x 2.1e-3 (ALGORITHMS.md section 1); the A9
-value 5.777e-3 would not.
+one sample is about 1/I_high_frequency (2.1e-3) and 4.075e-3 < 2 x 2.1e-3 (the estimator loop is stable when
+B_true B^-1 lies in (0, 2): with the increment form, u_k = (1 - B_true/B) u_(k-1) + ..., see
+:class:`flexctl.reference.Smcpe`); the A9 value 5.777e-3 would not.
 
 References
 ----------
-* TO-SMCPE (Fig. 4): :class:`flexctl.trajectory.TimeOptimal` (bang-bang, eq. 23-25) for
+* TO-SMCPE (Fig. 4): :class:`flexctl.trajectory.TimeOptimalTrajectory` (bang-bang, eq. 23-25) for
   ``theta'' = T/(gamma I_rigid_nominal)``, ``|T| <= 1``, gamma in {0, 1, 10, 100}; gamma = 0 is the raw step.
   Its duration t_s = 2 sqrt(gamma I pi/2) is 0.16, 0.51 and 1.60 s.
 * SI-SMCPE (Fig. 5): the step through three ZV sequences convolved (8 impulses), one per mode of
   :meth:`HubBeam.linear_modes` (free-hub linearisation, eq. 26: 20.1, 82.8, 225.0 rad/s, undamped), the
-  basic shaper of Singer & Seering that the seed cites (eq. 7, impulses pi/w apart). The staircase has zero
+  basic shaper of Singer & Seering that the paper cites (eq. 7, impulses pi/w apart). The staircase has zero
   desired derivatives. As a diagnostic the same shaper designed on the *clamped-free* frequencies
   (12.7, 79.8, 223.4 rad/s) is run too (``"design": "clamped-free"``): under SMCPE's tight hub-angle loop the
   beam is driven nearly as if clamped to a moving base, so that design leaves much less vibration.
@@ -46,7 +47,7 @@ Metrics (per case; SI rows have ``gamma = None``)
 * ``final_error``: ``|theta(5 s) - pi/2|``, rad.
 * ``peak_hub_rate`` (rad/s) and ``peak_softening = max theta'^2 / w_1^2`` (w_1 the first clamped-free
   frequency): A5's stiffness of mode 1 is ``w_1^2 - theta'^2``, so a value above 1 means the model's first mode
-  went transiently *unstable* -- centrifugal softening without the longitudinal stiffening the seed neglects.
+  went transiently *unstable* -- centrifugal softening without the longitudinal stiffening the paper neglects.
   That happens at gamma = 1 (the hub peaks above 15 rad/s): its ~1 m residual is the model's, not a real beam's.
 """
 
@@ -59,10 +60,10 @@ import numpy as np
 
 from .. import _core, shaping, sim
 from ..plants import HubBeam
-from ..trajectory import TimeOptimal
+from ..trajectory import TimeOptimalTrajectory
 
 NAME = "hub-beam"
-SUMMARY = "TO-SMCPE (gamma 0/1/10/100) and SI-SMCPE slewing the nonlinear hub-beam by pi/2 (seed Figs. 4-5)"
+SUMMARY = "TO-SMCPE (gamma 0/1/10/100) and SI-SMCPE slewing the nonlinear hub-beam by pi/2 (Jalili & Olgac Figs. 4-5)"
 
 DT = 1e-3
 T_END = 5.0
@@ -84,7 +85,7 @@ def plant() -> HubBeam:
 
 
 def shaper(design: str = "linear-modes") -> shaping.Shaper:
-    """Three ZV sequences convolved, on the free-hub linear modes (the seed's) or the clamped-free ones."""
+    """Three ZV sequences convolved, on the free-hub linear modes (the paper's) or the clamped-free ones."""
     p = plant()
     if design == "linear-modes":
         wn, _ = p.linear_modes()
@@ -95,8 +96,8 @@ def shaper(design: str = "linear-modes") -> shaping.Shaper:
     return shaping.convolve(*[shaping.zv(float(w)) for w in wn])
 
 
-def trajectory(gamma: float) -> TimeOptimal:
-    return TimeOptimal(TARGET, plant().I_rigid_nominal, TORQUE_MAX, gamma=gamma)
+def trajectory(gamma: float) -> TimeOptimalTrajectory:
+    return TimeOptimalTrajectory(TARGET, plant().I_rigid_nominal, TORQUE_MAX, gamma=gamma)
 
 
 def controller(dt: float = DT) -> _core.Smcpe:
@@ -222,7 +223,7 @@ def plot(metrics: dict, path: str) -> None:
         axes[row, 0].legend(fontsize=8)
     for ax in axes[1]:
         ax.set(xlabel="t [s]")
-    fig.suptitle("hub-beam SMCPE: top, TO-SMCPE vs gamma (seed Fig. 4); bottom, TO vs SI (Fig. 5)")
+    fig.suptitle("hub-beam SMCPE: top, TO-SMCPE vs gamma (Jalili & Olgac Fig. 4); bottom, TO vs SI (Fig. 5)")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

@@ -1,4 +1,4 @@
-"""Shaped steps on the two-mass plant (seed 000 eq. 27) under stiffness error.
+"""Shaped steps on the two-mass plant (Jalili & Olgac (1998) eq. 27) under stiffness error.
 
 A unit force step on body 1, unshaped and through ZV, ZVD, ZVDD and EI designed for the nominal
 k = 1 (wn = sqrt 2 rad/s, undamped), run through the C++ shaper at dt = 1 ms (split delays) into the

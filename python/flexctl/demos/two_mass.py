@@ -1,6 +1,6 @@
-"""TO-SMCPE and SI-SMCPE on the two-mass plant under stiffness error (seed 000 sec. 4.2, Fig. 9).
+"""TO-SMCPE and SI-SMCPE on the two-mass plant under stiffness error (Jalili & Olgac (1998) sec. 4.2, Fig. 9).
 
-Set-up (seed 000 eq. 27-32)
+Set-up (Jalili & Olgac (1998) eq. 27-32)
 ---------------------------
 Plant ``m1 x1'' + k (x1 - x2) = u``, ``m2 x2'' - k (x1 - x2) = 0``, m1 = m2 = 1, output x2, move from rest
 to x2 = 1, ``|u| <= 1``. Simulated exactly (ZOH at dt = 1 ms, :meth:`TwoMass.discretize`) with the *true*
@@ -28,29 +28,29 @@ Parameters and why
 * Surface (eq. 29, coefficients not given by the OCR): ``(lambda + 1)^3``, ``C = [C0, C1, C2] = [1, 3, 3]``.
   A triple pole at -1 (1 s time constant) is below the nominal flexible mode (sqrt 2 rad/s), so |u| <= 1
   suffices to stay on it, and fast against the ~15 s move; C1 C2 / C0 = 9 (the robustness margin above).
-* ``P = 0``: the seed's runs with the saturated actuator use P = 0 (Fig. 7(b),(d), Fig. 8).
+* ``P = 0``: the paper's runs with the saturated actuator use P = 0 (Fig. 7(b),(d), Fig. 8).
 * ``k = 1``, ``eps = 0.1``: inside the boundary layer s decays at k/eps = 10 rad/s, ten times the surface
   poles. eps = 0.2 (5 rad/s) loses the runs above k ~ 7 (limit cycle (b)), eps = 0.05 doubles TO's
   control jumps (below) for no gain in range.
-* TO-SMCPE reference: :class:`flexctl.trajectory.TimeOptimal` for the rigidised model ``(m1 + m2) x'' = u``,
-  distance 1, gamma = 20 (the seed's choice for Fig. 9), ``|u| <= 1``, derivatives 0..4 fed as xd. The
+* TO-SMCPE reference: :class:`flexctl.trajectory.TimeOptimalTrajectory` for the rigidised model ``(m1 + m2) x'' = u``,
+  distance 1, gamma = 20 (the paper's choice for Fig. 9), ``|u| <= 1``, derivatives 0..4 fed as xd. The
   primary profile is **jerk-limited** with ``jerk_max = 0.0125`` m/s^3 (2 s jerk ramps, 14.8 s instead of
   12.65 s). Reason: with N = 4 the surface contains e'' and xi contains C1 e'', so the bang-bang profile's
   jumps of xd'' (2a = 0.05 at t_s/2) go straight into u: ``du ~ ((k/eps + P) C2 + C1) 2a / B = 1.65`` (clipped
-  to the actuator range), no smaller than the shaper's. The seed says so itself (sec. 4.2.4: "discontinuities
+  to the actuator range), no smaller than the shaper's. The paper says so itself (sec. 4.2.4: "discontinuities
   in TO-SMCPE appear because of the s-dynamic defined in eqn (29) ... the sliding function uses the second
   derivative ... Further improvements ... by smoothing the second derivative"). The jerk limit is that
   smoothing: xd'' is continuous, only xd''' steps (by J), and the largest control jump is predicted as
-  ``(k/eps + P + C2) J / B = 13 x 0.0125 = 0.1625``. The seed's unsmoothed **bang-bang** TO-SMCPE is run
+  ``(k/eps + P + C2) J / B = 13 x 0.0125 = 0.1625``. The paper's unsmoothed **bang-bang** TO-SMCPE is run
   too and reported under ``"variants"`` with ``"profile": "bang-bang"`` (``"cases"`` holds one TO-SMCPE and
   one SI-SMCPE entry per k).
-* SI-SMCPE reference: a unit step through four ZV sequences convolved (seed: "four impulse sequences are
+* SI-SMCPE reference: a unit step through four ZV sequences convolved (the paper: "four impulse sequences are
   convolved"), all at the nominal wn = sqrt 2 rad/s: ``ZV^4 = ZVDDD``, impulses 1:4:6:4:1 / 16 at multiples
   of pi/wn (8.9 s). The plant has one flexible mode, so the four sequences can only be of that mode; and
-  the seed stresses that the shaper needs the (uncertain) frequency, i.e. it was designed at the nominal
+  the paper stresses that the shaper needs the (uncertain) frequency, i.e. it was designed at the nominal
   one. (Designing the four ZVs at the four test stiffnesses instead would use the unknown true plant;
   it gives max_du ~0.61 because no impulse exceeds 1/16.) The shaped command is a staircase, so its
-  desired derivatives 1..4 are zero (the seed's SI-SMCPE); delays between samples are split
+  desired derivatives 1..4 are zero (the paper's SI-SMCPE); delays between samples are split
   (``ImpulseShaper`` default). Each step of the staircase enters s through C0 e, so u jumps by
   ``(k/eps + P) C0 A_i / B`` (up to 3.75 for the 6/16 impulse: clipped by the actuator).
 
@@ -60,7 +60,8 @@ Metrics per case
 ``settling_time``: the first time after which ``|x2 - 1| <= 0.02`` for the rest of the run (``None`` if it
 never does); ``peak_u = max |u|``; ``max_du = max |u_k - u_(k-1)|`` with ``u_(-1) = 0`` (the actuator rests
 before t = 0) and the time t_k at which it occurs; ``stable``: the
-test of :mod:`flexctl.sweep`. ``run()`` adds the stiffness sweep (:func:`flexctl.sweep.stiffness_sweep`) of
+test of :func:`is_stable`. ``run()`` adds the stiffness sweep (:func:`stiffness_sweep`, built on the generic
+:func:`flexctl.sweep.stable_range`) of
 both primary schemes under ``"sweep"``, on :data:`SWEEP_GRID` (0.1 to 20, ratio 10^0.1, ends bisected to 1 %).
 
 What the sweep finds (1 ms, 40 s): TO-SMCPE is stable for about 0.30 <= k <= 12.3 and SI-SMCPE for
@@ -77,9 +78,9 @@ import math
 
 import numpy as np
 
-from .. import _core, shaping, sim, sweep
+from .. import _core, _validate, shaping, sim, sweep
 from ..plants import TwoMass
-from ..trajectory import TimeOptimal
+from ..trajectory import TimeOptimalTrajectory
 
 NAME = "two-mass"
 SUMMARY = "TO-/SI-SMCPE on the two-mass plant at k = 0.4/0.7/1/3.5 (nominal 1) and the stable stiffness range"
@@ -87,7 +88,7 @@ SUMMARY = "TO-/SI-SMCPE on the two-mass plant at k = 0.4/0.7/1/3.5 (nominal 1) a
 DT = 1e-3
 T_END = 40.0
 K_NOMINAL = 1.0
-K_VALUES = (0.4, 0.7, 1.0, 3.5)  # seed Fig. 9
+K_VALUES = (0.4, 0.7, 1.0, 3.5)  # Jalili & Olgac Fig. 9
 M1 = M2 = 1.0
 DISTANCE = 1.0
 U_MAX = 1.0
@@ -98,8 +99,17 @@ P_GAIN = 0.0
 K_SWITCH = 1.0
 EPS = 0.1
 SETTLING_BAND = 0.02
-#: The sweep's grid: sweep.K_GRID (21 points, ratio 10^0.1, over [0.1, 10]) continued to 10^1.3 ~ 20, because
-#: both schemes are still stable at k = 10 and the upper end is only found beyond it.
+#: Largest |x1|, |x2| (m) a stable run may reach.
+BOUND = 10.0
+#: Length of the final window (s) that must lie within TOLERANCE of the target.
+TAIL = 2.0
+#: Allowed |x2 - 1| over the final window.
+TOLERANCE = 1e-2
+#: Default grid of :func:`stiffness_sweep`: 21 points, geometric over [0.1, 10] (ratio 10^0.1 ~ 1.26; contains
+#: 0.1, 1 and 10).
+K_GRID = tuple(float(k) for k in np.geomspace(0.1, 10.0, 21))
+#: The demo's grid: K_GRID continued to 10^1.3 ~ 20, because both schemes are still stable at k = 10 and the
+#: upper end is only found beyond it.
 SWEEP_GRID = tuple(float(10.0 ** (i / 10.0)) for i in range(-10, 14))
 
 #: (method, profile) pairs the demo reports; the first of each method is its primary profile.
@@ -125,11 +135,11 @@ def shaper() -> shaping.Shaper:
     return shaping.convolve(z, z, z, z)
 
 
-def trajectory(profile: str = "jerk-limited") -> TimeOptimal:
+def trajectory(profile: str = "jerk-limited") -> TimeOptimalTrajectory:
     """TO-SMCPE's profile: rigid model (m1 + m2) x'' = u, |u| <= 1, distance 1, gamma = 20."""
     if profile not in _PROFILES["TO-SMCPE"]:
         raise ValueError(f"profile: expected one of {', '.join(_PROFILES['TO-SMCPE'])}, got {profile!r}")
-    return TimeOptimal(DISTANCE, M1 + M2, U_MAX, gamma=GAMMA, jerk_max=JERK_MAX if profile == "jerk-limited" else None)
+    return TimeOptimalTrajectory(DISTANCE, M1 + M2, U_MAX, gamma=GAMMA, jerk_max=JERK_MAX if profile == "jerk-limited" else None)
 
 
 def reference_duration(method: str, profile: str | None = None) -> float:
@@ -141,7 +151,7 @@ def reference_duration(method: str, profile: str | None = None) -> float:
 def reference(method: str, profile: str | None, n: int, dt: float = DT) -> np.ndarray:
     """Desired derivatives 0..4 at t_k = k dt, shape (n, 5).
 
-    TO-SMCPE: the sampled profile (impulses of its jerk/snap omitted, see TimeOptimal.sample). SI-SMCPE: the
+    TO-SMCPE: the sampled profile (impulses of its jerk/snap omitted, see TimeOptimalTrajectory.sample). SI-SMCPE: the
     shaped unit step in column 0 and zeros elsewhere (a staircase has zero derivatives between its steps).
     """
     profile = default_profile(method) if profile is None else profile
@@ -214,6 +224,110 @@ def simulate(method: str, k: float, profile: str | None = None, t_end: float = T
     return t, states, u, bool(faulted)
 
 
+# -- stability of a run and the stable stiffness range ---------------------------------------------------------------
+def tail_error(x2, dt: float, target: float = 1.0, tail: float = TAIL) -> float:
+    """``max |x2 - target|`` over the last ``tail`` seconds of the samples ``x2`` (inf if not finite)."""
+    y = np.asarray(x2, dtype=np.float64)
+    m = max(1, int(round(_validate.positive(tail, "tail") / _validate.positive(dt, "dt"))))
+    w = y[-m:]
+    return float(np.max(np.abs(w - target))) if np.all(np.isfinite(w)) else math.inf
+
+
+def is_stable(states, dt: float, faulted: bool = False, target: float = 1.0) -> bool:
+    """A two-mass run is *stable* when, over the whole run, (1.) the controller never faulted and every state
+    stayed finite with ``|x1|, |x2| <= BOUND`` (ten times the move: bounded), and (2.) ``max |x2 - target|
+    <= TOLERANCE`` over the last ``TAIL`` seconds (converged and staying there; a final window rather than the
+    last sample keeps a sustained oscillation that happens to pass through the target from counting).
+
+    A practical, finite-horizon test: a run that is asymptotically stable but too slow to settle within the
+    horizon counts as not stable (what limits the range at low k), and so does a bounded limit cycle at the
+    actuator limits (what limits it at high k).
+
+    Parameters
+    ----------
+    states : array_like, shape (n + 1, 4)
+        ``[x1, x2, v1, v2]`` at every sample.
+    dt : float
+        Sample period, s.
+    faulted : bool
+        Whether the controller reported a fault during the run.
+    target : float
+        The commanded final position of x2.
+    """
+    x = np.asarray(states, dtype=np.float64)
+    if faulted or not np.all(np.isfinite(x)):
+        return False
+    if np.max(np.abs(x[:, :2])) > BOUND:
+        return False
+    return tail_error(x[:, 1], dt, target) <= TOLERANCE
+
+
+def stiffness_sweep(method: str, k_values=None, *, profile: str | None = None, refine: bool = True,
+                    rtol: float = 0.01, progress: bool | None = None, **simulate_kwargs) -> dict:
+    """Stable stiffness range of one scheme, the counterpart of Wie & Liu's 0.44 < k < 3.27 for H-infinity
+    (Jalili & Olgac 1998, sec. 4.2.4): :func:`flexctl.sweep.stable_range` with :func:`is_stable` of
+    :func:`simulate` runs, around the nominal k = 1, ends bisected in log k.
+
+    Parameters
+    ----------
+    method : {"TO-SMCPE", "SI-SMCPE"}
+    k_values : array_like, optional
+        Ascending true stiffnesses to try, N/m (> 0); must bracket the nominal 1. Default :data:`K_GRID`.
+    profile : str, optional
+        The scheme's reference profile; default the primary one (:func:`default_profile`).
+    refine : bool
+        Bisect each end of the stable range (in log k) to relative width ``rtol``.
+    rtol : float
+        Relative precision of the refined ends (> 0).
+    progress : bool, optional
+        Progress bar on stderr. Default: only for 10 runs or more with stderr a terminal.
+    **simulate_kwargs
+        Passed to :func:`simulate` (``t_end``, ``dt``).
+
+    Returns
+    -------
+    dict
+        ``method``, ``profile``, ``k`` (the grid), ``stable`` (per grid point), ``tail_error`` (per grid
+        point, m; ``None`` where not finite), ``stable_range`` ``[low, high]``, ``open_low``/``open_high``,
+        ``brackets`` (``{"low": [unstable, stable], "high": [stable, unstable]}``, ``None`` for an open end),
+        ``runs`` (simulations made) and ``definition`` (text).
+
+    Raises
+    ------
+    ValueError
+        Unknown method/profile, a non-positive or unsorted ``k_values``, or no stable grid point around
+        the nominal stiffness.
+    """
+    ks = np.asarray(K_GRID if k_values is None else k_values, dtype=np.float64)
+    if ks.ndim != 1 or ks.size < 2 or not np.all(np.isfinite(ks)) or np.any(ks <= 0) or np.any(np.diff(ks) <= 0):
+        raise ValueError("k_values: expected at least two ascending positive stiffnesses")
+    profile = default_profile(method) if profile is None else profile
+    reference(method, profile, 1)  # validates method/profile before any long run
+    dt = simulate_kwargs.get("dt", DT)
+
+    def stable_at(k: float) -> tuple[bool, float]:
+        _, states, _, faulted = simulate(method, float(k), profile=profile, **simulate_kwargs)
+        return is_stable(states, dt, faulted), tail_error(states[:, 1], dt)
+
+    r = sweep.stable_range(stable_at, ks, K_NOMINAL, refine=refine, rtol=rtol, progress=progress,
+                           label=f"stiffness sweep {method}", name="k_values")
+    return {
+        "method": method,
+        "profile": profile,
+        "k": r["values"],
+        "stable": r["stable"],
+        "tail_error": [e if math.isfinite(e) else None for e in r["extra"]],
+        "stable_range": r["stable_range"],
+        "open_low": r["open_low"],
+        "open_high": r["open_high"],
+        "brackets": r["brackets"],
+        "runs": r["runs"],
+        "definition": (f"bounded (no fault, finite, |x1|,|x2| <= {BOUND:g} m) and max|x2 - 1| <= {TOLERANCE:g} "
+                       f"over the last {TAIL:g} s of the run; range = consecutive stable grid points around k = "
+                       f"{K_NOMINAL:g}, ends bisected in log k to {rtol:g}"),
+    }
+
+
 def settling_time(t, y, target: float = 1.0, band: float = SETTLING_BAND):
     """First time after which ``|y - target| <= band`` holds to the end (None if it never does)."""
     out = np.abs(np.asarray(y) - target) > band
@@ -242,14 +356,14 @@ def case_metrics(method: str, k: float, profile: str | None = None) -> dict:
         "peak_u": float(np.nanmax(np.abs(u))),
         "max_du": float(du[j]),
         "max_du_time": float(t[j]),
-        "stable": sweep.is_stable(states, DT, faulted),
+        "stable": is_stable(states, DT, faulted),
         "reference_duration": reference_duration(method, profile),
     }
 
 
 def run(with_sweep: bool = True) -> dict:
     every = [case_metrics(m, k, p) for m, p in SCHEMES for k in K_VALUES]
-    # "cases": one TO-SMCPE and one SI-SMCPE entry per k (keyed by method and k); the seed's
+    # "cases": one TO-SMCPE and one SI-SMCPE entry per k (keyed by method and k); the paper's
     # unsmoothed bang-bang TO-SMCPE goes to "variants" with the same fields.
     cases = [c for c in every if c["profile"] != "bang-bang"]
     variants = [c for c in every if c["profile"] == "bang-bang"]
@@ -274,10 +388,10 @@ def run(with_sweep: bool = True) -> dict:
         },
         "cases": cases,
         "variants": variants,
-        "h_infinity_stable_range": [0.44, 3.27],  # Wie & Liu, as quoted by the seed
+        "h_infinity_stable_range": [0.44, 3.27],  # Wie & Liu, as quoted by Jalili & Olgac (1998)
     }
     if with_sweep:
-        out["sweep"] = {m: sweep.stiffness_sweep(m, SWEEP_GRID) for m in ("TO-SMCPE", "SI-SMCPE")}
+        out["sweep"] = {m: stiffness_sweep(m, SWEEP_GRID) for m in ("TO-SMCPE", "SI-SMCPE")}
     return out
 
 
@@ -326,7 +440,7 @@ def plot(metrics: dict, path: str) -> None:
         for ax in axes[:, col]:
             ax.grid(True)
     axes[0, 0].legend(fontsize=8)
-    fig.suptitle("two-mass SMCPE, nominal k = 1 (seed 000 Fig. 9)")
+    fig.suptitle("two-mass SMCPE, nominal k = 1 (Jalili & Olgac 1998, Fig. 9)")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

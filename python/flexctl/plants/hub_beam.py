@@ -1,9 +1,9 @@
-"""Rotating hub with a flexible beam (seed 000, sec. 4.1 and Appendices A/B; Chang & Jayasuriya).
+"""Rotating hub with a flexible beam (Jalili & Olgac (1998), sec. 4.1 and Appendices A/B; Chang & Jayasuriya).
 
 A rigid hub of inertia ``I_hub`` and radius ``r0`` turns in the horizontal plane under a torque ``T``;
 a uniform Euler-Bernoulli beam of length ``L`` is clamped to its rim. The transverse deflection in
 the rotating frame is ``u_y(x, t) = sum_j q_j(t) phi_j(x)`` with ``phi_j`` the clamped-free modes,
-normalised so that ``integral_0^L phi_j^2 dx = 1``; longitudinal motion is neglected (seed eq. A4
+normalised so that ``integral_0^L phi_j^2 dx = 1``; longitudinal motion is neglected (Jalili & Olgac 1998, eq. A4
 with ``f_i = 0``). From the energies (A1, A2), with ``rho A`` the mass per unit length,
 
     KE = 1/2 I_t theta'^2 + 1/2 rho A [theta'^2 sum q_j^2 + sum q_j'^2 + 2 theta' sum b_j q_j']
@@ -18,7 +18,7 @@ and Lagrange's equations give (A5, A6)
     w_j^2 = E I/(rho A) integral_0^L (phi_j'')^2 dx = (beta_j)^4 E I/(rho A)         (A7)
     I_t = I_hub + rho A ((r0 + L)^3 - r0^3)/3                                        (A9)
 
-State ``[theta, q_1..q_n, theta', q_1'..q_n']`` (the seed's eq. 26 ordering), input ``T`` in N m.
+State ``[theta, q_1..q_n, theta', q_1'..q_n']`` (the paper's eq. 26 ordering), input ``T`` in N m.
 
 Two conserved quantities follow from the Lagrangian and are exposed for checking: theta is cyclic,
 so the angular momentum about the hub axis ``H = dKE/dtheta' = I_t theta' + rho A (theta' sum q^2 +
@@ -28,7 +28,7 @@ sum b q')`` obeys ``H' = T``; the Lagrangian has no explicit time, so the energy
 Values the OCR garbled, and what this module uses
 -------------------------------------------------
 * Equations 16 and A5-A11 are garbled; the equations above were re-derived from A1-A4 and agree
-  with the legible fragments. In particular the seed's A10/A11 denominator
+  with the legible fragments. In particular the paper's A10/A11 denominator
   ``C_p = I_t/(rho A) + sum (q_j^2 - b_j^2)`` is exactly what eliminating ``q''`` gives below.
 * A7: the bracket is lost; the Rayleigh quotient ``E I/(rho A) int phi''^2`` is the only form that is
   dimensionally right and equals ``beta^4 E I/(rho A)`` for these normalised modes.
@@ -42,7 +42,7 @@ Values the OCR garbled, and what this module uses
 * The tabulated beam mass moment of inertia, 0.1988e-2 kg m^2, does not follow from ``rho``,
   ``area`` and ``L`` (A9's beam term is 3.69e-3, and even ``rho A L^3/3`` is 2.68e-3). It is kept as
   ``I_beam_table`` and used only in ``I_rigid_nominal = I_hub + I_beam_table = 4.075e-3``, the
-  seed's rigid-body model (and SMCPE's nominal inertia, ALGORITHMS.md sec. 1/8). The plant itself
+  paper's rigid-body model (and SMCPE's nominal inertia in the hub-beam demo). The plant itself
   uses A9, ``I_total = 5.777e-3``: only that value makes the modal decomposition consistent
   (``I_high_frequency = I_total - rho A sum b_j^2 >= I_hub`` by Bessel's inequality).
 * The mode-shape sign is fixed by ``phi_j''(0) > 0``, i.e. ``phi_j = (cosh - cos - sigma (sinh - sin))
@@ -52,10 +52,10 @@ With the defaults (n = 3): ``beta_j L`` = 1.8751, 4.6941, 7.8548; ``w_j`` = 12.7
 223.390 rad/s; ``b_j`` = 0.28661, 0.06096, 0.02667; ``phi_j(L) = +-2/sqrt(L)``; ``I_total`` = 5.7773e-3,
 ``I_high_frequency`` = 2.1173e-3 kg m^2; free-hub linear modes 20.128, 82.757, 224.996 rad/s.
 
-Limitation inherited from the seed: without the longitudinal (foreshortening) coordinate the model
+Limitation inherited from the paper: without the longitudinal (foreshortening) coordinate the model
 has centrifugal *softening* ``-theta'^2 q_i`` and no geometric stiffening, so it is only physical for
 ``|theta'|`` well below ``w_1`` (12.7 rad/s); above it the first mode diverges transiently. The
-seed's gamma = 1 slew (bang-bang +-1 N m over t_s = 0.16 s) asks for 19.6 rad/s at its peak and the hub
+paper's gamma = 1 slew (bang-bang +-1 N m over t_s = 0.16 s) asks for 19.6 rad/s at its peak and the hub
 reaches 15.6 rad/s under TO-SMCPE, where the model predicts tip deflections above 1 m for a 0.575 m
 beam: read such results as the model's, not a beam's.
 """
@@ -71,6 +71,10 @@ from scipy.optimize import brentq
 
 from .. import _validate as v
 from ._lti import zoh
+
+#: The constructor's defaults (the paper's Table B values): the reference scale for naming a parameter.
+_DEFAULTS = dict(rho=2710.0, E=71e9, L=0.575, area=1.56e-5, area_moment=8.533e-13, I_hub=0.2087e-2,
+                 I_beam_table=0.1988e-2, r0=0.065)
 
 # RK4's stability limit on the imaginary axis, |lambda h| < 2 sqrt(2).
 _RK4_LIMIT = 2.0 * math.sqrt(2.0)
@@ -93,33 +97,34 @@ def clamped_free_eigenvalues(n_modes: int) -> np.ndarray:
 
 
 class HubBeam:
-    """Nonlinear rotating hub-beam plant (seed 000 eq. 16 / A5-A6), RK4 with ZOH torque.
+    """Nonlinear rotating hub-beam plant (Jalili & Olgac (1998) eq. 16 / A5-A6), RK4 with ZOH torque.
 
     Parameters
     ----------
     n_modes : int
-        Number of clamped-free modes kept (>= 1). Seed: 3.
+        Number of clamped-free modes kept (>= 1). Jalili & Olgac (1998): 3.
     rho : float
-        Beam density, kg/m^3. Seed: 2710 (aluminium).
+        Beam density, kg/m^3. Jalili & Olgac (1998), Table B: 2710 (aluminium).
     E : float
-        Young's modulus, N/m^2. Seed: 71e9.
+        Young's modulus, N/m^2. Jalili & Olgac (1998), Table B: 71e9.
     h : float
-        Beam height, m. Seed: 2e-2. Informational (the dynamics use ``area`` and ``area_moment``).
+        Beam height, m. Jalili & Olgac (1998), Table B: 2e-2. Informational (the dynamics use ``area``
+        and ``area_moment``).
     width : float
         Beam width, m. OCR lost it; 8e-4 gives ``h width^3/12 = area_moment``. Informational.
     L : float
-        Beam length, m. Seed: 0.575.
+        Beam length, m. Jalili & Olgac (1998), Table B: 0.575.
     area : float
-        Cross-section area ``A``, m^2. Seed: 1.56e-5.
+        Cross-section area ``A``, m^2. Jalili & Olgac (1998), Table B: 1.56e-5.
     area_moment : float
-        Area moment of inertia ``I`` about the bending axis, m^4. Seed: 8.533e-13.
+        Area moment of inertia ``I`` about the bending axis, m^4. Jalili & Olgac (1998), Table B: 8.533e-13.
     I_hub : float
-        Hub mass moment of inertia, kg m^2. Seed: 0.2087e-2.
+        Hub mass moment of inertia, kg m^2. Jalili & Olgac (1998), Table B: 0.2087e-2.
     I_beam_table : float
-        The table's beam mass moment of inertia, kg m^2 (seed: 0.1988e-2). Not used by the plant,
+        The table's beam mass moment of inertia, kg m^2 (the paper: 0.1988e-2). Not used by the plant,
         only by ``I_rigid_nominal`` (see the module docstring).
     r0 : float
-        Hub radius (beam root offset from the axis), m. Seed: 0.065.
+        Hub radius (beam root offset from the axis), m. Jalili & Olgac (1998), Table B: 0.065.
     substeps : int
         RK4 sub-steps per control step (>= 1).
 
@@ -138,7 +143,7 @@ class HubBeam:
     I_total : float
         ``I_hub + rho A ((r0 + L)^3 - r0^3)/3`` (A9), kg m^2.
     I_rigid_nominal : float
-        ``I_hub + I_beam_table``, the seed's rigid-body inertia, kg m^2.
+        ``I_hub + I_beam_table``, the paper's rigid-body inertia, kg m^2.
     I_high_frequency : float
         ``I_total - rho A sum b_j^2``: the inertia a torque step sees before the modes respond;
         ``1/I_high_frequency`` is the linearisation's hub input gain. kg m^2.
@@ -181,6 +186,32 @@ class HubBeam:
         s(self, "r0", v.positive(r0, "r0"))
         s(self, "substeps", v.integer(substeps, "substeps", 1))
 
+        try:
+            with np.errstate(all="ignore"):
+                self._derive()
+            ok = self._derived_finite()
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+            ok = False
+        if not ok:
+            used = {k: getattr(self, k) for k in ("rho", "E", "L", "area", "area_moment", "I_hub", "r0")}
+            if not math.isfinite(self.I_hub + self.I_beam_table):
+                used = {"I_hub": self.I_hub, "I_beam_table": self.I_beam_table}
+            name = v.blame(used, {k: _DEFAULTS[k] for k in used})
+            raise ValueError(f"{name}: the beam's modal data (frequencies, couplings, inertias) are not finite "
+                             f"and positive for {name} = {getattr(self, name)!r} with the other parameters given")
+
+    def _derived_finite(self) -> bool:
+        """Every derived quantity finite, and those that must be positive positive."""
+        arrays = (self.beta_L, self.beta, self.frequencies, self.b, self.phi_tip, self._sigma, self._p_coef,
+                  self._w2)
+        scalars = (self.mass_per_length, self.I_total, self.I_rigid_nominal, self.I_high_frequency, self._c0,
+                   self._w_max)
+        return (v.all_finite(*arrays, scalars) and self.mass_per_length > 0.0 and self.I_high_frequency > 0.0
+                and self._c0 > 0.0 and bool(np.all(self.frequencies > 0.0)) and self._w_max > 0.0)
+
+    def _derive(self) -> None:
+        """Modal data and the constants of the closed-form elimination, from the parameters."""
+        s = object.__setattr__
         n, L = self.n_modes, self.L
         rho_a = self.rho * self.area
         beta_l = clamped_free_eigenvalues(n)
@@ -296,7 +327,7 @@ class HubBeam:
         # Closed-form elimination of the bordered system A5/A6: substituting
         # q'' = (theta'^2 - w^2) q - b theta'' into A6 gives
         #   C_p theta'' = T/(rho A) - 2 theta' q.q' + sum b_i (w_i^2 - theta'^2) q_i,
-        #   C_p = I_t/(rho A) - b.b + q.q  (seed A11), always >= I_hub/(rho A) > 0.
+        #   C_p = I_t/(rho A) - b.b + q.q  (the paper's A11), always >= I_hub/(rho A) > 0.
         n = self.n_modes
         q = states[..., 1 : n + 1]
         thd = states[..., n + 1]
@@ -533,7 +564,7 @@ class HubBeam:
     # ------------------------------------------------------------------ linearisation
 
     def linearize(self) -> tuple[np.ndarray, np.ndarray]:
-        """Continuous-time (A, B) about rest (seed eq. 26), same state layout, input torque.
+        """Continuous-time (A, B) about rest (Jalili & Olgac 1998, eq. 26), same state layout, input torque.
 
         Dropping the cubic terms of A5/A6: ``theta'' = (T/(rho A) + sum b_i w_i^2 q_i)/c0`` with
         ``c0 = I_high_frequency/(rho A)``, and ``q'' = -w^2 q - b theta''``.

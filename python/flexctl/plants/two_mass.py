@@ -1,11 +1,11 @@
-"""Two-mass-spring system (seed 000 eq. 27; Wie & Liu's benchmark).
+"""Two-mass-spring system (Jalili & Olgac (1998) eq. 27; Wie & Liu's benchmark).
 
     m1 x1'' + k (x1 - x2) = u,     m2 x2'' - k (x1 - x2) = 0
 
 The force ``u`` acts on body 1; the output is the position of body 2. State ``[x1, x2, v1, v2]``.
-Seed values m1 = m2 = 1, nominal k = 1, so wn = sqrt(k (m1 + m2) / (m1 m2)) = sqrt(2) rad/s.
+The paper's values m1 = m2 = 1, nominal k = 1, so wn = sqrt(k (m1 + m2) / (m1 m2)) = sqrt(2) rad/s.
 
-Measurement model for SMCPE (seed 000 eq. 28-30)
+Measurement model for SMCPE (Jalili & Olgac (1998) eq. 28-30)
 ------------------------------------------------
 Eliminating x1 gives the output's fourth-order equation (eq. 28)
 
@@ -16,8 +16,8 @@ states with the *nominal* stiffness, ``x2'' ~ k_nom (x1 - x2)/m2`` and ``x2''' ~
 (``measure``), while the plant runs with the true ``k``. The signal SMCPE's estimator differentiates,
 ``d/dt [k_nom (v1 - v2)/m2] = k_nom/(m1 m2) u - k_nom k (m1 + m2)/(m1 m2^2) (x1 - x2)``, then has the
 input gain ``k_nom/(m1 m2)`` *whatever the true k* (``nominal_input_gain``): the estimator loop
-(ALGORITHMS.md section 1: the eigenvalue of B_true B^-1 must lie in (0, 2)) is exactly nominal, and the
-stiffness error reaches the controller only as a perturbation that it estimates. The price is that
+(stable when the eigenvalue of B_true B^-1 lies in (0, 2), see :class:`flexctl.reference.Smcpe`) is exactly
+nominal, and the stiffness error reaches the controller only as a perturbation that it estimates. The price is that
 the reconstructed ``x2''`` is ``k_nom/k`` times the true one.
 """
 
@@ -37,15 +37,24 @@ class TwoMass:
     Parameters
     ----------
     m1, m2 : float
-        Masses in kg (> 0). Seed 000: 1 and 1.
+        Masses in kg (> 0). Jalili & Olgac (1998): 1 and 1.
     k : float
-        True spring stiffness in N/m (> 0). Seed 000 nominal: 1.
+        True spring stiffness in N/m (> 0). Jalili & Olgac (1998) nominal: 1.
     """
 
     def __init__(self, m1: float = 1.0, m2: float = 1.0, k: float = 1.0):
         self.m1 = v.positive(m1, "m1")
         self.m2 = v.positive(m2, "m2")
         self.k = v.positive(k, "k")
+        # The model's derived quantities must be finite and non-zero (k/m1, k/m2, 1/m1 and wn^2 can overflow or
+        # underflow for extreme values): name the parameter farthest from the usual value 1.
+        with np.errstate(all="ignore"):
+            derived = (self.k / self.m1, self.k / self.m2, 1.0 / self.m1,
+                       self.k * (self.m1 + self.m2) / (self.m1 * self.m2))
+        if not all(math.isfinite(q) and q > 0.0 for q in derived):
+            name = v.blame({"m1": self.m1, "m2": self.m2, "k": self.k}, {"m1": 1.0, "m2": 1.0, "k": 1.0})
+            raise ValueError(f"{name}: the plant's derived quantities (k/m1, k/m2, 1/m1, wn^2) are not finite "
+                             f"and non-zero for m1 = {self.m1!r}, m2 = {self.m2!r}, k = {self.k!r}")
 
     @property
     def wn(self) -> float:
@@ -71,8 +80,8 @@ class TwoMass:
         return np.array([[0.0], [0.0], [1.0 / self.m1], [0.0]])
 
     def discretize(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """Exact ZOH (Ad, Bd) at sample period dt."""
-        return zoh(self.a, self.b, v.positive(dt, "dt"))
+        """Exact ZOH (Ad, Bd) at sample period dt (ValueError naming ``dt`` when they are not finite)."""
+        return zoh(self.a, self.b, dt)
 
     @staticmethod
     def deflection(states: np.ndarray) -> np.ndarray:
@@ -85,14 +94,14 @@ class TwoMass:
         return states[..., 1]
 
     def measure(self, states, k_nominal: float = 1.0) -> np.ndarray:
-        """The controller's derivatives of x2, reconstructed with the nominal stiffness (seed eq. 30).
+        """The controller's derivatives of x2, reconstructed with the nominal stiffness (Jalili & Olgac 1998, eq. 30).
 
         Parameters
         ----------
         states : array_like, shape (..., 4)
             Plant states ``[x1, x2, v1, v2]`` (simulated with the true ``k``).
         k_nominal : float
-            Stiffness the controller believes in, N/m (> 0). Seed: 1.
+            Stiffness the controller believes in, N/m (> 0). Paper: 1.
 
         Returns
         -------

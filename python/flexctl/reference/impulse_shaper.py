@@ -1,11 +1,18 @@
-"""Reference impulse-train shaper, straight from seed 000 eq. 7: y(t_k) = sum_i A_i x(t_k - t_i).
+"""Reference impulse-train shaper, straight from the convolution of Jalili & Olgac (1998) eq. 7 (Singer &
+Seering's input shaping): y(t_k) = sum_i A_i x(t_k - t_i).
 
 The delayed input x(t_k - t_i) is read from the full input history: with ``rounding="split"`` by linear
 interpolation between the two samples around ``t_k - t_i``, with ``"nearest"`` from the nearest sample
 (``floor(d + 1/2)``, ties to the longer delay). Before the first sample the history holds ``x0``. Delays within
 4 machine epsilons (relative: two ulps) of a whole sample count as whole. The longest realised delay must be at
-most ``CAPACITY - 1`` samples. A non-finite input is replaced by the previous
-input in the history and the previous output is returned (``fault`` set).
+most ``CAPACITY - 1`` samples, and there are at most ``MAX_IMPULSES`` impulses (the compiled core's capacities,
+so that both accept exactly the same configurations).
+
+Storable bound: with the realised tap weights ``w_j`` and ``S = sum_j |w_j|``, an input is stored only when
+``|x| <= X``, ``X`` the largest power of two ``<= DBL_MAX / (2 S)``. Any history within that bound gives
+``|y| <= S X <= DBL_MAX / 2``: the output cannot overflow, so no input can make a later moderate one fault.
+An input that is not storable (too large, NaN or Inf) is a fault: the last accepted input is stored in its
+place and the previous output is returned (``fault`` set, ``fault_count`` incremented, saturating).
 """
 
 from __future__ import annotations
@@ -15,9 +22,60 @@ import math
 import numpy as np
 
 from .. import _validate as v
+from .._contract import reject
 
 _SNAP = 4.0 * np.finfo(np.float64).eps
+_DBL_MAX = float(np.finfo(np.float64).max)
 CAPACITY = 1 << 16  # same bound as flexctl._core.ImpulseShaper, for API parity
+MAX_IMPULSES = 128  # same bound as flexctl._core.ImpulseShaper
+_COUNT_MAX = 2**32 - 1
+
+#: Config field names, in the order the checks are made (the first failure is reported).
+FIELDS = ("amplitudes", "times", "count", "dt", "rounding", "y_min", "y_max")
+
+_RULES = {
+    "amplitudes": "finite, with a finite non-zero sum; normalised weights finite",
+    "times": "finite, >= 0, ascending, as many as amplitudes; longest delay <= CAPACITY - 1 samples",
+    "count": f"1..{MAX_IMPULSES} impulses",
+    "dt": "finite, > 0",
+    "rounding": "'split' or 'nearest'",
+    "y_min": "a real number, not NaN, < y_max",
+    "y_max": "a real number, not NaN, > y_min",
+}
+
+
+def _limit(value, name: str) -> float:
+    """A real scalar output limit (+-inf allowed, NaN rejected by the caller)."""
+    if value is None or isinstance(value, (str, bytes, bool, np.bool_)):
+        raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
+    a = v.real_array(value, name)
+    if a.ndim != 0:
+        raise ValueError(f"{name}: expected a real number, got an array of shape {a.shape}")
+    return float(a)
+
+
+def _vector(value, name: str) -> np.ndarray:
+    a = v.real_array(value, name)
+    if a.ndim == 0:
+        a = a.reshape(1)
+    if a.ndim != 1:
+        raise ValueError(f"{name}: expected a 1-D array, got shape {a.shape}")
+    return a
+
+
+def storable_bound(weights) -> float:
+    """``X = 2^(1023 - e)`` with ``S = sum_j |w_j| = m 2^e``, ``1/2 <= m < 1``: the largest power of two
+    ``<= DBL_MAX / (2 S)``. ``S`` is summed in the order given (ascending tap delay)."""
+    total = 0.0
+    for w in weights:
+        total += abs(float(w))
+    if not total > 0.0:
+        return math.inf
+    _, e = math.frexp(total)
+    try:
+        return math.ldexp(1.0, 1023 - e)
+    except OverflowError:
+        return math.inf
 
 
 class ImpulseShaper:
@@ -40,31 +98,75 @@ class ImpulseShaper:
             rounding = rest.pop(0)
         if kw or rest:
             raise TypeError(f"unexpected arguments: {sorted(kw) or rest}")
-        a = v.vector(amplitudes, "amplitudes")
-        t = v.vector(times, "times")
+        a = _vector(amplitudes, "amplitudes")
+        t = _vector(times, "times")
+        dt = v.real_array(dt, "dt")
+        if dt.ndim != 0:
+            raise ValueError(f"dt: expected a scalar, got shape {dt.shape}")
+        dt = float(dt)
+        if not isinstance(rounding, str):
+            raise TypeError(f"rounding: expected 'split' or 'nearest', got {type(rounding).__name__}")
+        y_min = _limit(y_min, "y_min")
+        y_max = _limit(y_max, "y_max")
+
+        # amplitudes
         if a.size < 1:
-            raise ValueError("amplitudes: at least one impulse is required")
+            raise reject("amplitudes", "OutOfRange", _RULES["amplitudes"], "at least one impulse is required")
+        if not np.all(np.isfinite(a)):
+            raise reject("amplitudes", "NotFinite", _RULES["amplitudes"])
+        total = 0.0
+        for x in a.tolist():  # in order, as a running sum (no warning on overflow)
+            total += x
+        if not math.isfinite(total):
+            raise reject("amplitudes", "NotFinite", _RULES["amplitudes"], "their sum overflows")
+        if total == 0.0:
+            raise reject("amplitudes", "OutOfRange", _RULES["amplitudes"], "they sum to zero")
+        amps = [x / total for x in a.tolist()]
+        wsum = 0.0
+        for x in amps:
+            wsum += abs(x)
+        if not (all(math.isfinite(x) for x in amps) and math.isfinite(wsum)):
+            raise reject("amplitudes", "NotFinite", _RULES["amplitudes"], "the normalised weights overflow")
+        # times
         if t.size != a.size:
-            raise ValueError("times: must have the same length as amplitudes")
-        if np.any(t < 0) or np.any(np.diff(t) < 0):
-            raise ValueError("times: must be >= 0 and ascending")
-        total = float(a.sum())
-        if total == 0.0 or not math.isfinite(total):
-            raise ValueError("amplitudes: must sum to a finite non-zero value")
-        self.dt = v.positive(dt, "dt")
+            raise reject("times", "OutOfRange", _RULES["times"], "must have the same length as amplitudes")
+        if not np.all(np.isfinite(t)):
+            raise reject("times", "NotFinite", _RULES["times"])
+        if np.any(t < 0):
+            raise reject("times", "OutOfRange", _RULES["times"], "must be >= 0")
+        if np.any(np.diff(t) < 0):
+            raise reject("times", "NotOrdered", _RULES["times"])
+        # count
+        if a.size > MAX_IMPULSES:
+            raise reject("count", "OutOfRange", _RULES["count"], f"got {a.size} impulses")
+        # dt
+        if not math.isfinite(dt):
+            raise reject("dt", "NotFinite", _RULES["dt"])
+        if not dt > 0.0:
+            raise reject("dt", "OutOfRange", _RULES["dt"], f"got {dt!r}")
+        # rounding
         if rounding not in ("split", "nearest", "round"):
-            raise ValueError(f"rounding: must be 'split' or 'nearest', got {rounding!r}")
+            raise reject("rounding", "OutOfRange", _RULES["rounding"], f"got {rounding!r}")
+        self.dt = dt
         self.rounding = "nearest" if rounding == "round" else rounding
+        # times, derived: t_i / dt finite, and the realised delays within the capacity
+        self._amps = amps
+        self._delays = [float(x) / dt for x in t.tolist()]
+        if not all(math.isfinite(d) for d in self._delays):
+            raise reject("times", "NotFinite", _RULES["times"], "t_i / dt overflows")
+        if self._delays[-1] > CAPACITY or self.delay_samples > CAPACITY - 1:
+            raise reject("times", "TooLong", _RULES["times"],
+                         f"the longest delay needs more than {CAPACITY - 1} samples of history")
+        # limits
+        if math.isnan(y_min):
+            raise reject("y_min", "NotFinite", _RULES["y_min"])
+        if math.isnan(y_max):
+            raise reject("y_max", "NotFinite", _RULES["y_max"])
         if not y_min < y_max:
-            raise ValueError("y_min/y_max: must satisfy y_min < y_max")
-        self.y_min, self.y_max = float(y_min), float(y_max)
-        self._amps = [float(x) / total for x in a]
-        self._delays = [float(x) / self.dt for x in t]
-        if not math.isfinite(self._delays[-1]) or self._delays[-1] > CAPACITY:
-            raise ValueError(f"times: the longest delay needs more than {CAPACITY - 1} samples of history")
+            raise reject("y_min", "NotOrdered", _RULES["y_min"])
+        self.y_min, self.y_max = y_min, y_max
+        self._bound = storable_bound(self.taps[1])
         self.reset()
-        if self.delay_samples > CAPACITY - 1:
-            raise ValueError(f"times: the longest delay needs more than {CAPACITY - 1} samples of history")
 
     # -- delay realisation -------------------------------------------------------------------------
     @staticmethod
@@ -90,9 +192,11 @@ class ImpulseShaper:
 
     # -- API -----------------------------------------------------------------------------------------
     def reset(self, x0: float = 0.0) -> None:
-        """Forget the input history; the past is x0."""
-        ok = math.isfinite(x0)
-        self._x0 = float(x0) if ok else 0.0
+        """Forget the input history; the past is ``x0``. An ``x0`` that is not storable (``|x0| > X``,
+        NaN, Inf) is replaced by 0 and flags a fault. The held output is ``clip(x0, y_min, y_max)``."""
+        x0 = float(x0)
+        ok = abs(x0) <= self._bound
+        self._x0 = x0 if ok else 0.0
         self._hist: list[float] = []
         self._last_in = self._x0
         self._last_out = min(max(self._x0, self.y_min), self.y_max)
@@ -100,24 +204,43 @@ class ImpulseShaper:
         self.fault_count = 0 if ok else 1
 
     def step(self, x: float) -> float:
-        """Push one sample, return the shaped sample."""
+        """Push one sample, return the shaped sample (always finite and inside [y_min, y_max])."""
         x = float(x)
-        ok = math.isfinite(x)
+        ok = abs(x) <= self._bound  # false for NaN and Inf too
         if not ok:
-            x = self._last_in
+            x = self._last_in  # the last accepted input is stored instead
         self._hist.append(x)
         if len(self._hist) > 2 * CAPACITY:  # only the last CAPACITY samples can be reached
             del self._hist[:CAPACITY]
         self._last_in = x
-        y = 0.0
-        for a, d in zip(self._amps, self._delays):
-            y += a * self._delayed(d)
-        ok = ok and math.isfinite(y)
         if ok:
+            y = 0.0
+            for a, d in zip(self._amps, self._delays):
+                y += a * self._delayed(d)
             self._last_out = min(max(y, self.y_min), self.y_max)
-        self.fault = not ok
-        self.fault_count += 0 if ok else 1
+            self.fault = False
+        else:
+            self.fault = True
+            self.fault_count = min(self.fault_count + 1, _COUNT_MAX)
         return self._last_out
+
+    @property
+    def input_bound(self) -> float:
+        """``X``, the largest storable ``|input|`` (a power of two, see the module docstring)."""
+        return self._bound
+
+    @property
+    def config(self) -> dict:
+        """The configuration in force (plain dict keyed by the Config field names; weights normalised)."""
+        return {
+            "amplitudes": np.array(self._amps),
+            "times": np.array(self._delays) * self.dt,
+            "count": len(self._amps),
+            "dt": self.dt,
+            "rounding": self.rounding,
+            "y_min": self.y_min,
+            "y_max": self.y_max,
+        }
 
     def run(self, x) -> np.ndarray:
         """Shape a whole 1-D array; state carries over."""

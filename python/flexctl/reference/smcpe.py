@@ -1,30 +1,108 @@
 """Reference SMCPE (sliding mode control with perturbation estimation), plain numpy.
 
-Written from ALGORITHMS.md section 1 and seed 000 sec. 3 (Jalili & Olgac 1998, after Elmali & Olgac 1992),
-independently of the C++ core: agreement between the two is the test that matters.
+Written from Jalili & Olgac (1998), "Time-optimal/sliding mode control implementation for robust tracking of
+uncertain flexible structures", Mechatronics 8, sec. 3 (the method of Elmali & Olgac, 1992), independently of
+the C++ core: agreement between the two is the test that matters.
 """
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 
 import numpy as np
 
 from .. import _validate as v
+from .._contract import largest_power_of_two_at_most, reject
 
 _EPS = float(np.finfo(np.float64).eps)
+_DBL_MAX = float(np.finfo(np.float64).max)
+_COUNT_MAX = 2**32 - 1  # fault_count saturates here (a 32-bit counter in the core)
+
+#: Config field names, in the order the checks are made (the first failure is reported).
+FIELDS = ("dt", "surface", "P", "k", "eps", "B", "u_min", "u_max")
+
+_RULES = {
+    "dt": "finite, > 0, and 1/dt finite",
+    "surface": "finite; each row's lambda^(N-1) + C_(N-2) lambda^(N-2) + ... + C_0 strictly Hurwitz",
+    "P": "finite, >= 0",
+    "k": "finite, >= 0",
+    "eps": "finite, > 0, and 1/eps finite",
+    "B": "finite, |det(B/scale)| > 16 eps_machine with scale = max|B_ij|, and B^-1 finite",
+    "u_min": "finite, u_min < u_max on every axis",
+    "u_max": "finite",
+}
+
+
+def _scalar(value, name: str) -> float:
+    """A real scalar (TypeError naming ``name`` otherwise); may be non-finite (checked by the caller)."""
+    a = v.real_array(value, name)
+    if a.ndim != 0:
+        raise ValueError(f"{name}: expected a scalar, got shape {a.shape}")
+    return float(a)
 
 
 def _per_axis(value, name: str, m: int) -> np.ndarray:
-    """Scalar (broadcast to every axis) or shape (m,)."""
+    """Scalar (broadcast to every axis) or shape (m,); may be non-finite (checked by the caller)."""
     a = v.real_array(value, name)
     if a.ndim == 0:
         a = np.full(m, float(a))
     if a.shape != (m,):
         raise ValueError(f"{name}: expected a scalar or shape ({m},), got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}: must be finite")
     return a
+
+
+def _input_matrix_shape(B, m: int | None = None) -> np.ndarray:
+    b = v.real_array(B, "B")
+    if b.ndim == 0:
+        b = b.reshape(1, 1)
+    if b.ndim != 2 or b.shape[0] != b.shape[1] or b.shape[0] < 1:
+        raise ValueError(f"B: expected a scalar or a square (M, M) array, got shape {b.shape}")
+    if m is not None and b.shape[0] != m:
+        raise ValueError(f"B: expected shape ({m}, {m}), got shape {b.shape}")
+    return b
+
+
+def _check_nonnegative(a: np.ndarray, name: str) -> None:
+    if not np.all(np.isfinite(a)):
+        raise reject(name, "NotFinite", _RULES[name])
+    if np.any(a < 0):
+        raise reject(name, "OutOfRange", _RULES[name])
+
+
+def _invert(b: np.ndarray) -> np.ndarray:
+    """``B^-1`` after the singularity test, on ``B/scale`` (scale = max|B_ij|); raises naming ``B``."""
+    if not np.all(np.isfinite(b)):
+        raise reject("B", "NotFinite", _RULES["B"])
+    scale = float(np.max(np.abs(b)))
+    if not scale > 0.0:
+        raise reject("B", "Singular", _RULES["B"], "B = 0")
+    bn = b / scale  # entries in [-1, 1]: the determinant cannot overflow or underflow spuriously
+    det = float(np.linalg.det(bn))
+    # Relative singularity test: |det| against 1, the size det could have for entries of this magnitude.
+    if not abs(det) > 16.0 * _EPS:
+        raise reject("B", "Singular", _RULES["B"], f"|det(B/scale)| = {abs(det):.3g}")
+    try:
+        with np.errstate(all="ignore"):
+            inv = np.linalg.inv(bn) / scale
+    except np.linalg.LinAlgError:
+        raise reject("B", "Singular", _RULES["B"]) from None
+    if not np.all(np.isfinite(inv)):
+        raise reject("B", "NotFinite", _RULES["B"], "B^-1 overflows")
+    return inv
+
+
+def _storable_bound(dt: float, b_inv: np.ndarray) -> float:
+    """``Lx``: the largest power of two <= DBL_MAX / (8 (1/dt) max(1, ||B^-1||_inf)).
+
+    With ``|x^(N-1)| <= Lx`` for the new and the stored sample, the backward difference is at most
+    ``2 Lx / dt <= DBL_MAX / (4 max(1, ||B^-1||_inf))``: it cannot overflow, and neither can ``B^-1`` times
+    it, whatever is stored, so a stored sample never makes a later moderate input fault.
+    """
+    with np.errstate(all="ignore"):
+        norm = float(np.max(np.sum(np.abs(b_inv), axis=1)))
+        q = _DBL_MAX / (8.0 * (1.0 / dt) * max(1.0, norm))
+    return largest_power_of_two_at_most(q)
 
 
 def _strictly_hurwitz(coeffs) -> bool:
@@ -61,8 +139,9 @@ def _strictly_hurwitz(coeffs) -> bool:
 class Smcpe:
     r"""Sliding mode control with perturbation estimation, for ``M`` coordinates of order ``N``.
 
-    Plant (seed 000 eq. 8-9): ``x_j^(N) = f_j(X) + (B u)_j + Psi_j`` with the perturbation lumping every unknown
-    part, ``Psi = dF + dB u + d = x^(N) - B u - f`` (**eq. 9**).
+    Method of Jalili & Olgac (1998), sec. 3 (after Elmali & Olgac, 1992). Plant (their eq. 8-9):
+    ``x_j^(N) = f_j(X) + (B u)_j + Psi_j`` with the perturbation lumping every unknown part,
+    ``Psi = dF + dB u + d = x^(N) - B u - f`` (**eq. 9**).
 
     Sliding variable (eq. 10), a Hurwitz polynomial of the tracking error ``e_j = x_j - x_jd``::
 
@@ -71,132 +150,140 @@ class Smcpe:
     Target s-dynamics (eq. 11, sgn smoothed to sat, eq. 14): ``s_j' = -P_j s_j - k_j sat(s_j / eps_j)``,
     ``sat(z) = clip(z, -1, 1)``. The control that enforces it (**eq. 12**) is::
 
-        u = B^-1 [ -P s - k sat(s / eps) - f - Psi_hat + x_d^(N) - xi ],   xi_j = sum_{k=0}^{N-2} C_{j,k} e_j^(k+1)
+        u = B^-1 [ w - f - Psi_hat ],   w = -P s - k sat(s / eps) + x_d^(N) - xi,
+        xi_j = sum_{k=0}^{N-2} C_{j,k} e_j^(k+1)                                          (eq. 13)
 
-    (eq. 13 for xi). The perturbation estimate uses eq. 9 one sample late, with the backward difference of
-    **eq. 15** for the unmeasured ``x^(N)``::
+    The perturbation estimate is eq. 9 one sample late, with the backward difference of **eq. 15** for the
+    unmeasured ``x^(N)``: ``Psi_hat(t) = xhat - B u(t - dt) - f``, ``xhat = [x^(N-1)(t) - x^(N-1)(t - dt)] / dt``.
+    Substituted into eq. 12, ``f`` cancels and ``B^-1 B u(t - dt) = u(t - dt)``, which gives the
+    **increment form** this class computes::
 
-        Psi_hat(t) = [x^(N-1)(t) - x^(N-1)(t - dt)] / dt - B u(t - dt) - f(X(t))
+        u(t) = clip( u(t - dt) + B^-1 [w - xhat],  u_min, u_max )
 
-    Substituted into eq. 12, ``f`` cancels, so this class takes ``f = 0`` throughout and needs only the
-    nominal ``B``. ``u(t - dt)`` is the value actually applied, after the actuator clamp
-    ``u = clip(B^-1 v, u_min, u_max)``.
+    Only the nominal ``B`` is needed. ``u(t - dt)`` is the value actually applied (after the actuator clamp).
 
-    Conventions
-    -----------
-    * First step after construction or :meth:`reset`: there is no previous sample, so ``Psi_hat = 0``
-      (the full law of eq. 12 with ``f = 0``).
-    * A step is a fault when an input (``x`` or ``xd``) is not finite, or when the law overflows: the
-      bracket of the increment form ``u = u(t - dt) + B^-1 [-P s - k sat(s/eps) + x_d^(N) - xi - xhat^(N)]``
-      (on a step without a previous sample: the same bracket with ``Psi_hat`` for ``xhat^(N)``), or the clamped
-      ``u``, is not finite. Finite inputs so huge that this overflows (near the largest float) are faults too.
-      On a fault the previous output is returned and held, ``fault`` is set, ``fault_count`` incremented, and
-      nothing else is committed. The step after a fault has no valid previous sample either: it reuses the
-      last committed ``Psi_hat`` (0 if none) instead of a backward difference; the difference resumes on the
-      step after that.
+    State and step (the rules the compiled core follows too)
+    --------------------------------------------------------
+    * State: the held output ``u`` (after :meth:`reset`: ``clip(0, u_min, u_max)``, the rest value), the
+      estimator pair ``(xhat_e, u_e)`` with ``Psi_hat = xhat_e - B u_e`` (both 0 after reset), the last
+      sample ``x_last`` of ``x^(N-1)`` and a *primed* flag (false after reset and after every fault).
+    * Primed step: ``d = w - xhat`` and ``u_new = clip(u + B^-1 d)``. Not primed (no valid previous
+      sample): ``d = w - xhat_e`` and ``u_new = clip(u_e + B^-1 d)``, i.e. ``clip(B^-1 (w - Psi_hat))`` with
+      the last committed estimate (0 after reset: the full law of eq. 12 with ``Psi_hat = 0``).
+    * **Fault** iff an entry of ``d`` or of ``B^-1 d`` is not finite, or some ``|x_j^(N-1)| > Lx`` (false
+      for NaN: a fault). ``Lx`` (:attr:`storable_bound`) is the largest power of two
+      ``<= DBL_MAX / (8 (1/dt) max(1, ||B^-1||_inf))``: a stored sample within it can never make the next
+      backward difference overflow. On a fault the held ``u`` is returned, :attr:`fault` is set,
+      :attr:`fault_count` incremented (saturating at 2^32 - 1), the step is *not primed* afterwards, and
+      nothing else changes. Non-finite ``x`` or ``xd`` always end up in ``d``, so they fault too.
+    * Commit (no fault): if primed, ``xhat_e = xhat`` and ``u_e`` = the previous output; then ``u = u_new``,
+      ``s``, ``x_last = x^(N-1)``, primed, no fault. ``u_new`` is always finite (clipping +-inf gives a limit).
     * Estimator loop: the estimate feeds the last applied input back, ``u_k = (I - B_true B^-1) u_(k-1) + ...``,
-      so the loop is stable only if every eigenvalue of ``B_true B^-1`` lies in (0, 2): the nominal ``B`` may be
-      off by less than a factor of two in the input gain seen within one sample (ALGORITHMS.md section 1).
+      so the loop is stable only if every eigenvalue of ``B_true B^-1`` lies in (0, 2): the nominal ``B`` may
+      be off by less than a factor of two in the input gain seen within one sample.
 
     Parameters
     ----------
     dt : float
-        Sample period (the seeds' tau), s; finite and > 0.
+        Sample period (the paper's tau), s; finite, > 0, with ``1/dt`` finite.
     surface : array_like, shape (M, N-1) or (N-1,)
         ``C_{j,0..N-2}``; a 1-D array is used for every axis. ``N = surface.shape[-1] + 1`` (empty: ``N = 1``,
         ``s = e``). Each row's ``lambda^(N-1) + C_{N-2} lambda^(N-2) + ... + C_0`` must be strictly Hurwitz.
     P, k, eps : float or array_like, shape (M,)
-        Linear reaching gain (>= 0), switching gain (>= 0) and boundary-layer width (> 0).
+        Linear reaching gain (>= 0), switching gain (>= 0) and boundary-layer width (> 0, ``1/eps`` finite).
     B : float or array_like, shape (M, M)
-        Nominal input matrix; fixes ``M``. Rejected when ``|det B| <= 16 eps_machine max|B_ij|^M``.
+        Nominal input matrix; fixes ``M``. With ``scale = max|B_ij|``: rejected as singular when
+        ``|det(B/scale)| <= 16 eps_machine``, and when ``B^-1 = inv(B/scale)/scale`` is not finite.
         ``B^-1`` is computed once here (and in :meth:`set_input_matrix`).
     u_min, u_max : float or array_like, shape (M,)
         Actuator limits, finite, ``u_min < u_max`` on every axis.
 
+    The checks are made in the order dt, surface, P, k, eps, B, u_min, u_max (after the types and shapes);
+    the first failure is reported.
+
     Raises
     ------
     ValueError
-        A parameter out of range or of the wrong shape (the message starts with its name).
+        A parameter out of range or of the wrong shape; the message starts with its name and ``':'``
+        (a :class:`flexctl._contract.ConfigError` with ``.field`` and ``.status`` for a rejected value).
     TypeError
         A parameter that is not made of real numbers.
     """
 
     def __init__(self, dt, surface, P, k, eps, B, u_min, u_max):
-        self.dt = v.positive(dt, "dt")
-        b = self._input_matrix_shape(B)
+        # Types and shapes first (B fixes M), then the values in the contract's order.
+        dt = _scalar(dt, "dt")
+        b = _input_matrix_shape(B)
         m = b.shape[0]
-        self._m = m
         c = v.real_array(surface, "surface")
         if c.ndim == 1:
             c = np.tile(c, (m, 1))
         elif c.ndim != 2 or c.shape[0] != m:
             raise ValueError(f"surface: expected shape ({m}, N-1) or (N-1,), got shape {c.shape}")
+        p = _per_axis(P, "P", m)
+        kk = _per_axis(k, "k", m)
+        ee = _per_axis(eps, "eps", m)
+        lo = _per_axis(u_min, "u_min", m)
+        hi = _per_axis(u_max, "u_max", m)
+
+        if not math.isfinite(dt):
+            raise reject("dt", "NotFinite", _RULES["dt"])
+        if not dt > 0.0:
+            raise reject("dt", "OutOfRange", _RULES["dt"], f"got {dt!r}")
+        if not math.isfinite(1.0 / dt):
+            raise reject("dt", "NotFinite", _RULES["dt"], f"1/dt overflows for dt = {dt!r}")
         if not np.all(np.isfinite(c)):
-            raise ValueError("surface: must be finite")
+            raise reject("surface", "NotFinite", _RULES["surface"])
         for j in range(m):
             if not _strictly_hurwitz(c[j]):
-                raise ValueError(f"surface: row {j} is not a strictly Hurwitz polynomial (C = {c[j].tolist()})")
-        self._c = c
-        self._n = c.shape[1] + 1
-        self._p = _per_axis(P, "P", m)
-        if np.any(self._p < 0):
-            raise ValueError("P: must be >= 0")
-        self._k = _per_axis(k, "k", m)
-        if np.any(self._k < 0):
-            raise ValueError("k: must be >= 0")
-        self._eps = _per_axis(eps, "eps", m)
-        if np.any(self._eps <= 0):
-            raise ValueError("eps: must be > 0")
-        self._b, self._b_inv = self._invert(b)
-        self._u_min = _per_axis(u_min, "u_min", m)
-        self._u_max = _per_axis(u_max, "u_max", m)
-        if not np.all(self._u_min < self._u_max):
-            raise ValueError("u_min: must be < u_max on every axis")
+                raise reject("surface", "NotHurwitz", _RULES["surface"], f"row {j} (C = {c[j].tolist()})")
+        _check_nonnegative(p, "P")
+        _check_nonnegative(kk, "k")
+        if not np.all(np.isfinite(ee)):
+            raise reject("eps", "NotFinite", _RULES["eps"])
+        if not np.all(ee > 0):
+            raise reject("eps", "OutOfRange", _RULES["eps"])
+        with np.errstate(divide="ignore", over="ignore"):
+            if not np.all(np.isfinite(1.0 / ee)):
+                raise reject("eps", "NotFinite", _RULES["eps"], "1/eps overflows")
+        b_inv = _invert(b)
+        if not np.all(np.isfinite(lo)):
+            raise reject("u_min", "NotFinite", _RULES["u_min"])
+        if not np.all(np.isfinite(hi)):
+            raise reject("u_max", "NotFinite", _RULES["u_max"])
+        if not np.all(lo < hi):
+            raise reject("u_min", "NotOrdered", _RULES["u_min"])
+
+        self.dt = dt
+        self._m, self._n = m, c.shape[1] + 1
+        self._c, self._p, self._k, self._eps = c, p, kk, ee
+        self._b, self._b_inv = b.copy(), b_inv
+        self._u_min, self._u_max = lo, hi
+        self._lx = _storable_bound(dt, b_inv)
         self.reset()
 
     # -- input matrix --------------------------------------------------------------------------------
-    def _input_matrix_shape(self, B, m: int | None = None) -> np.ndarray:
-        b = v.real_array(B, "B")
-        if b.ndim == 0:
-            b = b.reshape(1, 1)
-        if b.ndim != 2 or b.shape[0] != b.shape[1] or b.shape[0] < 1:
-            raise ValueError(f"B: expected a scalar or a square (M, M) array, got shape {b.shape}")
-        if m is not None and b.shape[0] != m:
-            raise ValueError(f"B: expected shape ({m}, {m}), got shape {b.shape}")
-        return b
-
-    @staticmethod
-    def _invert(b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        if not np.all(np.isfinite(b)):
-            raise ValueError("B: must be finite")
-        m = b.shape[0]
-        with np.errstate(all="ignore"):
-            scale = float(np.max(np.abs(b))) ** m
-            det = float(np.linalg.det(b))
-        # Relative singularity test: |det| against the size det could have for entries of this magnitude.
-        if not abs(det) > 16.0 * _EPS * scale:
-            raise ValueError(f"B: singular or ill-conditioned (|det B| = {abs(det):.3g})")
-        inv = np.linalg.inv(b)
-        if not np.all(np.isfinite(inv)):
-            raise ValueError("B: inverse is not finite")
-        return b.copy(), inv
-
     def set_input_matrix(self, B) -> None:
-        """Replace the nominal ``B`` (and ``B^-1``) for a state-dependent ``B(X)``; the state is kept.
+        """Replace the nominal ``B`` (and ``B^-1``, ``Lx``) for a state-dependent ``B(X)``; the state is kept.
 
-        Validated like the constructor; on error nothing changes.
+        Validated like the constructor's ``B``; on error nothing changes.
         """
-        b = self._input_matrix_shape(B, self._m)
-        self._b, self._b_inv = self._invert(b)
+        b = _input_matrix_shape(B, self._m)
+        b_inv = _invert(b)
+        self._b, self._b_inv = b.copy(), b_inv
+        self._lx = _storable_bound(self.dt, b_inv)
 
     # -- state ---------------------------------------------------------------------------------------
     def reset(self) -> None:
-        """Forget the past: ``u = s = Psi_hat = 0``, no previous sample, no fault."""
+        """Forget the past: ``u = clip(0, u_min, u_max)`` (the rest value), ``s = 0``, estimator pair 0,
+        no previous sample, no fault, ``fault_count = 0``."""
         m = self._m
-        self._u = np.zeros(m)
+        self._u = np.clip(np.zeros(m), self._u_min, self._u_max)
         self._s = np.zeros(m)
+        self._xhat_e = np.zeros(m)
+        self._u_e = np.zeros(m)
         self._psi = np.zeros(m)
-        self._x_last = np.full(m, np.nan)  # undefined until primed
+        self._x_last = np.zeros(m)  # unused until primed
         self._primed = False
         self._fault = False
         self._fault_count = 0
@@ -213,12 +300,12 @@ class Smcpe:
 
     def _hold(self) -> np.ndarray:
         self._fault = True
-        self._fault_count += 1
+        self._fault_count = min(self._fault_count + 1, _COUNT_MAX)
         self._primed = False
         return self._u.copy()
 
     def step(self, x, xd) -> np.ndarray:
-        """One sample of eq. 12 with the estimate of eq. 9/15.
+        """One sample of the increment form of eq. 12 with the estimate of eq. 9/15.
 
         Parameters
         ----------
@@ -235,9 +322,10 @@ class Smcpe:
         n = self._n
         x = self._shaped(x, "x", n)
         xd = self._shaped(xd, "xd", n + 1)
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(xd))):
+        top = x[:, n - 1]
+        if not np.all(np.abs(top) <= self._lx):  # also false for NaN
             return self._hold()
-        with np.errstate(all="ignore"):  # overflow is caught below as a non-finite result
+        with np.errstate(all="ignore"):  # overflow and NaN are caught below as a non-finite d or B^-1 d
             e = x - xd[:, :n]
             c = self._c
             s = e[:, n - 1] + np.sum(c * e[:, : n - 1], axis=1)  # eq. 10 with C_{j,N-1} = 1
@@ -245,22 +333,28 @@ class Smcpe:
             sat = np.clip(s / self._eps, -1.0, 1.0)  # eq. 14
             w = -self._p * s - self._k * sat + xd[:, n] - xi  # eq. 12 without f and Psi_hat
             if self._primed:
-                xhat = (x[:, n - 1] - self._x_last) / self.dt  # eq. 15 for x^(N)
-                psi = xhat - self._b @ self._u  # eq. 9 with f = 0 (f cancels in eq. 12)
-                bracket = w - xhat  # of the increment form u = u(t - dt) + B^-1 (w - xhat)
+                xhat = (top - self._x_last) / self.dt  # eq. 15 for x^(N)
+                d = w - xhat
+                base = self._u
             else:
-                psi = self._psi.copy()  # first step: 0; after a fault: the last committed estimate
-                bracket = w - psi
-            u = np.clip(self._b_inv @ (w - psi), self._u_min, self._u_max)
-        if not (np.all(np.isfinite(bracket)) and np.all(np.isfinite(u))):
-            return self._hold()
-        self._u = u
+                xhat = None
+                d = w - self._xhat_e
+                base = self._u_e
+            bd = self._b_inv @ d
+            if not (np.all(np.isfinite(d)) and np.all(np.isfinite(bd))):
+                return self._hold()
+            u_new = np.clip(base + bd, self._u_min, self._u_max)
+        if xhat is not None:
+            self._xhat_e = xhat
+            self._u_e = self._u
+            with np.errstate(all="ignore"):
+                self._psi = xhat - self._b @ self._u  # formed with the B in force now (kept by set_input_matrix)
+        self._u = u_new
         self._s = s
-        self._psi = psi
-        self._x_last = x[:, n - 1].copy()
+        self._x_last = top.copy()
         self._primed = True
         self._fault = False
-        return u.copy()
+        return u_new.copy()
 
     def run(self, X, XD) -> np.ndarray:
         """Repeated :meth:`step` over a record; the state carries over.
@@ -287,6 +381,21 @@ class Smcpe:
 
     # -- read-only views -----------------------------------------------------------------------------
     @property
+    def config(self) -> dict:
+        """The configuration in force, a plain dict of copies keyed by the Config field names
+        (per-axis values expanded to shape (M,), ``surface`` to (M, N-1), ``B`` to (M, M))."""
+        return {
+            "dt": self.dt,
+            "surface": self._c.copy(),
+            "P": self._p.copy(),
+            "k": self._k.copy(),
+            "eps": self._eps.copy(),
+            "B": self._b.copy(),
+            "u_min": self._u_min.copy(),
+            "u_max": self._u_max.copy(),
+        }
+
+    @property
     def M(self) -> int:
         """Number of coordinates (inputs)."""
         return self._m
@@ -297,26 +406,32 @@ class Smcpe:
         return self._n
 
     @property
+    def storable_bound(self) -> float:
+        """``Lx``: an input with some ``|x_j^(N-1)| > Lx`` is a fault (see the class docstring)."""
+        return self._lx
+
+    @property
     def s(self) -> np.ndarray:
         """Sliding variable of the last committed step (0 after reset)."""
         return self._s.copy()
 
     @property
     def perturbation(self) -> np.ndarray:
-        """Perturbation estimate ``Psi_hat`` of the last committed step (0 after reset)."""
+        """Perturbation estimate ``Psi_hat = xhat_e - B u_e`` (eq. 9 with f = 0; 0 after reset), formed when the
+        estimator pair was committed, with the ``B`` in force then (:meth:`set_input_matrix` does not change it)."""
         return self._psi.copy()
 
     @property
     def u(self) -> np.ndarray:
-        """Last output (the applied, clamped input; held through faults)."""
+        """Last output (the applied, clamped input; held through faults; the rest value after reset)."""
         return self._u.copy()
 
     @property
     def fault(self) -> bool:
-        """True when the last step saw a non-finite input or result (its output was held)."""
+        """True when the last step faulted (its output was held)."""
         return self._fault
 
     @property
     def fault_count(self) -> int:
-        """Faulted steps since the last reset()."""
+        """Faulted steps since the last reset() (saturating at 2^32 - 1)."""
         return self._fault_count

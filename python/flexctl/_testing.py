@@ -1,4 +1,5 @@
-"""The seeded randomizer shared by the tests and the benchmark (same inputs in both)."""
+"""The seeded randomizer shared by the tests and the benchmark (same inputs in both). Private: not part of
+the public API (a development helper, like :mod:`flexctl._devtools`)."""
 
 from __future__ import annotations
 

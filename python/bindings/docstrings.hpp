@@ -1,0 +1,135 @@
+// Docstrings of flexctl._core (numpy style), kept apart so that the bindings stay declarative.
+#pragma once
+
+namespace flexctl_py::doc {
+
+inline constexpr const char* impulse_shaper = R"doc(
+Runtime impulse-train shaper, a sparse FIR on a bounded delay line.
+
+.. math:: y_k = \sum_i A_i \, x(t_k - t_i), \qquad \sum_i A_i = 1
+
+(Jalili & Olgac 1998 [1]_, eq. 7; the designs of :mod:`flexctl.shaping` follow Singhose et al. 1994/1997
+and Singhose, Derezinski & Singer 1996).
+
+Parameters
+----------
+amplitudes, times : array_like
+    Impulse amplitudes (normalised by their sum) and times in s (>= 0, ascending), at most 128.
+    Or ``ImpulseShaper(shaper, dt, ...)`` with a :class:`flexctl.shaping.Shaper`.
+dt : float
+    Sample period, s.
+rounding : {"split", "nearest"}
+    A delay between two samples is split linearly between them ("split": linear interpolation of
+    the delayed input) or rounded to the nearest sample.
+y_min, y_max : float
+    Output limits.
+
+Notes
+-----
+Capacity: 128 impulses, 65535 samples of delay. An input with ``|x| > input_bound`` (NaN and Inf
+included) is not stored: the last output is held, ``fault`` is set and ``fault_count`` counts it.
+The constructor is ``ImpulseShaper.Config(...)`` followed by ``configure()``; retune in place with
+``configure(cfg)`` (when it raises, the old configuration stays in force).
+
+References
+----------
+.. [1] N. Jalili, N. Olgac (1998), "Time-optimal/sliding mode control implementation for robust
+   tracking of uncertain flexible structures", Mechatronics 8, 121-142.
+)doc";
+
+inline constexpr const char* impulse_shaper_config = R"doc(
+ImpulseShaper configuration; same arguments as the ImpulseShaper constructor.
+
+``Config()`` holds the C++ defaults (no impulses, dt = 0). Fields read and write; ``amplitudes`` and
+``times`` are float64 arrays of at most 128 entries, ``count`` follows ``amplitudes``. Shapes are
+checked on assignment and by validate()/configure(), values by the core only.
+)doc";
+
+inline constexpr const char* smcpe = R"doc(
+Sliding mode control with perturbation estimation (SMCPE), double precision.
+
+Jalili & Olgac (1998) [1]_, sec. 3, eq. 9-15, after Elmali & Olgac (1992) [2]_. Per step
+``u = clip(u_prev + B^-1 [w - xhat^(N)], u_min, u_max)`` with ``w = -P s - k sat(s/eps) + xd^(N) - xi``
+(eq. 12 with the estimate of eq. 9/15 substituted, f cancels) and ``xhat^(N)`` the backward difference
+of ``x^(N-1)``; with no previous sample the stored estimate is reused (0 after ``reset()``).
+
+Parameters
+----------
+dt : float
+    Sample period, s.
+surface : array_like, shape (N-1,) or (M, N-1)
+    Coefficients C_0..C_{N-2} of each Hurwitz surface row (C_{N-1} = 1 implied); N <= 4.
+P, k, eps : float or array_like, shape (M,)
+    Linear reaching gain, switching gain, boundary-layer width.
+B : float or array_like, shape (M, M)
+    Nominal input matrix (M <= 3), invertible.
+u_min, u_max : float or array_like, shape (M,)
+    Actuator limits.
+
+Notes
+-----
+The estimator loop needs every eigenvalue of B_true B^-1 in (0, 2). A step whose input is not finite,
+or too large to difference (``|x^(N-1)| > input_bound``), or whose law overflows, holds u and faults.
+The constructor is ``Smcpe.Config(...)`` followed by ``configure()``; a Config of another shape
+re-instantiates the controller.
+
+References
+----------
+.. [1] N. Jalili, N. Olgac (1998), "Time-optimal/sliding mode control implementation for robust
+   tracking of uncertain flexible structures", Mechatronics 8, 121-142.
+.. [2] H. Elmali, N. Olgac (1992), "Sliding mode control with perturbation estimation (SMCPE): a new
+   approach", International Journal of Control.
+)doc";
+
+inline constexpr const char* smcpe_config = R"doc(
+Smcpe configuration; same arguments as the Smcpe constructor.
+
+Fields read and write. Scalars broadcast over the M axes (read back as float, arrays as float64
+arrays of the shape given). M comes from B, N from surface; per-field shapes are checked on
+assignment, their agreement by validate()/configure(), values by the core. ``Config()`` holds the
+C++ defaults (M = N = 1, dt = 0).
+)doc";
+
+inline constexpr const char* trajectory = R"doc(
+Time-optimal rest-to-rest profile of the rigidised plant, optionally jerk-limited, sampled at t = k dt.
+
+Bang-bang (Jalili & Olgac 1998 [1]_, eq. 23-25): theta'' = u / (gamma I), |u| <= u_max, duration
+``2 sqrt(gamma I |D| / u_max)``; gamma = 0 is the raw step. With ``jerk_max`` the time-optimal profile
+under |x''| <= u_max / (gamma I) and |x'''| <= jerk_max. Same profile as
+:class:`flexctl.trajectory.TimeOptimal`.
+
+Parameters
+----------
+distance : float
+    Move D (negative moves backwards).
+inertia : float
+    Rigid-body inertia I (> 0).
+u_max : float
+    Actuator bound (> 0).
+gamma : float, default 1.0
+    Inertia scaling of eq. 24 (>= 0).
+dt : float, default 1e-3
+    Sample period, s.
+jerk_max : float or None, default None
+    Jerk bound (> 0); None: no jerk limit.
+
+Notes
+-----
+Rows are derivatives 0..4 (position, velocity, acceleration, jerk, snap; impulses are omitted, so the
+bang-bang jerk and every snap are 0), right-continuous at phase boundaries; t = k dt from an integer
+counter. The constructor is ``TimeOptimalTrajectory.Config(...)`` followed by ``configure()``.
+
+References
+----------
+.. [1] N. Jalili, N. Olgac (1998), "Time-optimal/sliding mode control implementation for robust
+   tracking of uncertain flexible structures", Mechatronics 8, 121-142.
+)doc";
+
+inline constexpr const char* trajectory_config = R"doc(
+TimeOptimalTrajectory configuration; same arguments as the constructor.
+
+Fields read and write as floats; ``jerk_max`` is None for no jerk limit (0 in the C++ Config, so an
+explicit 0 is refused). ``Config()`` holds the C++ defaults (inertia = u_max = dt = 0: not valid).
+)doc";
+
+}  // namespace flexctl_py::doc

@@ -1,0 +1,306 @@
+"""The contract registry: one row per controller, read by the generic tests of test_contract.py.
+
+A row names the core class, its reference, a good configuration, how to feed it inputs and read its
+outputs, its output limits, and the invalid configurations (each with the Config field the error must
+name). A new controller gets every contract test (invalid configs, fault semantics, core == reference,
+determinism, configure keeps the old config, safe before ``__init__``, no heap) by adding its row here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from flexctl import _core, reference
+from flexctl import _testing as testing
+from flexctl.trajectory import TimeOptimalTrajectory as TrajectoryTwin
+
+NAN, INF = math.nan, math.inf
+VALUE, SHAPE = "value", "shape"  # value: the core's own check (validate() names it too); shape: the binding's
+
+
+@dataclass(frozen=True)
+class Row:
+    """One controller in the contract registry."""
+
+    id: str
+    core: type
+    reference: Callable[..., Any]
+    good: dict
+    #: (field the ValueError must start with, overrides of ``good``, VALUE or SHAPE, "both" or "core")
+    invalid: tuple
+    #: output bounds (lo, hi) for the good configuration, broadcastable to one output row
+    limits: Callable[[dict], tuple]
+    #: T steps of moderate random inputs (None: the controller has no run-time input)
+    inputs: Callable[[np.random.Generator, int], Any] | None = None
+    #: input of step i, as the positional arguments of step()
+    args: Callable[[Any, int], tuple] = lambda inp, i: (inp[i],)
+    #: the whole input record as the arguments of the core's batch run()
+    batch: Callable[[Any], tuple] = lambda inp: (inp,)
+    #: set entry positions of step i to value v (poisoning); pick picks the entry with the generator
+    poison: Callable[[np.random.Generator, Any, int, float], None] | None = None
+    #: outputs of T steps of an instance without inputs (trajectory): core and reference
+    run_plain: Callable[[Any, int], np.ndarray] | None = None
+    run_plain_ref: Callable[[Any, int], np.ndarray] | None = None
+    #: positional arguments of every public method, to call them on an object without __init__
+    method_args: dict = field(default_factory=dict)
+
+    def make(self, impl: str, **over):
+        kw = dict(self.good, **over)
+        return (self.core if impl == "core" else self.reference)(**kw)
+
+
+def out(v) -> np.ndarray:
+    return np.atleast_1d(np.asarray(v, dtype=float))
+
+
+# -- ImpulseShaper ---------------------------------------------------------------------------------------------------
+SHAPER_GOOD = dict(amplitudes=[0.25, 0.5, 0.25], times=[0.0, 0.2503, 0.5006], dt=1e-3, rounding="split",
+                   y_min=-3.0, y_max=3.0)
+
+
+def shaper_inputs(gen, t):
+    return 2.0 * testing.random_signal(gen, t)
+
+
+def shaper_poison(gen, x, i, v):
+    x[i] = v
+
+
+SHAPER_INVALID = (
+    ("dt", dict(dt=0.0), VALUE, "both"),
+    ("dt", dict(dt=-1e-3), VALUE, "both"),
+    ("dt", dict(dt=NAN), VALUE, "both"),
+    ("dt", dict(dt=INF), VALUE, "both"),
+    ("times", dict(dt=5e-324), VALUE, "both"),  # t / dt overflows
+    ("amplitudes", dict(amplitudes=[], times=[]), SHAPE, "both"),
+    ("amplitudes", dict(amplitudes=np.ones(129), times=np.zeros(129)), SHAPE, "core"),  # > 128 impulses
+    ("amplitudes", dict(amplitudes=[1.0, NAN, 1.0]), VALUE, "both"),
+    ("amplitudes", dict(amplitudes=[INF, 1.0, 1.0]), VALUE, "both"),
+    ("amplitudes", dict(amplitudes=[1.0, -2.0, 1.0]), VALUE, "both"),  # zero sum
+    ("amplitudes", dict(amplitudes=[1e308, 1e308, 1.0]), VALUE, "both"),  # the sum overflows
+    ("times", dict(times=[0.0, -0.1, 0.2]), VALUE, "both"),
+    ("times", dict(times=[0.2, 0.1, 0.3]), VALUE, "both"),  # descending
+    ("times", dict(times=[0.0, NAN, 0.2]), VALUE, "both"),
+    ("times", dict(times=[0.0, 0.1, INF]), VALUE, "both"),
+    ("times", dict(times=[0.0, 0.1]), SHAPE, "both"),  # length mismatch
+    ("times", dict(times=[0.0, 0.1, 100.0]), VALUE, "both"),  # 1e5 samples > 65535
+    ("y_min", dict(y_min=1.0, y_max=0.0), VALUE, "both"),
+    ("y_min", dict(y_min=0.5, y_max=0.5), VALUE, "both"),
+    ("y_min", dict(y_min=NAN), VALUE, "both"),
+    ("y_max", dict(y_max=NAN), VALUE, "both"),
+    ("rounding", dict(rounding="floor"), SHAPE, "both"),
+)
+
+SHAPER = Row(
+    id="impulse_shaper",
+    core=_core.ImpulseShaper,
+    reference=reference.ImpulseShaper,
+    good=SHAPER_GOOD,
+    invalid=SHAPER_INVALID,
+    limits=lambda cfg: (cfg["y_min"], cfg["y_max"]),
+    inputs=shaper_inputs,
+    poison=shaper_poison,
+    method_args={"step": (1.0,), "run": (np.ones(4),), "reset": (0.0,)},
+)
+
+# -- Smcpe -----------------------------------------------------------------------------------------------------------
+
+
+def smcpe_good(m: int, n: int) -> dict:
+    gen = testing.rng(100 * m + n)
+    rows = [np.atleast_1d(np.poly(-gen.uniform(0.5, 5.0, n - 1)))[::-1][:-1] for _ in range(m)]
+    return dict(dt=1e-3, surface=np.array(rows, dtype=float).reshape(m, n - 1), P=gen.uniform(0.5, 5.0, m),
+                k=gen.uniform(0.1, 2.0, m), eps=gen.uniform(0.01, 0.5, m), B=np.eye(m) + 0.2 * gen.normal(size=(m, m)),
+                u_min=-gen.uniform(0.5, 3.0, m), u_max=gen.uniform(0.5, 3.0, m))
+
+
+def smcpe_inputs(m: int, n: int):
+    def gen_inputs(gen, t):
+        X = np.cumsum(0.002 * gen.normal(size=(t, m, n)), axis=0) + 0.01 * gen.normal(size=(t, m, n))
+        XD = np.cumsum(0.002 * gen.normal(size=(t, m, n + 1)), axis=0)
+        return X, XD
+    return gen_inputs
+
+
+def smcpe_poison(gen, inp, i, v):
+    arr = inp[0] if gen.random() < 0.5 else inp[1]
+    arr[i, int(gen.integers(0, arr.shape[1])), int(gen.integers(0, arr.shape[2]))] = v
+
+
+def smcpe_invalid(m: int, n: int) -> tuple:
+    g = smcpe_good(m, n)
+    row = np.array(g["surface"][0]) if n > 1 else np.zeros(0)
+    cases = [
+        ("dt", dict(dt=0.0), VALUE, "both"),
+        ("dt", dict(dt=-1e-3), VALUE, "both"),
+        ("dt", dict(dt=NAN), VALUE, "both"),
+        ("dt", dict(dt=INF), VALUE, "both"),
+        ("dt", dict(dt=5e-324), VALUE, "both"),  # 1/dt overflows
+        ("P", dict(P=-1.0), VALUE, "both"),
+        ("P", dict(P=INF), VALUE, "both"),
+        ("P", dict(P=NAN), VALUE, "both"),
+        ("P", dict(P=np.ones(m + 1)), SHAPE, "both"),
+        ("k", dict(k=-0.1), VALUE, "both"),
+        ("k", dict(k=NAN), VALUE, "both"),
+        ("eps", dict(eps=0.0), VALUE, "both"),
+        ("eps", dict(eps=-1.0), VALUE, "both"),
+        ("eps", dict(eps=INF), VALUE, "both"),
+        ("eps", dict(eps=NAN), VALUE, "both"),
+        ("eps", dict(eps=5e-324), VALUE, "both"),  # 1/eps overflows
+        ("B", dict(B=np.zeros((m, m))), VALUE, "both"),
+        ("B", dict(B=np.full((m, m), NAN)), VALUE, "both"),
+        ("B", dict(B=np.full((m, m), INF)), VALUE, "both"),
+        ("B", dict(B=np.full((m, m), 1e-320) + np.eye(m) * 1e-320), VALUE, "both"),  # B^-1 overflows
+        ("u_min", dict(u_min=g["u_max"]), VALUE, "both"),  # u_min == u_max
+        ("u_min", dict(u_min=g["u_max"] + 1.0), VALUE, "both"),
+        ("u_min", dict(u_min=-INF), VALUE, "both"),
+        ("u_max", dict(u_max=NAN), VALUE, "both"),
+        ("u_max", dict(u_max=INF), VALUE, "both"),
+        ("surface", dict(surface=np.zeros((m + 1, max(n - 1, 1)))), SHAPE, "both"),
+    ]
+    if m >= 2:
+        b = np.ones((m, m))  # rank one
+        cases.append(("B", dict(B=b), VALUE, "both"))
+        b = np.eye(m)
+        b[1] = b[0] * (1.0 + 1e-15)
+        b[1, 1] = 1e-16
+        cases.append(("B", dict(B=b), VALUE, "both"))  # ill-conditioned
+    if n >= 2:
+        for bad in (-1.0, 0.0, NAN, INF):
+            r = row.copy()
+            r[0] = bad
+            cases.append(("surface", dict(surface=np.tile(r, (m, 1))), VALUE, "both"))
+    if n == 4:
+        cases.append(("surface", dict(surface=[10.0, 1.0, 1.0]), VALUE, "both"))  # positive but not Hurwitz
+        cases.append(("surface", dict(surface=[1.0, 4.0, 6.0, 4.0]), SHAPE, "core"))  # N = 5 > 4
+    if m == 1:
+        cases.append(("B", dict(B=np.eye(4)), SHAPE, "core"))  # M = 4 > 3
+    return tuple(cases)
+
+
+def smcpe_row(m: int, n: int) -> Row:
+    good = smcpe_good(m, n)
+    return Row(
+        id=f"smcpe_{m}x{n}",
+        core=_core.Smcpe,
+        reference=reference.Smcpe,
+        good=good,
+        invalid=smcpe_invalid(m, n),
+        limits=lambda cfg: (np.asarray(cfg["u_min"]), np.asarray(cfg["u_max"])),
+        inputs=smcpe_inputs(m, n),
+        args=lambda inp, i: (inp[0][i], inp[1][i]),
+        batch=lambda inp: (inp[0], inp[1]),
+        poison=smcpe_poison,
+        method_args={"step": (np.zeros((m, n)), np.zeros((m, n + 1))),
+                     "run": (np.zeros((2, m, n)), np.zeros((2, m, n + 1))),
+                     "step_into": (np.zeros(m), np.zeros((m, n)), np.zeros((m, n + 1))),
+                     "set_input_matrix": (np.eye(m),)},
+    )
+
+
+# -- TimeOptimalTrajectory -------------------------------------------------------------------------------------------
+TRAJ_GOOD = dict(distance=1.3, inertia=2.0, u_max=1.0, gamma=20.0, dt=1e-3, jerk_max=None)
+
+
+def traj_reference(dt, **kw):
+    twin = TrajectoryTwin(**kw)
+    twin.dt = dt
+    return twin
+
+
+def traj_run(obj, t):
+    return np.asarray(obj.run(t))
+
+
+def traj_run_ref(twin, t):
+    return np.asarray(twin.sample(np.arange(t) * twin.dt))
+
+
+TRAJ_INVALID = (
+    ("distance", dict(distance=NAN), VALUE, "both"),
+    ("distance", dict(distance=INF), VALUE, "both"),
+    ("distance", dict(distance=-INF), VALUE, "both"),
+    ("inertia", dict(inertia=0.0), VALUE, "both"),
+    ("inertia", dict(inertia=-2.0), VALUE, "both"),
+    ("inertia", dict(inertia=INF), VALUE, "both"),
+    ("inertia", dict(inertia=NAN), VALUE, "both"),
+    ("u_max", dict(u_max=0.0), VALUE, "both"),
+    ("u_max", dict(u_max=-1.0), VALUE, "both"),
+    ("u_max", dict(u_max=NAN), VALUE, "both"),
+    ("u_max", dict(u_max=INF), VALUE, "both"),
+    ("gamma", dict(gamma=-0.1), VALUE, "both"),
+    ("gamma", dict(gamma=INF), VALUE, "both"),
+    ("gamma", dict(gamma=NAN), VALUE, "both"),
+    ("jerk_max", dict(jerk_max=0.0), SHAPE, "both"),  # 0 is "no limit" in C++: from Python that is None
+    ("jerk_max", dict(jerk_max=-3.0), VALUE, "both"),
+    ("jerk_max", dict(jerk_max=NAN), VALUE, "both"),
+    ("jerk_max", dict(jerk_max=INF), VALUE, "both"),
+    ("dt", dict(dt=0.0), VALUE, "core"),
+    ("dt", dict(dt=-1e-3), VALUE, "core"),
+    ("dt", dict(dt=NAN), VALUE, "core"),
+    ("dt", dict(dt=INF), VALUE, "core"),
+    # u_max / (gamma inertia) not a normal finite number: underflow, gamma inertia underflowing, overflowing
+    ("u_max", dict(u_max=1e-300, inertia=1e300), VALUE, "both"),
+    ("u_max", dict(inertia=1e-200, gamma=1e-200), VALUE, "both"),
+    ("u_max", dict(distance=1e300, inertia=1e300, gamma=1e10), VALUE, "both"),
+    # the plan cannot reproduce the move at this scale (positions would leave [0, D] by 1e68 x D)
+    ("distance", dict(distance=1e-300, inertia=3.79e145, u_max=2.77e152, gamma=2.9e-122, dt=2.18e-180,
+                      jerk_max=1.797e308), VALUE, "both"),
+)
+
+TRAJECTORY = Row(
+    id="time_optimal_trajectory",
+    core=_core.TimeOptimalTrajectory,
+    reference=traj_reference,
+    good=TRAJ_GOOD,
+    invalid=TRAJ_INVALID,
+    limits=lambda cfg: (min(0.0, cfg["distance"]), max(0.0, cfg["distance"])),
+    run_plain=traj_run,
+    run_plain_ref=traj_run_ref,
+    method_args={"sample": (3,), "run": (4,)},
+)
+
+TRAJECTORY_JERK = Row(
+    id="time_optimal_trajectory_jerk",
+    core=_core.TimeOptimalTrajectory,
+    reference=traj_reference,
+    good=dict(TRAJ_GOOD, jerk_max=0.7),
+    invalid=(),
+    limits=TRAJECTORY.limits,
+    run_plain=traj_run,
+    run_plain_ref=traj_run_ref,
+)
+
+REGISTRY: list[Row] = [SHAPER, smcpe_row(1, 1), smcpe_row(1, 4), smcpe_row(2, 3), smcpe_row(3, 2), TRAJECTORY,
+                       TRAJECTORY_JERK]
+WITH_INPUTS = [r for r in REGISTRY if r.inputs is not None]
+WITHOUT_INPUTS = [r for r in REGISTRY if r.inputs is None]
+
+
+def check_before_init(class_name: str) -> int:
+    """Call every public method and read every property of ``_core.<class_name>`` on an object made by
+    ``cls.__new__(cls)`` (no ``__init__``): each must raise TypeError mentioning ``__init__``. Returns the count."""
+    cls = getattr(_core, class_name)
+    args = {}
+    for r in REGISTRY:
+        if r.core is cls:
+            args.update(r.method_args)
+            args.setdefault("configure", (cls.Config(**r.good),))
+    names = [n for n in dir(cls) if not n.startswith("_") and n not in ("Config", "validate")]
+    for name in names:
+        obj = cls.__new__(cls)
+        member = getattr(cls, name)
+        try:
+            if isinstance(member, property):
+                getattr(obj, name)
+            else:
+                getattr(obj, name)(*args.get(name, ()))
+        except TypeError as exc:
+            assert "__init__" in str(exc), (name, str(exc))
+        else:
+            raise AssertionError(f"{class_name}.{name} did not raise on an object without __init__")
+    return len(names)

@@ -1,0 +1,262 @@
+"""Generic contract tests: every row of the registry (tests/contract.py) gets all of them.
+
+* invalid configurations raise ValueError naming the Config field, in the core and in the reference, and
+  ``validate()`` reports the same field; the statuses they produce cover every ``_core.Status``;
+* ``configure()`` with a bad configuration keeps the old one in force;
+* outputs are finite and inside the limits on every step, faulted ones included; a step with a non-finite
+  input holds the previous output and sets ``fault``; a step whose inputs are all moderate is never a fault,
+  whatever came before (NaN/Inf bursts, huge finite values up to the largest double), over >= 1e5 steps;
+* core == reference to 1e-12 relative over long random runs with faults;
+* bitwise determinism (two instances, and one instance after ``reset()``);
+* no method or property crashes on an object whose ``__init__`` was never called;
+* no heap in the C++ step path (the C++ test binary's generic no-heap test covers each core class).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from contract import REGISTRY, SHAPE, VALUE, WITH_INPUTS, WITHOUT_INPUTS, out
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from flexctl import _core
+from flexctl import _testing as testing
+
+MODERATE = 1e150  # |v| <= MODERATE is a moderate input: it must never fault, whatever the history
+
+
+def ids(rows):
+    return [r.id for r in rows]
+
+
+def invalid_cases():
+    for row in REGISTRY:
+        for i, (fld, over, kind, which) in enumerate(row.invalid):
+            for impl in ("core", "reference") if which == "both" else ("core",):
+                yield pytest.param(row, fld, over, impl, id=f"{row.id}-{impl}-{fld}-{i}")
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the reference forming 1e308 + 1e308 on its way to rejecting
+@pytest.mark.parametrize("row,fld,over,impl", list(invalid_cases()))
+def test_invalid_configuration_names_its_field(row, fld, over, impl):
+    with pytest.raises(ValueError, match=rf"^{fld}:"):
+        row.make(impl, **over)
+
+
+def value_cases():
+    for row in REGISTRY:
+        for i, (fld, over, kind, _) in enumerate(row.invalid):
+            if kind == VALUE:
+                yield pytest.param(row, fld, over, id=f"{row.id}-{fld}-{i}")
+
+
+@pytest.mark.parametrize("row,fld,over", list(value_cases()))
+def test_validate_reports_the_field_without_raising(row, fld, over):
+    cfg = row.core.Config(**dict(row.good, **over))
+    res = row.core.validate(cfg)
+    assert not res and res.status != _core.Status.Ok
+    assert res.field == fld
+    good = row.core.validate(row.core.Config(**row.good))
+    assert good and good.status == _core.Status.Ok
+
+
+def test_invalid_tables_produce_every_status():
+    """Derived from _core.Status itself: a new code without a registry case that produces it fails here."""
+    seen = set()
+    for row in REGISTRY:
+        for fld, over, kind, _ in row.invalid:
+            if kind == VALUE:
+                seen.add(row.core.validate(row.core.Config(**dict(row.good, **over))).status)
+    every = set(_core.Status.__members__.values())
+    assert every - seen == {_core.Status.Ok}
+
+
+@pytest.mark.parametrize("row", [r for r in REGISTRY if r.invalid], ids=ids([r for r in REGISTRY if r.invalid]))
+def test_configure_keeps_the_old_configuration(row):
+    a, b = row.make("core"), row.make("core")
+    before = a.config
+    for fld, over, kind, _ in row.invalid:
+        if kind != VALUE:
+            continue
+        with pytest.raises(ValueError, match=rf"^{fld}:"):
+            a.configure(row.core.Config(**dict(row.good, **over)))
+    after = a.config
+    for name in row.good:
+        np.testing.assert_array_equal(np.asarray(getattr(after, name), dtype=object),
+                                      np.asarray(getattr(before, name), dtype=object), err_msg=name)
+    # and it still behaves exactly like an instance that never saw the bad configurations
+    assert outputs(row, a, 500, seed=3).tobytes() == outputs(row, b, 500, seed=3).tobytes()
+    # retuning in place works: configure() with the config read back is accepted and resets
+    a.configure(a.config)
+    assert outputs(row, a, 200, seed=4).tobytes() == outputs(row, row.make("core"), 200, seed=4).tobytes()
+
+
+def outputs(row, obj, t, seed):
+    if row.inputs is None:
+        return np.asarray(row.run_plain(obj, t))
+    inp = row.inputs(testing.rng(seed), t)
+    return np.array([out(obj.step(*row.args(inp, i))) for i in range(t)])
+
+
+# -- fault semantics -------------------------------------------------------------------------------------------------
+def poisoned(row, gen, t, p_bad, p_huge):
+    """Moderate inputs with non-finite values on some steps (random and in bursts) and huge finite values on others."""
+    inp = row.inputs(gen, t)
+    bad = gen.random(t) < p_bad
+    for start in gen.integers(0, t, size=3):
+        bad[start:start + int(gen.integers(1, 40))] = True
+    bad[[0, 5, 6, 7, 50, 51]] = True
+    huge = (gen.random(t) < p_huge) & ~bad
+    for i in np.flatnonzero(bad):
+        for _ in range(int(gen.integers(1, 4))):
+            row.poison(gen, inp, i, float(gen.choice([np.nan, np.inf, -np.inf])))
+    for i in np.flatnonzero(huge):
+        row.poison(gen, inp, i, float(gen.choice([-1.0, 1.0]) * 10.0 ** gen.uniform(150.5, math.log10(1.7e308))))
+    return inp, bad, huge
+
+
+def check_fault_semantics(row, obj, inp, bad, huge, t):
+    """Step t samples, checking every one; returns the outputs and the fault flags."""
+    lo, hi = row.limits(row.good)
+    ys, flags = [], []
+    faults = 0
+    for i in range(t):
+        y = out(obj.step(*row.args(inp, i)))
+        assert np.all(np.isfinite(y)), i
+        assert np.all((y >= lo) & (y <= hi)), (i, y)
+        f = bool(obj.fault)
+        faults += f
+        assert obj.fault_count == faults
+        if bad[i]:
+            assert f, f"non-finite input not flagged at step {i}"
+        if not bad[i] and not huge[i]:
+            assert not f, f"moderate input faulted at step {i}"
+        if f and ys:
+            np.testing.assert_array_equal(y, ys[-1])
+        ys.append(y)
+        flags.append(f)
+    return np.array(ys), np.array(flags)
+
+
+@settings(max_examples=12)
+@given(seed=st.integers(0, 2**32 - 1), p_bad=st.sampled_from([0.002, 0.05, 0.3]),
+       p_huge=st.sampled_from([0.0, 0.01, 0.2]))
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@pytest.mark.parametrize("row", WITH_INPUTS, ids=ids(WITH_INPUTS))
+def test_fault_semantics(row, seed, p_bad, p_huge):
+    """12 examples x 10_000 steps per row through the core's batch run() (>= 1e5 steps), every property
+    checked step by step on the first 500 through step() in the core and in the reference."""
+    t, n_step = 10_000, 500
+    gen = testing.rng(seed)
+    inp, bad, huge = poisoned(row, gen, t, p_bad, p_huge)
+    lo, hi = row.limits(row.good)
+    core = row.make("core")
+    batch = np.asarray(core.run(*row.batch(inp))).reshape(t, -1)
+    assert np.all(np.isfinite(batch)) and np.all((batch >= lo) & (batch <= hi))
+    held = np.all(batch[1:] == batch[:-1], axis=1)
+    assert np.all(held[bad[1:]]), "a non-finite input did not hold the output"
+    extra = core.fault_count - int(bad.sum())  # faults besides the non-finite steps: only huge ones may
+    assert 0 <= extra <= int(huge.sum())
+    ys, flags = check_fault_semantics(row, row.make("core"), inp, bad, huge, n_step)
+    np.testing.assert_array_equal(ys.reshape(n_step, -1), batch[:n_step])  # run() is the same state machine
+    ys_ref, flags_ref = check_fault_semantics(row, row.make("reference"), inp, bad, huge, n_step)
+    np.testing.assert_array_equal(flags_ref, flags)  # the same fault decisions on every finite input
+    assert rel_err(ys_ref, ys) <= 1e-12
+
+
+def replay(row, obj, inp, t):
+    return np.array([out(obj.step(*row.args(inp, i))) for i in range(t)])
+
+
+@settings(max_examples=15)
+@given(seed=st.integers(0, 2**32 - 1), at=st.integers(0, 150), exp=st.floats(200.0, math.log10(1.7976e308)),
+       sign=st.sampled_from([-1.0, 1.0]))
+@pytest.mark.parametrize("row", WITH_INPUTS, ids=ids(WITH_INPUTS))
+def test_one_huge_value_never_makes_a_moderate_input_fault(row, seed, at, exp, sign):
+    t = 400
+    gen = testing.rng(seed)
+    inp = row.inputs(gen, t)
+    row.poison(gen, inp, at, sign * 10.0 ** exp)
+    for impl in ("core", "reference"):
+        obj = row.make(impl)
+        for i in range(t):
+            y = out(obj.step(*row.args(inp, i)))
+            assert np.all(np.isfinite(y))
+            if i != at:
+                assert not obj.fault, (impl, i)
+
+
+# -- core == reference, determinism ----------------------------------------------------------------------------------
+def rel_err(a, b) -> float:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b)))) if a.size else 0.0
+
+
+@settings(max_examples=4)
+@given(seed=st.integers(0, 2**32 - 1))
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@pytest.mark.parametrize("row", WITH_INPUTS, ids=ids(WITH_INPUTS))
+def test_core_equals_reference(row, seed):
+    t = 3000
+    gen = testing.rng(seed)
+    inp, bad, huge = poisoned(row, gen, t, 0.002, 0.002)
+    core, ref = row.make("core"), row.make("reference")
+    a = np.asarray(core.run(*row.batch(inp))).reshape(t, -1)
+    b = replay(row, ref, inp, t).reshape(t, -1)
+    assert rel_err(a, b) <= 1e-12
+    assert core.fault_count == ref.fault_count
+
+
+@pytest.mark.parametrize("row", WITHOUT_INPUTS, ids=ids(WITHOUT_INPUTS))
+def test_core_equals_reference_without_inputs(row):
+    core, ref = row.make("core"), row.make("reference")
+    t = int(math.ceil(core.duration / row.good["dt"])) + 50
+    assert rel_err(row.run_plain(core, t), row.run_plain_ref(ref, t)) <= 1e-12
+
+
+@pytest.mark.parametrize("row", REGISTRY, ids=ids(REGISTRY))
+def test_bitwise_determinism(row):
+    a, b = row.make("core"), row.make("core")
+    first = outputs(row, a, 5000, seed=9)
+    assert first.tobytes() == outputs(row, b, 5000, seed=9).tobytes()
+    a.reset()
+    assert outputs(row, a, 5000, seed=9).tobytes() == first.tobytes()
+
+
+@pytest.mark.parametrize("row", WITHOUT_INPUTS, ids=ids(WITHOUT_INPUTS))
+def test_outputs_inside_limits_without_inputs(row):
+    core = row.make("core")
+    lo, hi = row.limits(row.good)
+    pos = row.run_plain(core, int(math.ceil(core.duration / row.good["dt"])) + 10)[:, 0]
+    assert np.all(np.isfinite(pos)) and np.all((pos >= lo) & (pos <= hi))
+
+
+# -- safe before __init__ --------------------------------------------------------------------------------------------
+CLASSES = sorted({r.core for r in REGISTRY}, key=lambda c: c.__name__)
+
+
+@pytest.mark.parametrize("cls", CLASSES, ids=[c.__name__ for c in CLASSES])
+def test_every_member_is_safe_before_init(cls):
+    """In a subprocess: a crash (the old segfault) fails this test instead of killing the session."""
+    here = Path(__file__).resolve().parent
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(here), os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.run([sys.executable, "-c", f"import contract; print(contract.check_before_init({cls.__name__!r}))"],
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stdout[-3000:]
+    assert int(proc.stdout.split()[-1]) >= 5  # members checked
+
+
+# -- no heap (C++) ---------------------------------------------------------------------------------------------------
+def test_no_heap_covers_every_core_class(cpp_test_run):
+    proc = cpp_test_run
+    assert proc.returncode == 0, proc.stdout[-4000:]
+    for cls in CLASSES:
+        assert f"no_heap {cls.__name__}: 0 allocations" in proc.stdout, proc.stdout[-4000:]
+    assert "[ ok ] no_heap" in proc.stdout and " allocations" not in proc.stdout.replace(": 0 allocations", "")
