@@ -77,7 +77,7 @@ SHAPER_INVALID = (
     ("dt", dict(dt=INF), VALUE, "both"),
     ("times", dict(dt=5e-324), VALUE, "both"),  # t / dt overflows
     ("amplitudes", dict(amplitudes=[], times=[]), SHAPE, "both"),
-    ("amplitudes", dict(amplitudes=np.ones(129), times=np.zeros(129)), SHAPE, "core"),  # > 128 impulses
+    ("amplitudes", dict(amplitudes=np.ones(129), times=np.zeros(129)), SHAPE, "both"),  # > 128 impulses
     ("amplitudes", dict(amplitudes=[1.0, NAN, 1.0]), VALUE, "both"),
     ("amplitudes", dict(amplitudes=[INF, 1.0, 1.0]), VALUE, "both"),
     ("amplitudes", dict(amplitudes=[1.0, -2.0, 1.0]), VALUE, "both"),  # zero sum
@@ -198,7 +198,8 @@ def smcpe_row(m: int, n: int) -> Row:
         method_args={"step": (np.zeros((m, n)), np.zeros((m, n + 1))),
                      "run": (np.zeros((2, m, n)), np.zeros((2, m, n + 1))),
                      "step_into": (np.zeros(m), np.zeros((m, n)), np.zeros((m, n + 1))),
-                     "set_input_matrix": (np.eye(m),)},
+                     "set_input_matrix": (np.eye(m),),
+                     "run_linear_plant": (np.eye(2), np.ones((2, m)), np.ones((m * n, 2)), np.zeros((2, m, n + 1)))},
     )
 
 

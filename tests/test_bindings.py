@@ -41,6 +41,7 @@ UNINIT_SCRIPT = textwrap.dedent(r"""
         ("ImpulseShaper", "configure"): (_core.ImpulseShaper.Config([1.0], [0.0], 1e-3),),
         ("Smcpe", "step"): (np.zeros(4), np.zeros(5)), ("Smcpe", "step_into"): (np.zeros(1), np.zeros(4), np.zeros(5)),
         ("Smcpe", "run"): (np.zeros((2, 1, 4)), np.zeros((2, 1, 5))), ("Smcpe", "set_input_matrix"): (1.0,),
+        ("Smcpe", "run_linear_plant"): (np.eye(2), np.ones(2), np.ones((4, 2)), np.zeros((2, 1, 5))),
         ("Smcpe", "configure"): (_core.Smcpe.Config(1e-3, [1.0], 1.0, 1.0, 0.1, 1.0, -1.0, 1.0),),
         ("TimeOptimalTrajectory", "sample"): (3,), ("TimeOptimalTrajectory", "run"): (3,),
         ("TimeOptimalTrajectory", "configure"): (_core.TimeOptimalTrajectory.Config(1.0, 1.0, 1.0),),

@@ -67,6 +67,16 @@ def test_validate_reports_the_field_without_raising(row, fld, over):
     assert good and good.status == _core.Status.Ok
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@pytest.mark.parametrize("row,fld,over", [p for p in value_cases() if p.values[0].invalid[int(p.id.rsplit("-", 1)[1])][3] == "both"])
+def test_reference_rejects_with_the_same_status(row, fld, over):
+    """Core and reference agree on the reason too, not only on the field."""
+    core = row.core.validate(row.core.Config(**dict(row.good, **over)))
+    with pytest.raises(ValueError) as exc:
+        row.make("reference", **over)
+    assert (exc.value.field, exc.value.status) == (core.field, core.status.name), str(exc.value)
+
+
 def test_invalid_tables_produce_every_status():
     """Derived from _core.Status itself: a new code without a registry case that produces it fails here."""
     seen = set()

@@ -1,6 +1,7 @@
 """The C++ test binary built with ASan + UBSan (FLEXCTL_SANITIZE=ON) and run clean.
 
-Own build directory (RelWithDebInfo: optimised, so the soak is quick, with line info for reports); the soak
+Own build directory at -O1 without debug info (ASan + UBSan instrumentation of the Eigen templates makes -O2 -g
+builds several times slower to compile; -O1 keeps the soak quick; reports still name the functions); the soak
 tests run 1e6 steps here (FLEXCTL_SOAK_STEPS). Any sanitizer report aborts (abort_on_error / halt_on_error)
 or prints "runtime error", both of which fail the test; leaks are checked at exit (detect_leaks=1).
 """
@@ -39,8 +40,9 @@ def sanitize_build(tmp_path_factory):
                     "(install libasan/libubsan for this compiler, e.g. apt-get install libgcc-12-dev).\n" + log)
     build = tmp_path_factory.mktemp("cpp-sanitize")
     try:
-        _devtools.cmake_build(ROOT_CPP, build, {"FLEXCTL_BUILD_TESTS": "ON", "FLEXCTL_SANITIZE": "ON"},
-                              build_type="RelWithDebInfo", targets=["flexctl_tests"])
+        _devtools.cmake_build(ROOT_CPP, build, {"FLEXCTL_BUILD_TESTS": "ON", "FLEXCTL_SANITIZE": "ON",
+                                               "CMAKE_CXX_FLAGS_RELEASE": "-O1 -DNDEBUG"},
+                              build_type="Release", targets=["flexctl_tests"])
     except subprocess.CalledProcessError as exc:
         pytest.fail(f"sanitizer build failed:\n{exc.output[-6000:]}")
     return build

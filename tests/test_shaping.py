@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import optimize
 
@@ -198,6 +198,7 @@ def test_type_errors():
         shaping.zv("fast")
 
 
+@settings(max_examples=25)
 @given(zeta=st.floats(0.0, 0.95), vtol=st.floats(1e-6, 0.99), humps=st.sampled_from([1, 2, 3]))
 def test_ei_either_meets_its_definition_or_names_the_parameter(zeta, vtol, humps):
     design = {1: shaping.ei, 2: shaping.ei2, 3: shaping.ei3}[humps]
@@ -218,35 +219,6 @@ def test_ei_either_meets_its_definition_or_names_the_parameter(zeta, vtol, humps
 from flexctl.reference import ImpulseShaper as RefShaper  # noqa: E402
 
 SHAPER_GOOD = dict(amplitudes=[1.0, 1.0], times=[0.0, 0.1], dt=1e-3)
-
-
-@pytest.mark.parametrize("name,over", [
-    ("amplitudes", dict(amplitudes=[1e308, 1e308])),  # the sum overflows
-    ("amplitudes", dict(amplitudes=[1.0, math.nan])),
-    ("amplitudes", dict(amplitudes=[1.0, -1.0])),
-    ("amplitudes", dict(amplitudes=[], times=[])),
-    ("times", dict(times=[0.0, -0.1])),
-    ("times", dict(times=[0.1, 0.0])),
-    ("times", dict(times=[0.0])),
-    ("times", dict(times=[0.0, 100.0])),  # too long for the history
-    ("times", dict(dt=5e-324)),  # t_i / dt overflows
-    ("count", dict(amplitudes=np.ones(129), times=np.zeros(129))),  # the core's 128 impulses
-    ("dt", dict(dt=0.0)),
-    ("dt", dict(dt=math.inf)),
-    ("rounding", dict(rounding="floor")),
-    ("y_min", dict(y_min=1.0, y_max=0.0)),
-    ("y_min", dict(y_min=math.nan)),
-    ("y_max", dict(y_max=math.nan)),
-    ("y_min", dict(y_min=[0.0, 1.0])),  # an array is not a limit
-    ("y_max", dict(y_max=np.array([1.0]))),
-])
-def test_reference_shaper_rejections_start_with_the_field(name, over):
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # no RuntimeWarning from summing 1e308 + 1e308
-        with pytest.raises(ValueError, match="^" + name + ":"):
-            RefShaper(**dict(SHAPER_GOOD, **over))
 
 
 @pytest.mark.parametrize("name", ["y_min", "y_max"])

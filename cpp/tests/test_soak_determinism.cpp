@@ -1,6 +1,5 @@
-// Determinism (two instances, same inputs -> bitwise-identical outputs), long-run
-// soak tests of every controller's time-dependent state, and the one no-heap test that
-// covers every controller (configure, validate, reset, step, run).
+// Determinism (two instances, same inputs -> bitwise-identical outputs) and long-run
+// soak tests of every controller's time-dependent state (the no-heap test is test_no_heap.cpp).
 //
 // Soak length: FLEXCTL_SOAK_STEPS (read with std::getenv; "1000000" or "1e6"), default
 // 1e8. The sanitizer build (tests/test_sanitizers.py) sets it to 1e6.
@@ -28,7 +27,6 @@
 #include <cstring>
 #include <limits>
 
-#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "flexctl/smcpe.hpp"
@@ -335,138 +333,6 @@ FLEXCTL_TEST(soak_fault_count_saturates) {
     CHECK(sh.fault_count() == std::numeric_limits<std::uint32_t>::max());
     CHECK(sh.fault());
   }
-}
-
-}  // namespace
-
-namespace {
-
-// ---------------------------------------------------------------- (c) no heap
-// One generic check: Exercise(obj) configures, validates, resets and steps one controller;
-// no allocation may happen anywhere inside (counted by alloc_counter.cpp).
-// Prints "no_heap NAME: N allocations": tests/test_contract.py checks one such line per core class
-// of its registry, so a controller without a case here fails there.
-template <typename Controller, typename Exercise>
-std::size_t allocations_of(const char* name, Controller& obj, Exercise exercise) {
-  std::size_t n = 0;
-  {
-    flexctl_test::NoHeap guard;
-    exercise(obj);
-    n = guard.count();
-  }
-  std::printf("no_heap %s: %zu allocations\n", name, n);
-  return n;
-}
-
-template <typename Scalar>
-void no_heap_every_controller() {
-  {  // ImpulseShaper: ZVD with split delays, step() and run()
-    using S = flexctl::ImpulseShaper<Scalar, 8, 4096>;
-    static S s;
-    CHECK(allocations_of("ImpulseShaper", s, [](S& o) {
-            typename S::Config c;
-            c.count = 3;
-            c.amplitudes = {Scalar(0.25), Scalar(0.5), Scalar(0.25)};
-            c.times = {Scalar(0), Scalar(0.2503), Scalar(0.5006)};
-            c.dt = Scalar(1e-3);
-            CHECK(S::validate(c).ok());
-            CHECK(o.configure(c).ok());
-            o.reset(Scalar(0.5));
-            static Scalar buf[1000];
-            Scalar acc = 0;
-            for (int k = 0; k < 10000; ++k) acc += o.step(Scalar(k % 7));
-            for (int k = 0; k < 1000; ++k) buf[k] = Scalar(k % 5);
-            o.run(buf, buf, 1000);
-            CHECK(std::isfinite(static_cast<double>(acc + buf[999])));
-          }) == 0u);
-  }
-  {  // Smcpe 1x4 and 3x2
-    using S = flexctl::Smcpe<Scalar, 1, 4>;
-    S s;
-    CHECK(allocations_of("Smcpe", s, [](S& o) {
-            typename S::Config c;
-            c.dt = Scalar(1e-3);
-            c.surface << Scalar(1), Scalar(3), Scalar(3);
-            c.P << Scalar(1);
-            c.k << Scalar(0.5);
-            c.eps << Scalar(0.1);
-            c.B << Scalar(1);
-            CHECK(S::validate(c).ok());
-            CHECK(o.configure(c).ok());
-            o.reset();
-            typename S::Measured x = S::Measured::Constant(Scalar(0.1));
-            const typename S::Desired xd = S::Desired::Constant(Scalar(0.2));
-            Scalar acc = 0;
-            for (int k = 0; k < 10000; ++k) {
-              x(0, 0) = Scalar(k % 3) * Scalar(0.01);
-              acc += o.step(x, xd)(0);
-            }
-            CHECK(std::isfinite(static_cast<double>(acc)));
-          }) == 0u);
-    using S3 = flexctl::Smcpe<Scalar, 3, 2>;
-    S3 s3;
-    CHECK(allocations_of("Smcpe", s3, [](S3& o) {
-            typename S3::Config c;
-            c.dt = Scalar(1e-3);
-            c.surface.setConstant(Scalar(30));
-            c.P.setConstant(Scalar(10));
-            c.k << Scalar(1), Scalar(2), Scalar(3);
-            c.eps.setConstant(Scalar(0.05));
-            c.B << Scalar(2), Scalar(0.1), Scalar(0), Scalar(0.1), Scalar(1.5), Scalar(0.2), Scalar(0), Scalar(0.2), Scalar(1);
-            CHECK(o.configure(c).ok());
-            const typename S3::Measured x = S3::Measured::Constant(Scalar(0.1));
-            const typename S3::Desired xd = S3::Desired::Constant(Scalar(0.2));
-            Scalar acc = 0;
-            for (int k = 0; k < 10000; ++k) acc += o.step(x, xd)(1);
-            CHECK(std::isfinite(static_cast<double>(acc)));
-          }) == 0u);
-  }
-  {  // TimeOptimalTrajectory: jerk-limited, step(), sample(), at()
-    using T = flexctl::TimeOptimalTrajectory<Scalar>;
-    T t;
-    CHECK(allocations_of("TimeOptimalTrajectory", t, [](T& o) {
-            typename T::Config c;
-            c.distance = Scalar(1.5707963267948966);
-            c.inertia = Scalar(4.075e-3);
-            c.u_max = Scalar(1);
-            c.jerk_max = Scalar(500);
-            c.dt = Scalar(1e-3);
-            CHECK(T::validate(c).ok());
-            CHECK(o.configure(c).ok());
-            o.reset();
-            Scalar acc = 0;
-            for (int k = 0; k < 10000; ++k) acc += o.step()(0) + o.sample(static_cast<std::uint64_t>(k))(1);
-            acc += o.at(Scalar(0.01))(2);
-            CHECK(std::isfinite(static_cast<double>(acc)));
-          }) == 0u);
-  }
-}
-
-FLEXCTL_TEST(no_heap) {
-#ifndef FLEXCTL_NO_ALLOC_COUNTER
-  no_heap_every_controller<double>();
-  no_heap_every_controller<float>();
-  // The counter itself works: every kind of allocation inside the guard is seen.
-  {
-    struct alignas(64) Wide {
-      double v[8];
-    };
-    flexctl_test::NoHeap guard;
-    int* volatile p = new int(3);
-    CHECK(guard.count() == 1u);
-    Wide* volatile w = new Wide();
-    CHECK(guard.count() == 2u);
-    void* volatile q = nullptr;
-    CHECK(posix_memalign(const_cast<void**>(&q), 64, 128) == 0);
-    CHECK(guard.count() == 3u);
-    void* volatile r = std::malloc(16);
-    CHECK(guard.count() == 4u);
-    delete p;
-    delete w;
-    std::free(q);
-    std::free(r);
-  }
-#endif
 }
 
 }  // namespace

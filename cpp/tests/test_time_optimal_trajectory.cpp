@@ -301,7 +301,7 @@ FLEXCTL_TEST(trajectory_rejects_plans_that_do_not_reproduce_the_move) {
   c.dt = 2.18e-180;
   c.jerk_max = 1.797e308;
   const flexctl::Result r = T::validate(c);
-  CHECK(r.status == flexctl::Status::NotFinite);
+  CHECK(r.status == flexctl::Status::OutOfRange);
   CHECK(std::string_view(flexctl::field_name<T>(r)) == "distance");
   T t;
   CHECK(!t.configure(c).ok() && !t.configured());

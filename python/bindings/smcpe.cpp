@@ -1,6 +1,11 @@
 // Binding of flexctl::Smcpe<double, M, N> for M = 1..3, N = 1..4, chosen at configure() from the
 // shapes of B and surface. The virtual dispatch lives here, never in the core.
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "common.hpp"
 #include "docstrings.hpp"
@@ -103,6 +108,8 @@ struct Config {
   }
 };
 
+struct LinearPlant;
+
 /// The (M, N)-independent interface of the binding.
 class Base {
  public:
@@ -113,6 +120,7 @@ class Base {
   virtual Config config() const = 0;
   virtual void step(py::handle x, py::handle xd, double* out) = 0;
   virtual py::array run(Bound& owner, py::handle x, py::handle xd) = 0;
+  virtual py::tuple run_linear_plant(Bound& owner, const LinearPlant& plant, py::handle xd) = 0;
   virtual flexctl::Result set_input_matrix(py::handle b) = 0;
   virtual void reset() = 0;
   enum Vec { kU, kS, kPerturbation };
@@ -131,6 +139,51 @@ void load(py::handle obj, const char* name, Dst& dst) {
                           (M == 1 ? " or (" + std::to_string(Cols) + ",)" : "") + ", got " + shape_str(a.ndim, a.shape));
   dst = Eigen::Map<const Eigen::Matrix<double, M, Cols, (Cols == 1 && M > 1) ? Eigen::ColMajor : Eigen::RowMajor>>(a.data);
 }
+
+/// XD of a batch: (T, M, N+1), or (T, N+1) when M = 1 and `ndim` is 2; T < 0: any length.
+template <int M, int N>
+py::ssize_t check_desired(const RealArray& b, int ndim, py::ssize_t T) {
+  if (!(b.ndim == ndim && (T < 0 || b.shape[0] == T) && b.shape[ndim - 1] == N + 1 && (ndim == 2 || b.shape[1] == M)))
+    raise_value("XD", "expected shape (" + (T < 0 ? std::string("T") : std::to_string(T)) + ", " + std::to_string(M) +
+                          ", " + std::to_string(N + 1) + ")" + (M == 1 && T < 0 ? " or (T, " + std::to_string(N + 1) + ")" : "") +
+                          ", got " + shape_str(b.ndim, b.shape));
+  return b.shape[0];
+}
+
+/// The discrete LTI plant of run_linear_plant(): x' = A x + B u, y = C x (row-major views, checked
+/// against M, N of the controller); x0 copied (zeros by default).
+struct LinearPlant {
+  RealArray a, b, c;
+  std::vector<double> x0;
+  double bound = std::numeric_limits<double>::infinity();
+  py::ssize_t nx = 0;
+
+  static LinearPlant make(int M, int N, py::handle A, py::handle B, py::handle C, py::handle x0, py::handle bound) {
+    LinearPlant p;
+    p.a = real_array(A, "A");
+    if (!(p.a.ndim == 2 && p.a.shape[0] == p.a.shape[1] && p.a.shape[0] >= 1))
+      raise_value("A", "expected a square (nx, nx) array with nx >= 1, got shape " + shape_str(p.a.ndim, p.a.shape));
+    p.nx = p.a.shape[0];
+    const std::string nx = std::to_string(p.nx), m = std::to_string(M);
+    p.b = real_array(B, "B");
+    if (!(p.b.is(p.nx, M) || (M == 1 && p.b.is(p.nx))))
+      raise_value("B", "expected shape (" + nx + ", " + m + ")" + (M == 1 ? " or (" + nx + ",)" : "") + " (nx from A), got " +
+                           shape_str(p.b.ndim, p.b.shape));
+    p.c = real_array(C, "C");
+    if (!p.c.is(M * N, p.nx))
+      raise_value("C", "expected shape (" + std::to_string(M * N) + ", " + nx + ") (M*N rows in (M, N) order, nx from A), got " +
+                           shape_str(p.c.ndim, p.c.shape));
+    p.x0.assign(static_cast<std::size_t>(p.nx), 0.0);
+    if (!x0.is_none()) {
+      const RealArray v = real_array(x0, "x0");
+      if (!v.is(p.nx)) raise_value("x0", "expected shape (" + nx + ",) (nx from A), got " + shape_str(v.ndim, v.shape));
+      std::copy(v.data, v.data + p.nx, p.x0.begin());
+    }
+    p.bound = real(bound, "state_bound");
+    if (!(p.bound >= 0.0)) raise_value("state_bound", "expected >= 0 (inf: no bound), got " + py::repr(bound).cast<std::string>());
+    return p;
+  }
+};
 
 template <int M, int N>
 class Impl final : public Base {
@@ -156,21 +209,46 @@ class Impl final : public Base {
     if (!((a.ndim == 3 && a.shape[1] == M && a.shape[2] == N) || (flat && a.shape[1] == N)))
       raise_value("X", "expected shape (T, " + std::to_string(M) + ", " + std::to_string(N) + "), got " +
                            shape_str(a.ndim, a.shape));
-    if (!(b.ndim == a.ndim && b.shape[0] == T && b.shape[b.ndim - 1] == N + 1 && (flat || b.shape[1] == M)))
-      raise_value("XD", "expected shape (" + std::to_string(T) + ", " + std::to_string(M) + ", " +
-                            std::to_string(N + 1) + "), got " + shape_str(b.ndim, b.shape));
+    check_desired<M, N>(b, a.ndim, T);
     py::array out = new_f64(T, M);
     double* po = data_of(out);
     batch(owner, T * M * N, [&] {
-      using RowX = Eigen::Matrix<double, M, N, (N == 1 && M > 1) ? Eigen::ColMajor : Eigen::RowMajor>;
-      using RowXD = Eigen::Matrix<double, M, N + 1, Eigen::RowMajor>;
-      for (py::ssize_t t = 0; t < T; ++t) {
-        const typename Core::Measured xm = Eigen::Map<const RowX>(a.data + t * M * N);
-        const typename Core::Desired xdm = Eigen::Map<const RowXD>(b.data + t * M * (N + 1));
-        put(core_.step(xm, xdm), po + t * M);
-      }
+      for (py::ssize_t t = 0; t < T; ++t) step_row(a.data + t * M * N, b.data + t * M * (N + 1), po + t * M);
     });
     return out;
+  }
+  py::tuple run_linear_plant(Bound& owner, const LinearPlant& p, py::handle xd) override {
+    const RealArray b = real_array(xd, "XD");
+    const py::ssize_t T = check_desired<M, N>(b, M == 1 && b.ndim == 2 ? 2 : 3, -1);
+    const py::ssize_t nx = p.nx;
+    py::array states = new_f64(T + 1, nx), inputs = new_f64(T, M);
+    double* xs = data_of(states);
+    double* us = data_of(inputs);
+    std::copy(p.x0.begin(), p.x0.end(), xs);
+    batch(owner, T * nx * (nx + M + M * N), [&] {
+      double y[M * N];
+      const double *A = p.a.data, *B = p.b.data, *C = p.c.data;
+      py::ssize_t k = 0;
+      for (; k < T; ++k) {
+        const double* x = xs + k * nx;
+        double* u = us + k * M;
+        double* xn = xs + (k + 1) * nx;
+        for (int r = 0; r < M * N; ++r) y[r] = dot(C + r * nx, x, nx);  // y = C x_k, row j*N+i = x_j^(i)
+        step_row(y, b.data + k * M * (N + 1), u);                         // u_k
+        bool ok = true;
+        for (py::ssize_t r = 0; r < nx; ++r) {                            // x_{k+1} = A x_k + B u_k
+          xn[r] = dot(A + r * nx, x, nx) + dot(B + r * M, u, M);
+          ok &= std::isfinite(xn[r]) && std::abs(xn[r]) <= p.bound;
+        }
+        if (!ok) break;
+      }
+      if (k < T) {  // diverged at x_{k+1}: the rest is NaN
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        std::fill(xs + (k + 1) * nx, xs + (T + 1) * nx, nan);
+        std::fill(us + (k + 1) * M, us + T * M, nan);
+      }
+    });
+    return py::make_tuple(std::move(states), std::move(inputs));
   }
   flexctl::Result set_input_matrix(py::handle b) override {
     typename Core::Matrix bm;
@@ -192,6 +270,21 @@ class Impl final : public Base {
  private:
   static void put(const typename Core::Vector& v, double* out) noexcept {
     for (int j = 0; j < M; ++j) out[j] = v(j);
+  }
+  /// One step on row-major x (M, N) and xd (M, N+1), u into out (M,): the body of every batch.
+  void step_row(const double* x, const double* xd, double* out) noexcept {
+    using RowX = Eigen::Matrix<double, M, N, (N == 1 && M > 1) ? Eigen::ColMajor : Eigen::RowMajor>;
+    using RowXD = Eigen::Matrix<double, M, N + 1, Eigen::RowMajor>;
+    const typename Core::Measured xm = Eigen::Map<const RowX>(x);
+    const typename Core::Desired xdm = Eigen::Map<const RowXD>(xd);
+    put(core_.step(xm, xdm), out);
+  }
+  /// a_0 b_0 + a_1 b_1 + ... in index order, n >= 1: the plant's products, rounded as
+  /// flexctl.sim.run_closed_loop's Python loop rounds them (bitwise the same run).
+  static double dot(const double* a, const double* b, py::ssize_t n) noexcept {
+    double s = a[0] * b[0];
+    for (py::ssize_t j = 1; j < n; ++j) s += a[j] * b[j];
+    return s;
   }
   Core core_;
 };
@@ -238,6 +331,10 @@ class Smcpe : public Bound {
     return out.inc_ref();
   }
   py::array run(py::handle x, py::handle xd) { return impl_->run(*this, x, xd); }
+  py::tuple run_linear_plant(py::handle A, py::handle B, py::handle C, py::handle XD, py::handle x0, py::handle bound) {
+    const LinearPlant p = LinearPlant::make(impl_->m(), impl_->n(), A, B, C, x0, bound);
+    return impl_->run_linear_plant(*this, p, XD);
+  }
   void set_input_matrix(py::handle b) { raise_if_rejected<Any>(impl_->set_input_matrix(b)); }
   void reset() { impl_->reset(); }
   template <Base::Vec V>
@@ -282,6 +379,9 @@ void bind_smcpe(py::module_& m) {
            "step() writing u into `out`, a float64 (M,) array; returns out.")
       .def("run", guard(&S::run), py::arg("X"), py::arg("XD"),
            "Whole arrays, time first: X (T, M, N), XD (T, M, N+1) -> U (T, M).")
+      .def("run_linear_plant", guard(&S::run_linear_plant), py::arg("A"), py::arg("B"), py::arg("C"), py::arg("XD"),
+           py::arg("x0") = py::none(),
+           py::arg("state_bound") = std::numeric_limits<double>::infinity(), doc::smcpe_run_linear_plant)
       .def("reset", guard(&S::reset), "Forget the past (u = clamp(0), estimate 0).")
       .def("set_input_matrix", guard(&S::set_input_matrix), py::arg("B"),
            "Replace the nominal input matrix (state-dependent B(X)); keeps the state.")

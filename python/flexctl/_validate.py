@@ -8,13 +8,18 @@ import numbers
 import numpy as np
 
 
-def real(value, name: str) -> float:
-    """A finite real scalar."""
+def real_number(value, name: str) -> float:
+    """A real scalar as a float (NaN and Inf included); bool and non-numbers are TypeErrors naming it."""
     if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
         value = value.item()
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
         raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
-    v = float(value)
+    return float(value)
+
+
+def real(value, name: str) -> float:
+    """A finite real scalar."""
+    v = real_number(value, name)
     if not math.isfinite(v):
         raise ValueError(f"{name}: must be finite, got {v}")
     return v

@@ -64,6 +64,114 @@ def run_linear(plant, u, dt: float, x0=None) -> np.ndarray:
     return out
 
 
+def run_closed_loop(controller, A, B, C, XD, x0=None, state_bound=np.inf):
+    """Closed loop of a controller with a discrete LTI plant: per step k,
+    ``y = C x_k`` (as the controller's (M, N) derivatives), ``u_k = controller.step(y, XD[k])``,
+    ``x_{k+1} = A x_k + B u_k``.
+
+    A :class:`flexctl._core.Smcpe` runs the loop in C++ (:meth:`~flexctl._core.Smcpe.run_linear_plant`);
+    any other controller with ``M``, ``N`` and ``step(x, xd)`` (for example :class:`flexctl.reference.Smcpe`)
+    runs the same loop here, in Python: the reference loop. The controller's state (fault flag and count
+    included) carries over as with repeated ``step()`` calls.
+
+    Parameters
+    ----------
+    controller : flexctl._core.Smcpe or an object with ``M``, ``N`` and ``step(x, xd)``
+    A : array_like, shape (nx, nx)
+        Discrete state matrix.
+    B : array_like, shape (nx, M) (or (nx,) when M = 1)
+        Discrete input matrix.
+    C : array_like, shape (M*N, nx)
+        Measurement; row ``j*N + i`` is derivative i of coordinate j.
+    XD : array_like, shape (T, M, N+1) (or (T, N+1) when M = 1)
+        Desired derivatives 0..N per step.
+    x0 : array_like, shape (nx,), optional
+        Initial state (zeros by default).
+    state_bound : float
+        Divergence bound (>= 0): once some ``|x_{k+1}|`` exceeds it or is not finite the run stops and
+        ``states[k+1:]``, ``U[k+1:]`` are NaN.
+
+    Returns
+    -------
+    states : numpy.ndarray, shape (T+1, nx)
+    U : numpy.ndarray, shape (T, M)
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming the parameter (``A``, ``B``, ``C``, ``XD``, ``x0``, ``state_bound``).
+    """
+    fast = getattr(controller, "run_linear_plant", None)
+    if fast is not None:
+        return fast(A, B, C, XD, x0, state_bound)
+    m, n = int(controller.M), int(controller.N)
+    a, b, c, xd, x, bound = _closed_loop_args(m, n, A, B, C, XD, x0, state_bound)
+    T, nx = xd.shape[0], a.shape[0]
+    states = np.empty((T + 1, nx))
+    U = np.empty((T, m))
+    states[0] = x
+    step = controller.step
+    # The products are summed in index order (column by column), as the C++ loop sums them, rather than
+    # with BLAS: a _core.Smcpe gives bitwise the same run through either loop (unless the extension was
+    # built to contract a*b + c into FMAs, e.g. -march=native; then they agree to rounding).
+    a_cols, b_cols, c_cols = ([p[:, j].copy() for j in range(p.shape[1])] for p in (a, b, c))
+
+    def dot(cols, z):
+        acc = cols[0] * z[0]
+        for j in range(1, len(cols)):
+            acc += cols[j] * z[j]
+        return acc
+
+    with np.errstate(all="ignore"):
+        for k in range(T):
+            U[k] = step(dot(c_cols, x).reshape(m, n), xd[k])
+            x = dot(a_cols, x) + dot(b_cols, U[k])
+            states[k + 1] = x
+            if not (np.all(np.isfinite(x)) and np.all(np.abs(x) <= bound)):  # diverged: stop
+                states[k + 1 :] = np.nan
+                U[k + 1 :] = np.nan
+                break
+    return states, U
+
+
+def _closed_loop_args(m, n, A, B, C, XD, x0, state_bound):
+    """The checks of run_closed_loop's Python loop (the same rules as Smcpe.run_linear_plant)."""
+    for name, val in (("A", A), ("B", B), ("C", C)):
+        if val is None:
+            raise TypeError(f"{name}: required argument missing")
+    a = v.real_array(A, "A")
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] < 1:
+        raise ValueError(f"A: expected a square (nx, nx) array with nx >= 1, got shape {a.shape}")
+    nx = a.shape[0]
+    b = v.real_array(B, "B")
+    if m == 1 and b.shape == (nx,):
+        b = b.reshape(nx, 1)
+    if b.shape != (nx, m):
+        raise ValueError(f"B: expected shape ({nx}, {m}) (nx from A), got shape {b.shape}")
+    c = v.real_array(C, "C")
+    if c.shape != (m * n, nx):
+        raise ValueError(f"C: expected shape ({m * n}, {nx}) (M*N rows in (M, N) order, nx from A), got shape {c.shape}")
+    x = np.zeros(nx)
+    if x0 is not None:
+        x = v.real_array(x0, "x0")
+        if x.shape != (nx,):
+            raise ValueError(f"x0: expected shape ({nx},) (nx from A), got shape {x.shape}")
+    if isinstance(state_bound, (bool, np.bool_)) or not isinstance(state_bound, (int, float, np.integer, np.floating)):
+        if not (isinstance(state_bound, np.ndarray) and state_bound.ndim == 0 and state_bound.dtype.kind in "iuf"):
+            raise TypeError(f"state_bound: expected a real number, got {type(state_bound).__name__}")
+    bound = float(state_bound)
+    if not bound >= 0.0:
+        raise ValueError(f"state_bound: expected >= 0 (inf: no bound), got {bound!r}")
+    if XD is None:
+        raise TypeError("XD: required argument missing")
+    xd = v.real_array(XD, "XD")
+    if m == 1 and xd.ndim == 2:
+        xd = xd.reshape(xd.shape[0], 1, xd.shape[1])
+    if xd.ndim != 3 or xd.shape[1:] != (m, n + 1):
+        raise ValueError(f"XD: expected shape (T, {m}, {n + 1}), got shape {np.shape(XD)}")
+    return a, b, c, xd, x, bound
+
+
 def peak_to_peak(y: np.ndarray) -> float:
     """max(y) - min(y) (0 for an empty array)."""
     y = np.asarray(y)

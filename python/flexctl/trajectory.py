@@ -52,10 +52,10 @@ two agree to rounding (numpy's ``cbrt`` and the C library's may differ in the la
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
+from . import _validate as _v
 from ._contract import reject
 
 __all__ = ["TimeOptimalTrajectory", "TimeOptimal"]
@@ -77,11 +77,7 @@ _RULES = {
 
 def _field(value, name: str) -> float:
     """A real scalar (TypeError naming ``name`` otherwise); NaN/Inf rejected naming it."""
-    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
-        value = value.item()
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
-        raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
-    x = float(value)
+    x = _v.real_number(value, name)
     if not math.isfinite(x):
         raise reject(name, "NotFinite", _RULES[name], f"got {x}")
     return x
@@ -145,8 +141,9 @@ class TimeOptimalTrajectory:
         gi = self.gamma * self.inertia
         # gamma = 0: no inertia, no acceleration limit. gamma * I underflowing to 0 is rejected just below.
         a = math.inf if gi == 0.0 else self.u_max / gi
-        if self.gamma > 0.0 and not (_MIN_NORMAL <= a < math.inf):
-            raise reject("u_max", "OutOfRange", _RULES["u_max"], f"u_max / (gamma * inertia) = {a!r}")
+        if self.gamma > 0.0 and not (_MIN_NORMAL <= a < math.inf):  # overflow: NotFinite, underflow: OutOfRange
+            raise reject("u_max", "NotFinite" if a == math.inf else "OutOfRange", _RULES["u_max"],
+                         f"u_max / (gamma * inertia) = {a!r}")
         if self.jerk_max is None:
             j = 0.0
             if self.gamma == 0.0:
@@ -162,7 +159,7 @@ class TimeOptimalTrajectory:
                 tj = tj_full
                 root = math.sqrt(tj * tj + 4.0 * d_over_a)
                 if not math.isfinite(root):
-                    raise reject("distance", "OutOfRange", _RULES["distance"],
+                    raise reject("distance", "NotFinite", _RULES["distance"],
                                  "the move is not representable at this scale")
                 den = 3.0 * tj + root
                 # IEEE semantics (as the C++): 0/0 from an underflowed tj is NaN, rejected below
@@ -188,8 +185,8 @@ class TimeOptimalTrajectory:
             self._v1 = self._p1 = self._v2 = self._p2 = 0.0
         plan = (j, t1, t2, h, self._T, self._b4, self._b5, self._v1, self._p1, self._v2, self._p2)
         if not all(math.isfinite(q) for q in plan):
-            raise reject("distance", "OutOfRange", _RULES["distance"], "the move is not representable at this scale")
-        if dist > 0.0 and ap < math.inf:  # (the raw step has no acceleration half)
+            raise reject("distance", "NotFinite", _RULES["distance"], "the move is not representable at this scale")
+        if ap < math.inf and self._T > 0.0:  # (the raw step, or a move shorter than rounding, has no half to check)
             # the acceleration half must end at |D|/2: the position at h from phase C's expression
             tau = h - t2
             x_mid = self._p2 + self._v2 * tau + 0.5 * ap * tau * tau - j * tau * tau * tau / 6.0

@@ -348,7 +348,7 @@ class TimeOptimalTrajectory {
       constexpr Scalar rel = Scalar(256) * std::numeric_limits<Scalar>::epsilon() > Scalar(1e-9)
                                  ? Scalar(256) * std::numeric_limits<Scalar>::epsilon()
                                  : Scalar(1e-9);
-      if (!(std::fabs(x_mid - half) <= rel * half)) return reject(Status::NotFinite, kDistance);
+      if (!(std::fabs(x_mid - half) <= rel * half)) return reject(Status::OutOfRange, kDistance);  // underflow
     }
     p.end = {p.t1, p.t2, p.h, p.T - p.t2, p.T - p.t1, p.T, std::numeric_limits<Scalar>::quiet_NaN()};
     p.sj = sign * j;

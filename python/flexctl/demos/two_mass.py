@@ -101,6 +101,8 @@ EPS = 0.1
 SETTLING_BAND = 0.02
 #: Largest |x1|, |x2| (m) a stable run may reach.
 BOUND = 10.0
+#: A simulation stops (its remaining samples NaN) once some |state| exceeds this: diverged.
+DIVERGED = 1e6
 #: Length of the final window (s) that must lie within TOLERANCE of the target.
 TAIL = 2.0
 #: Allowed |x2 - 1| over the final window.
@@ -197,27 +199,15 @@ def simulate(method: str, k: float, profile: str | None = None, t_end: float = T
     xd = reference(method, profile, n, dt)
     plant = TwoMass(M1, M2, k)
     ad, bd = plant.discretize(dt)
-    b = bd[:, 0]
     # The reconstruction of eq. 30 is linear in the state: y = C x with C built from measure() itself
-    # (it uses the masses and k_nom only, never the true k), which keeps the 40 000-step loop cheap.
+    # (it uses the masses and k_nom only, never the true k), so the 40 000-step loop runs in C++
+    # (sim.run_closed_loop -> Smcpe.run_linear_plant). A run is cut (NaN from there on) once a state
+    # leaves DIVERGED (|u| <= 1 keeps every state of a 40 s run far below it).
     cmeas = plant.measure(np.eye(4), K_NOMINAL).T
     ctl = controller(dt)
-    step = ctl.step
-    states = np.empty((n + 1, 4))
-    u = np.empty(n)
-    x = np.zeros(4)
-    states[0] = x
-    faulted = False
-    for i in range(n):
-        ui = step(cmeas @ x, xd[i])[0]
-        faulted |= ctl.fault
-        u[i] = ui
-        x = ad @ x + b * ui
-        states[i + 1] = x
-        if not (abs(x[0]) < 1e6 and abs(x[1]) < 1e6):  # diverged: stop rather than overflow
-            states[i + 1 :] = np.nan
-            u[i + 1 :] = np.nan
-            break
+    states, u2 = sim.run_closed_loop(ctl, ad, bd, cmeas, xd, state_bound=DIVERGED)
+    u = u2[:, 0]
+    faulted = ctl.fault_count > 0  # a fresh controller: some step faulted
     t = sim.time_vector(n + 1, dt)
     for a in (t, states, u):
         a.setflags(write=False)

@@ -136,9 +136,9 @@ class ImpulseShaper:
             raise reject("times", "OutOfRange", _RULES["times"], "must be >= 0")
         if np.any(np.diff(t) < 0):
             raise reject("times", "NotOrdered", _RULES["times"])
-        # count
+        # count: len(amplitudes) from Python, so the message names the argument, as the binding does
         if a.size > MAX_IMPULSES:
-            raise reject("count", "OutOfRange", _RULES["count"], f"got {a.size} impulses")
+            raise reject("amplitudes", "OutOfRange", _RULES["count"], f"got {a.size} impulses")
         # dt
         if not math.isfinite(dt):
             raise reject("dt", "NotFinite", _RULES["dt"])
