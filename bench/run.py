@@ -152,7 +152,8 @@ TRAJ = dict(distance=1.0, inertia=2.0, u_max=1.0, gamma=20.0)
 
 def ruckig_peer(quick: bool) -> dict | None:
     """ruckig's offline calculate() of the same 1-DoF rest-to-rest move (acceleration-limited: jerk and velocity
-    unbounded) against constructing flexctl._core.TimeOptimalTrajectory (which plans it), ns per plan."""
+    unbounded) against constructing flexctl._core.TimeOptimalTrajectory (which plans it) and against configure()
+    of an existing one (ruckig too plans into objects it already has), ns per plan."""
     try:
         from ruckig import InputParameter, Result, Ruckig, Trajectory
     except ImportError:
@@ -168,11 +169,16 @@ def ruckig_peer(quick: bool) -> dict | None:
         return None
     number = 2_000 if quick else 20_000
     peer = per_call_ns(lambda: otg.calculate(inp, traj), number)
-    ours = per_call_ns(lambda: _core.TimeOptimalTrajectory(TRAJ["distance"], TRAJ["inertia"], TRAJ["u_max"],
-                                                           gamma=TRAJ["gamma"], dt=1e-3), number)
+    # the same Python-side work as ruckig's call: a pre-bound callable and its arguments
+    make, d, i, u, g = _core.TimeOptimalTrajectory, TRAJ["distance"], TRAJ["inertia"], TRAJ["u_max"], TRAJ["gamma"]
+    ours = per_call_ns(lambda: make(d, i, u, g, 1e-3), number)
     core = _core.TimeOptimalTrajectory(TRAJ["distance"], TRAJ["inertia"], TRAJ["u_max"], gamma=TRAJ["gamma"], dt=1e-3)
+    # ruckig plans into existing objects; the same for ours is configure() of an existing instance
+    cfg = core.config
+    ours_configure = per_call_ns(lambda: core.configure(cfg), number)
     return {"name": "ruckig", "ours": "time_optimal_trajectory", "peer_ns": peer, "ours_ns": ours,
-            "unit": "ns per plan", "peer_duration": traj.duration, "ours_duration": core.duration}
+            "ours_configure_ns": ours_configure, "unit": "ns per plan", "peer_duration": traj.duration,
+            "ours_duration": core.duration}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -224,6 +230,8 @@ def main(argv: list[str] | None = None) -> int:
         unit = p.get("unit", "ns/sample")
         extra = (f" (durations {p['peer_duration']:.6g} s vs {p['ours_duration']:.6g} s)"
                  if "peer_duration" in p else "")
+        if "ours_configure_ns" in p:
+            extra = f"; configure() of an existing instance {p['ours_configure_ns']:.1f} {unit}" + extra
         print(f"peer {p['name']} vs {p['ours']}: {p['peer_ns']:.1f} {unit} vs ours {p['ours_ns']:.1f} {unit}{extra}")
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=2))
