@@ -1,7 +1,7 @@
 """The C++ test binary built with ASan + UBSan (FLEXCTL_SANITIZE=ON) and run clean.
 
-Own build directory at -O1 without debug info (ASan + UBSan instrumentation of the Eigen templates makes -O2 -g
-builds several times slower to compile; -O1 keeps the soak quick; reports still name the functions); the soak
+Own build directory (conftest.BUILDS["asan_build"]: -O1 without debug info, so that it compiles in reasonable
+time and the soak is quick); the soak
 tests run 1e6 steps here (FLEXCTL_SOAK_STEPS). Any sanitizer report aborts (abort_on_error / halt_on_error)
 or prints "runtime error", both of which fail the test; leaks are checked at exit (detect_leaks=1).
 """
@@ -11,13 +11,9 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
-from pathlib import Path
 
 import pytest
 
-from flexctl import _devtools
-
-ROOT_CPP = Path(__file__).resolve().parents[1] / "cpp"
 
 
 def _sanitizer_runtime_links(tmp_path) -> tuple[bool, str]:
@@ -32,20 +28,14 @@ def _sanitizer_runtime_links(tmp_path) -> tuple[bool, str]:
 
 
 @pytest.fixture(scope="module")
-def sanitize_build(tmp_path_factory):
+def sanitize_build(tmp_path_factory, request):
+    """The ASan + UBSan build, after checking that the sanitizer runtime links at all."""
     probe_dir = tmp_path_factory.mktemp("asan-probe")
     ok, log = _sanitizer_runtime_links(probe_dir)
     if not ok:
         pytest.fail("the ASan/UBSan runtime is not installed: `g++ -fsanitize=address,undefined` does not link "
                     "(install libasan/libubsan for this compiler, e.g. apt-get install libgcc-12-dev).\n" + log)
-    build = tmp_path_factory.mktemp("cpp-sanitize")
-    try:
-        _devtools.cmake_build(ROOT_CPP, build, {"FLEXCTL_BUILD_TESTS": "ON", "FLEXCTL_SANITIZE": "ON",
-                                               "CMAKE_CXX_FLAGS_RELEASE": "-O1 -DNDEBUG"},
-                              build_type="Release", targets=["flexctl_tests"])
-    except subprocess.CalledProcessError as exc:
-        pytest.fail(f"sanitizer build failed:\n{exc.output[-6000:]}")
-    return build
+    return request.getfixturevalue("asan_build")  # conftest.BUILDS: started in the background at collection
 
 
 def test_cpp_tests_clean_under_asan_ubsan(sanitize_build):
