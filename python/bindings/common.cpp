@@ -5,6 +5,20 @@
 
 namespace flexctl_py {
 
+namespace {
+// A C-contiguous, aligned copy (or view) of raw with element type descr (a stolen reference),
+// converted as numpy's forcecast does; the caller owns the new reference.
+PyObject* contiguous(const py::array& raw, PyObject* descr) {
+  PyObject* c = globals().api->PyArray_FromAny_(
+      raw.ptr(), descr, 0, 0,
+      npy_api::NPY_ARRAY_C_CONTIGUOUS_ | npy_api::NPY_ARRAY_ALIGNED_ | npy_api::NPY_ARRAY_FORCECAST_ |
+          npy_api::NPY_ARRAY_ENSUREARRAY_,
+      nullptr);
+  if (!c) throw py::error_already_set();
+  return c;
+}
+}  // namespace
+
 void init_common() {
   Globals& g = globals();
   g.api = &npy_api::get();
@@ -38,11 +52,7 @@ RealArray real_array_slow(py::handle obj, const char* name) {
   }
   const Globals& g = globals();
   Py_INCREF(g.f64);  // stolen
-  PyObject* c = g.api->PyArray_FromAny_(raw.ptr(), g.f64, 0, 0,
-                                        npy_api::NPY_ARRAY_C_CONTIGUOUS_ | npy_api::NPY_ARRAY_ALIGNED_ |
-                                            npy_api::NPY_ARRAY_FORCECAST_ | npy_api::NPY_ARRAY_ENSUREARRAY_,
-                                        nullptr);
-  if (!c) throw py::error_already_set();
+  PyObject* c = contiguous(raw, g.f64);
   RealArray v;
   v.keep = py::reinterpret_steal<py::object>(c);
   fill_view(c, v);
@@ -93,11 +103,7 @@ IndexArray index_array(py::handle obj, const char* name) {
                          std::string(py::str(raw.dtype())));
   const bool u64 = kind == 'u' && raw.itemsize() == 8;  // read as uint64: a cast to int64 would wrap
   const Globals& g = globals();
-  PyObject* c = g.api->PyArray_FromAny_(raw.ptr(), g.api->PyArray_DescrFromType_(u64 ? npy_api::NPY_UINT64_ : npy_api::NPY_INT64_), 0, 0,
-                                        npy_api::NPY_ARRAY_C_CONTIGUOUS_ | npy_api::NPY_ARRAY_ALIGNED_ |
-                                            npy_api::NPY_ARRAY_FORCECAST_ | npy_api::NPY_ARRAY_ENSUREARRAY_,
-                                        nullptr);
-  if (!c) throw py::error_already_set();
+  PyObject* c = contiguous(raw, g.api->PyArray_DescrFromType_(u64 ? npy_api::NPY_UINT64_ : npy_api::NPY_INT64_));
   IndexArray v;
   v.keep = py::reinterpret_steal<py::object>(c);
   const auto* a = py::detail::array_proxy(c);
