@@ -1,0 +1,331 @@
+"""Tune in Python, ship in C++: the C++ source of a controller's configuration, exact to the bit.
+
+:func:`cpp` turns a configured controller of :mod:`flexctl._core` into a header that firmware includes
+next to the flexctl headers::
+
+    import flexctl
+    from flexctl import export, shaping
+
+    shaper = flexctl.ImpulseShaper(shaping.zvd(wn=6.0, zeta=0.02), dt=1e-3)
+    open("axis_shaper.hpp", "w").write(export.cpp(shaper, "axis_shaper", scalar="float"))
+
+.. code-block:: cpp
+
+    #include "axis_shaper.hpp"
+    static axis_shaper::Controller g_shaper;          // flexctl::ImpulseShaper<float, 3, 2099>
+    int init() { return g_shaper.configure(axis_shaper::config()).ok() ? 0 : -1; }
+
+Every number is written as a hexadecimal floating-point literal, so the C++ ``Config`` holds exactly the
+doubles of the Python one (``scalar="double"``: the C++ controller then computes bit for bit what
+``_core`` computes) or their nearest floats (``scalar="float"``). The header defines, in namespace
+``name``: ``Scalar``, ``Controller`` (the core class with the compile-time sizes this configuration needs)
+and ``config()`` (also ``constexpr kConfig`` when the Config is a literal type, i.e. holds no Eigen
+matrix); an impulse shaper adds the FIR taps ``_core`` realised (``kTapCount``, ``kTapDelays``,
+``kTapWeights``), a ``Cnia`` adds its Preisach model (``Model``, ``model_config()``).
+
+A controller is one entry of :data:`ENTRIES`: its header, its C++ type from the bound object, and how the
+few fields that are not plain numbers or arrays map to C++ (enums, ``None``, template parameters).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+__all__ = ["cpp", "ENTRIES", "Entry", "literal"]
+
+_SCALARS = {"double": np.float64, "float": np.float32}
+_CPP_KEYWORDS = frozenset(
+    "alignas alignof and and_eq asm auto bitand bitor bool break case catch char char16_t char32_t class compl "
+    "const constexpr const_cast continue decltype default delete do double dynamic_cast else enum explicit "
+    "export extern false float for friend goto if inline int long mutable namespace new noexcept not not_eq "
+    "nullptr operator or or_eq private protected public register reinterpret_cast return short signed sizeof "
+    "static static_assert static_cast struct switch template this thread_local throw true try typedef typeid "
+    "typename union unsigned using virtual void volatile wchar_t while xor xor_eq flexctl std".split())
+
+
+@dataclass(frozen=True)
+class Entry:
+    """How one bound controller class becomes C++.
+
+    Attributes
+    ----------
+    header : str
+        The flexctl header that declares the class.
+    cpp_type : callable
+        ``cpp_type(controller, scalar) -> str``: the C++ class, with the compile-time sizes the configuration
+        needs (``scalar`` is ``"double"`` or ``"float"``).
+    literal_config : bool
+        The Config holds no Eigen matrix, so it is a literal type: ``constexpr kConfig`` is emitted too.
+    template_fields : tuple of str
+        Python Config attributes that are template parameters in C++ (not members).
+    enums : dict
+        field -> {Python value: C++ enumerator}.
+    none : dict
+        field -> the C++ value that Python's ``None`` stands for.
+    special : dict
+        field -> ``f(value, controller) -> list of (member expression, value)`` for a field whose C++
+        layout differs from its Python shape (the Preisach table).
+    extra : callable or None
+        ``extra(controller, scalar) -> str``: more declarations after ``config()`` (the shaper's taps).
+    model : str or None
+        Attribute holding a controller this one needs (Cnia's Preisach model), exported alongside it.
+    """
+
+    header: str
+    cpp_type: Callable[[Any, str], str]
+    literal_config: bool = False
+    template_fields: tuple = ()
+    enums: dict = field(default_factory=dict)
+    none: dict = field(default_factory=dict)
+    special: dict = field(default_factory=dict)
+    extra: Callable[[Any, str], str] | None = None
+    model: str | None = None
+
+
+def literal(value: float, scalar: str = "double", what: str = "value") -> str:
+    """The C++ literal of ``value`` as ``scalar``: a hex float holding exactly the (rounded) value.
+
+    Parameters
+    ----------
+    value : float
+        A float64 value.
+    scalar : {"double", "float"}
+        The C++ type; ``"float"`` rounds to the nearest float (as ``Scalar(value)`` does in C++).
+    what : str
+        Name used in the error message.
+
+    Returns
+    -------
+    str
+        E.g. ``"0x1.0624dd2f1a9fcp-10"`` (double) or ``"0x1.0624dep-10f"`` (float); infinities and the
+        largest finite doubles (the cores' "no limit" defaults) as ``std::numeric_limits<Scalar>`` terms.
+
+    Raises
+    ------
+    ValueError
+        ``value`` is NaN, or finite and outside the range of ``scalar``.
+    """
+    v = float(value)
+    lim = "std::numeric_limits<Scalar>::"
+    if math.isnan(v):
+        raise ValueError(f"{what}: NaN has no place in a configuration")
+    if math.isinf(v):
+        return f"{lim}infinity()" if v > 0 else f"-{lim}infinity()"
+    if abs(v) == np.finfo(np.float64).max:  # the double "no limit": the Scalar's own
+        return f"{lim}max()" if v > 0 else f"{lim}lowest()"
+    if scalar == "double":
+        return _hex(v, "")
+    with np.errstate(over="ignore"):
+        f = np.float32(v)
+    if math.isinf(f):
+        raise ValueError(f"{what}: {v!r} is outside the range of float")
+    return _hex(float(f), "f")
+
+
+def _hex(v: float, suffix: str) -> str:
+    h = v.hex()  # [-]0x1.<13 hex digits>p<exp>
+    m = re.fullmatch(r"(-?0x[01])\.([0-9a-f]+)p([+-]\d+)", h)
+    if m is None:  # pragma: no cover - float.hex always matches
+        return h + suffix
+    frac = m.group(2).rstrip("0") or "0"
+    return f"{m.group(1)}.{frac}p{m.group(3)}{suffix}"
+
+
+# -- the entries ---------------------------------------------------------------------------------------------------
+
+
+def _shaper_type(s, scalar):
+    cfg = s.config
+    # the longest realised delay must be <= Capacity - 1; float may round a fractional delay one sample up
+    return f"flexctl::ImpulseShaper<{scalar}, {int(cfg.count)}, {max(2, int(s.delay_samples) + 2)}>"
+
+
+def _shaper_taps(s, scalar):
+    delays, weights = s.taps
+    d = ", ".join(str(int(x)) for x in delays)
+    w = ",\n    ".join(literal(x, scalar, "taps") for x in weights)
+    note = ("" if scalar == "double" else
+            "// (the float core realises them in float arithmetic: equal to these within a few ulp)\n")
+    return (f"// The FIR taps _core realised from this Config (tap_delay(j), tap_weight(j) after configure()).\n{note}"
+            f"constexpr int kTapCount = {len(delays)};\n"
+            f"constexpr int kTapDelays[kTapCount] = {{{d}}};\n"
+            f"constexpr Scalar kTapWeights[kTapCount] = {{\n    {w}}};\n"
+            f"constexpr int kDelaySamples = {int(s.delay_samples)};\n")
+
+
+def _preisach_type(p, scalar):
+    cfg = p.config
+    return f"flexctl::PreisachModel<{scalar}, {cfg.everett.shape[0]}, {max(2, int(cfg.max_memory))}>"
+
+
+def _everett(table, p):
+    # C++ stores E(u_i, u_j) at [i * MaxGrid + j]; the exported MaxGrid is the table size G
+    t = np.asarray(table, dtype=np.float64)
+    g = t.shape[0]
+    out = [("grid", int(g))]
+    out += [(f"everett[{i * g + j}]", float(t[i, j])) for i in range(g) for j in range(g) if t[i, j] != 0.0]
+    return out
+
+
+ENTRIES: dict[str, Entry] = {
+    "ImpulseShaper": Entry(
+        "flexctl/impulse_shaper.hpp", _shaper_type, literal_config=True,
+        enums={"rounding": {"split": "flexctl::DelayRounding::Split", "nearest": "flexctl::DelayRounding::Nearest"}},
+        extra=_shaper_taps),
+    "Smcpe": Entry("flexctl/smcpe.hpp", lambda c, s: f"flexctl::Smcpe<{s}, {c.M}, {c.N}>"),
+    "TimeOptimalTrajectory": Entry(
+        "flexctl/time_optimal_trajectory.hpp", lambda c, s: f"flexctl::TimeOptimalTrajectory<{s}>",
+        literal_config=True, none={"jerk_max": 0.0}),
+    "MirrorDescentIsm": Entry(
+        "flexctl/mirror_descent_ism.hpp", lambda c, s: f"flexctl::MirrorDescentIsm<{s}, {c.config.n}>",
+        literal_config=True, template_fields=("n",),
+        enums={"loss": {"l1": "flexctl::Loss::L1", "eps": "flexctl::Loss::Eps"}}),
+    "RepetitiveLearningSmc": Entry(
+        "flexctl/repetitive_learning_smc.hpp",
+        lambda c, s: f"flexctl::RepetitiveLearningSmc<{s}, {c.axes}, {int(c.config.n_shapes)}, {int(c.grid_points)}>",
+        template_fields=("axes",)),
+    "Preisach": Entry("flexctl/preisach_model.hpp", _preisach_type, literal_config=True,
+                      special={"everett": _everett}),
+    "Cnia": Entry("flexctl/cnia_inverse.hpp", lambda c, s: f"flexctl::CniaInverse<{s}>", literal_config=True,
+                  model="model"),
+}
+
+
+# -- emission ------------------------------------------------------------------------------------------------------
+
+
+def _fields(config) -> list[str]:
+    """The Config's public data attributes, in the order its repr lists them (the core's kFields)."""
+    text = repr(config)
+    names = [a for a in dir(config) if not a.startswith("_") and not callable(getattr(config, a))]
+
+    def pos(a):
+        for lead in ("(", ", "):
+            i = text.find(f"{lead}{a}=")
+            if i >= 0:
+                return i
+        return len(text)
+    return sorted(names, key=lambda a: (pos(a), a))
+
+
+def _assignments(entry: Entry, controller, scalar: str) -> list[str]:
+    cfg = controller.config
+    lines = []
+    for name in _fields(cfg):
+        if name in entry.template_fields:
+            continue
+        value = getattr(cfg, name)
+        if name in entry.special:
+            pairs = entry.special[name](value, controller)
+        elif value is None:
+            if name not in entry.none:
+                raise ValueError(f"{name}: None has no C++ value in {type(controller).__name__}")
+            pairs = [(name, entry.none[name])]
+        elif isinstance(value, str):
+            try:
+                pairs = [(name, _Raw(entry.enums[name][value]))]
+            except KeyError:
+                raise ValueError(f"{name}: no C++ enumerator for {value!r}") from None
+        elif isinstance(value, np.ndarray):
+            a = np.asarray(value, dtype=np.float64)
+            if a.ndim == 1:
+                pairs = [(f"{name}[{i}]", float(x)) for i, x in enumerate(a)]
+            elif a.ndim == 2:
+                pairs = [(f"{name}({i}, {j})", float(a[i, j])) for i in range(a.shape[0]) for j in range(a.shape[1])]
+            else:
+                raise ValueError(f"{name}: arrays of {a.ndim} dimensions have no C++ mapping")
+        else:
+            pairs = [(name, value)]
+        for member, v in pairs:
+            if isinstance(v, _Raw):
+                rhs = str(v)
+            elif isinstance(v, (bool, np.bool_)):
+                rhs = "true" if v else "false"
+            elif isinstance(v, (int, np.integer)):
+                rhs = str(int(v))
+            else:
+                rhs = literal(v, scalar, name)
+            lines.append(f"  c.{member} = {rhs};")
+    return lines
+
+
+class _Raw(str):
+    """A C++ expression written as is (an enumerator)."""
+
+
+def _part(entry: Entry, controller, scalar: str, alias: str, fn: str) -> str:
+    ctype = entry.cpp_type(controller, scalar).replace(f"<{scalar}", "<Scalar", 1)
+    body = "\n".join(_assignments(entry, controller, scalar))
+    spec = "constexpr" if entry.literal_config else "inline"
+    out = (f"using {alias} = {ctype};\n\n"
+           f"/// The tuned {type(controller).__name__} Config (configure a static {alias} from it once).\n"
+           f"{spec} {alias}::Config {fn}() noexcept {{\n"
+           f"  {alias}::Config c{{}};\n{body}\n  return c;\n}}\n")
+    if entry.literal_config:
+        const = "kConfig" if fn == "config" else "k" + "".join(w.title() for w in fn.split("_"))
+        out += f"/// The same Config as a constant (it can live in flash).\ninline constexpr {alias}::Config {const} = {fn}();\n"
+    if entry.extra is not None:
+        out += "\n" + entry.extra(controller, scalar)
+    return out
+
+
+def cpp(controller, name: str, scalar: str = "double") -> str:
+    """C++ header source holding ``controller``'s configuration exactly, in namespace ``name``.
+
+    Parameters
+    ----------
+    controller : flexctl._core controller
+        A configured instance of one of the classes in :data:`ENTRIES` (``ImpulseShaper``, ``Smcpe``,
+        ``TimeOptimalTrajectory``, ``MirrorDescentIsm``, ``RepetitiveLearningSmc``, ``Preisach``, ``Cnia``).
+    name : str
+        A C++ identifier: the namespace of the definitions (and, by convention, the header's file name).
+    scalar : {"double", "float"}
+        The Scalar of the C++ controller. With ``"double"`` the C++ Config is bit for bit the Python one;
+        with ``"float"`` each number is its nearest float.
+
+    Returns
+    -------
+    str
+        Self-contained header source (``#pragma once``, includes the flexctl header it needs).
+
+    Raises
+    ------
+    TypeError
+        ``controller`` is not an exportable controller.
+    ValueError
+        ``name`` is not a C++ identifier, ``scalar`` is not ``"double"``/``"float"``, or a value does not fit
+        the Scalar (the message starts with the field name).
+    """
+    if scalar not in _SCALARS:
+        raise ValueError(f"scalar: expected 'double' or 'float', got {scalar!r}")
+    if not isinstance(name, str) or not name.isidentifier() or not name.isascii() or name in _CPP_KEYWORDS \
+            or "__" in name:
+        raise ValueError(f"name: expected a C++ identifier (not a keyword), got {name!r}")
+    kind = type(controller).__name__
+    entry = ENTRIES.get(kind)
+    if entry is None or type(controller).__module__ != "flexctl._core":
+        raise TypeError(f"controller: expected one of flexctl._core.{', '.join(ENTRIES)}, got {type(controller).__name__}")
+    if hasattr(controller, "configured") and not controller.configured:
+        raise ValueError("controller: not configured")
+    parts = []
+    headers = [entry.header]
+    if entry.model is not None:
+        model = getattr(controller, entry.model)
+        mentry = ENTRIES[type(model).__name__]
+        headers.insert(0, mentry.header)
+        parts.append(_part(mentry, model, scalar, "Model", "model_config"))
+    parts.append(_part(entry, controller, scalar, "Controller", "config"))
+    from flexctl import __version__
+
+    includes = "".join(f'#include "{h}"\n' for h in headers)
+    return (f"// {name}: a {kind} configuration exported by flexctl {__version__} (flexctl.export.cpp, "
+            f"scalar={scalar}).\n"
+            "// Every number is a hex float: exactly the value tuned in Python"
+            + (" (rounded to the nearest float).\n" if scalar == "float" else ".\n")
+            + "#pragma once\n\n#include <limits>\n\n" + includes
+            + f"\nnamespace {name} {{\n\nusing Scalar = {scalar};\n" + "\n".join(parts) + f"\n}}  // namespace {name}\n")
