@@ -45,11 +45,29 @@ def _firmware(build: Path) -> Path:
     return build
 
 
+def _package(build: Path) -> Path:
+    """cpp/ installed into prefix/ (cmake --install), then tests/cmake_consumer built against it with
+    find_package into consumer/, with the export_check programs over the headers flexctl.export wrote into gen/."""
+    import _export_cases
+
+    _devtools.cmake_build(ROOT / "cpp", build / "core")  # header-only: configures, builds nothing
+    _devtools.cmake_install(build / "core", build / "prefix")
+    _export_cases.write_headers(build / "gen")
+    _devtools.cmake_build(ROOT / "tests" / "cmake_consumer", build / "consumer",
+                          {"FLEXCTL_CONSUMER": "package", "FLEXCTL_EXPORT_DIR": str(build / "gen")},
+                          prefix_path=[build / "prefix"])
+    return build
+
+
 # name -> how to build it into a fresh directory, for each C++ build a fixture can ask for
 BUILDS = {
     "cpp_build": lambda d: _devtools.cmake_build(ROOT / "cpp", d, {"FLEXCTL_BUILD_TESTS": "ON"}),
     "bench_build": lambda d: _devtools.cmake_build(ROOT / "bench", d),
     "firmware_build": _firmware,
+    "package_build": _package,
+    # the same consumer through add_subdirectory(cpp): its one small program only
+    "subdirectory_build": lambda d: _devtools.cmake_build(
+        ROOT / "tests" / "cmake_consumer", d, {"FLEXCTL_CONSUMER": "subdirectory", "FLEXCTL_SOURCE_DIR": str(ROOT / "cpp")}),
     # -O1 without debug info: ASan + UBSan instrumentation of the Eigen templates compiles several times
     # slower at -O2 -g; -O1 keeps the soak quick and reports still name the functions
     "asan_build": lambda d: _devtools.cmake_build(
@@ -121,6 +139,18 @@ def bench_build() -> Path:
 def firmware_build() -> Path:
     """cpp/examples built for the host (host/) and, when the tools exist, the Cortex-M4F (cm4f/)."""
     return build_dir("firmware_build")
+
+
+@pytest.fixture(scope="session")
+def package_build() -> Path:
+    """cpp/ installed (prefix/), the consumer built by find_package (consumer/), the exported headers (gen/)."""
+    return build_dir("package_build")
+
+
+@pytest.fixture(scope="session")
+def subdirectory_build() -> Path:
+    """tests/cmake_consumer built with add_subdirectory(cpp)."""
+    return build_dir("subdirectory_build")
 
 
 @pytest.fixture(scope="session")

@@ -23,14 +23,17 @@ def tool(name: str) -> str | None:
 
 
 def cmake_build(source: Path, build: Path, options: dict[str, str] | None = None,
-                build_type: str = "Release", targets: list[str] | None = None) -> Path:
-    """Configure and build ``source`` into ``build``; raises CalledProcessError with the log on failure."""
+                build_type: str = "Release", targets: list[str] | None = None,
+                prefix_path: list[Path] | None = None) -> Path:
+    """Configure and build ``source`` into ``build``; raises CalledProcessError with the log on failure.
+    ``prefix_path``: more CMAKE_PREFIX_PATH entries (searched first, e.g. an install prefix)."""
     cmake = tool("cmake")
     if cmake is None:
         raise FileNotFoundError("cmake not found: pip install cmake (it is in flexctl[test])")
     args = [cmake, "-S", str(source), "-B", str(build), f"-DCMAKE_BUILD_TYPE={build_type}",
             f"-DPython_EXECUTABLE={sys.executable}",
-            "-DCMAKE_PREFIX_PATH=" + ";".join(sorted({sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}))]
+            "-DCMAKE_PREFIX_PATH=" + ";".join([*(str(p) for p in prefix_path or ()),
+                                               *sorted({sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]})])]
     ninja = tool("ninja")
     if ninja and not (build / "CMakeCache.txt").exists():
         args += ["-G", "Ninja", f"-DCMAKE_MAKE_PROGRAM={ninja}"]
@@ -43,6 +46,15 @@ def cmake_build(source: Path, build: Path, options: dict[str, str] | None = None
         cmd += ["--target", t]
     _run(cmd, env)
     return build
+
+
+def cmake_install(build: Path, prefix: Path) -> Path:
+    """``cmake --install build --prefix prefix``; returns the prefix."""
+    cmake = tool("cmake")
+    if cmake is None:
+        raise FileNotFoundError("cmake not found: pip install cmake (it is in flexctl[test])")
+    _run([cmake, "--install", str(build), "--prefix", str(prefix)], dict(os.environ))
+    return prefix
 
 
 def _run(cmd: list[str], env: dict[str, str]) -> None:
