@@ -7,6 +7,7 @@ Uses the cmake and ninja of the running Python environment when installed there 
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -61,3 +62,175 @@ def _run(cmd: list[str], env: dict[str, str]) -> None:
     proc = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if proc.returncode != 0:
         raise subprocess.CalledProcessError(proc.returncode, cmd, output=proc.stdout)
+
+
+# -- the type stub of flexctl._core ---------------------------------------------------------------------------------
+#
+# pybind11 documents every argument as `object` (the bindings take handles and convert them themselves), so the
+# stub takes the structure (classes, methods, overloads, argument names, defaults, properties, return types) from the
+# runtime and the argument types from the tables below, keyed by (class, name) or by name; an argument not in them is
+# array-like (a float, a sequence or an ndarray: what the converters accept). A new controller needs entries only for
+# its scalar, integer or string arguments. Regenerate:  python -m flexctl._devtools stub
+
+_ARG_TYPES = {
+    **dict.fromkeys(("dt", "radius", "theta", "c0", "c1", "c2", "rho", "boundary", "distance", "inertia", "gamma",
+                     "period", "kernel_slope", "f_d", "v", "x0", "state_bound", "tolerance"), "float"),
+    **dict.fromkeys(("count", "n", "n_shapes", "alpha", "max_iterations", "index"), "int"),
+    "jerk_max": "float | None", "max_memory": "int | None", "keep_learning": "bool", "u0": "float",
+    "out": "NDArray[np.float64]", ("RepetitiveLearningSmc", "k"): "int", ("Smcpe", "x0"): "ArrayLike | None",
+    "rounding": 'Literal["split", "nearest"]', "loss": 'Literal["l1", "eps"]',
+    "shaper": "Shaper", "model": "Preisach", "value": "SupportsInt | SupportsIndex",
+    ("ImpulseShaper", "x"): "float", ("ImpulseShaper", "x0"): "float", ("Preisach", "u"): "float",
+    ("TimeOptimalTrajectory", "k"): "int", ("TimeOptimalTrajectory", "u_max"): "float",
+    ("MirrorDescentIsm", "u_min"): "float", ("MirrorDescentIsm", "u_max"): "float",
+    ("MirrorDescentIsm", "eps"): "float", ("Cnia", "eps"): "float | None", ("Cnia", "rel_eps"): "float | None",
+    ("ImpulseShaper", "y_min"): "float", ("ImpulseShaper", "y_max"): "float",
+    ("Preisach", "u_min"): "float", ("Preisach", "u_max"): "float", ("Preisach", "x"): "float",
+}
+# what a getter or method documented as returning `object` returns (default: a float64 array)
+_RETURN_TYPES = {"model": "Preisach", "taps": "tuple[NDArray[np.int64], NDArray[np.float64]]", "max_memory": "int", "jerk_max": "float | None", "eps": "float",
+                 "rel_eps": "float", "max_iterations": "int", ("Cnia", "eps"): "float"}
+_DOC_TYPES = {"object": None, "numpy.ndarray": "NDArray[np.float64]", "tuple": "tuple[Any, ...]",
+              "flexctl.shaping.Shaper": "Shaper", "typing.SupportsInt | typing.SupportsIndex": "SupportsInt | SupportsIndex"}
+
+
+def _split_args(text: str) -> list[str]:
+    out, depth, cur = [], 0, ""
+    for ch in text:
+        depth += ch in "([{" and 1 or 0
+        depth -= ch in ")]}" and 1 or 0
+        if ch == "," and depth == 0:
+            out.append(cur.strip())
+            cur = ""
+        else:
+            cur += ch
+    return [a for a in out + [cur.strip()] if a]
+
+
+def _doc_type(t: str, owner: str, name: str, table: dict, method: str = "") -> str:
+    t = t.strip()
+    if t in _DOC_TYPES and _DOC_TYPES[t] is not None:
+        return _DOC_TYPES[t]
+    if t == "object":
+        if table is _ARG_TYPES and name == "config":
+            return f"{owner}.Config"
+        if (owner, method, name) in table:
+            return table[(owner, method, name)]
+        if method == "run" and table is _ARG_TYPES:  # batch runs take a record of samples
+            return table.get((owner, name), table.get(name, "ArrayLike")) if name in ("steps", "n", "count") else "ArrayLike"
+        return table.get((owner, name), table.get(name, "ArrayLike" if table is _ARG_TYPES else "NDArray[np.float64]"))
+    if t.startswith("flexctl._core."):
+        return t[len("flexctl._core."):]
+    return t
+
+
+def _signatures(fn, name: str) -> list[tuple[str, str]]:
+    """(argument text, return text) of each overload in a pybind11 docstring."""
+    sigs = []
+    for line in (fn.__doc__ or "").splitlines():
+        s = re.sub(r"^\d+\.\s+", "", line.strip())
+        m = re.fullmatch(rf"{re.escape(name)}\((.*)\)\s*->\s*(.+)", s)
+        if m and m.group(1) != "*args, **kwargs":
+            sigs.append((m.group(1), m.group(2)))
+    return sigs
+
+
+def _def(owner: str, name: str, args: str, ret: str, static: bool, overload: bool, ind: str) -> list[str]:
+    params = []
+    for i, a in enumerate(_split_args(args)):
+        if a == "/":
+            params.append("/")
+            continue
+        m = re.fullmatch(r"(\w+)(?:\s*:\s*([^=]+?))?(?:\s*=\s*(.+))?", a)
+        pname, ptype, default = m.group(1), m.group(2) or "object", m.group(3)
+        if i == 0 and not static and pname in ("self", "arg0"):
+            params.append("self")
+            continue
+        p = f"{pname}: {_doc_type(ptype, owner, pname, _ARG_TYPES, name)}"
+        params.append(p + (" = ..." if default is not None else ""))
+    r = _doc_type(ret, owner, name, _RETURN_TYPES)
+    head = [f"{ind}@overload"] if overload else []
+    head += [f"{ind}@staticmethod"] if static else []
+    return head + [f"{ind}def {name}({', '.join(params)}) -> {r}: ..."]
+
+
+def _class_stub(cls: type, ind: str = "", outer: str | None = None) -> list[str]:
+    """The stub of class ``cls``; ``outer``: the controller a nested Config belongs to (the tables' key)."""
+    import inspect
+
+    name = cls.__name__
+    owner = outer or name
+    meta = "" if type(cls) is type else "(metaclass=_PybindType)"
+    lines = [f"{ind}class {name}{meta}:"]
+    doc = (cls.__doc__ or "").strip()
+    if doc:
+        lines.append(f'{ind}    """{doc.splitlines()[0]}"""')
+    body = []
+    for key, raw in cls.__dict__.items():
+        if key in ("__doc__", "__module__", "__dict__", "__weakref__", "_pybind11_conduit_v1_") or \
+                key.startswith(f"_{name}__") or key == "__entries":
+            continue
+        if isinstance(raw, type):
+            body += _class_stub(raw, ind + "    ", owner)
+        elif isinstance(raw, cls):  # an enum member
+            body.append(f"{ind}    {key}: ClassVar[{name}]")
+        elif isinstance(raw, property):
+            text = (raw.fget.__doc__ or "").strip().splitlines()
+            m = re.match(r"\((.*)\)\s*->\s*(.+)", text[0]) if text else None
+            rtype = _doc_type(m.group(2), owner, key, _RETURN_TYPES) if m else "Any"
+            body += [f"{ind}    @property", f"{ind}    def {key}(self) -> {rtype}: ..."]
+            if raw.fset is not None:
+                vt = _ARG_TYPES.get((owner, key), _ARG_TYPES.get(key, "ArrayLike"))
+                body += [f"{ind}    @{key}.setter", f"{ind}    def {key}(self, value: {vt}) -> None: ..."]
+        elif key == "__members__":
+            body.append(f"{ind}    __members__: ClassVar[dict[str, {name}]]")
+        elif callable(raw) or isinstance(raw, staticmethod):
+            static = isinstance(raw, staticmethod) or isinstance(inspect.getattr_static(cls, key), staticmethod)
+            fn = getattr(cls, key)
+            sigs = _signatures(fn, key)
+            if not sigs:
+                continue
+            if key in ("__eq__", "__ne__"):  # object's signature (pybind11 overloads it per operand type)
+                body.append(f"{ind}    def {key}(self, other: object, /) -> bool: ...")
+                continue
+            for args, ret in sigs:
+                body += _def(owner, key, args, ret, static, len(sigs) > 1, ind + "    ")
+    return lines + (body or [f"{ind}    ..."])
+
+
+def core_stub() -> str:
+    """The text of python/flexctl/_core.pyi, from the imported flexctl._core."""
+    from flexctl import _core
+
+    out = ['"""Type stub of flexctl._core (generated by `python -m flexctl._devtools stub`; do not edit)."""', "",
+           "from typing import Any, ClassVar, Literal, SupportsIndex, SupportsInt, overload", "",
+           "import numpy as np", "from numpy.typing import ArrayLike, NDArray", "", "from flexctl.shaping import Shaper",
+           "", "", "class _PybindType(type):", '    """The metaclass of the bound classes (pybind11\'s, with vectorcall)."""', ""]
+    for key in sorted(vars(_core)):
+        obj = getattr(_core, key)
+        if isinstance(obj, type) and obj.__module__ == "flexctl._core":
+            out += [""] + _class_stub(obj) + [""]
+    return "\n".join(out).rstrip() + "\n"
+
+
+STUB = Path(__file__).resolve().parent / "_core.pyi"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m flexctl._devtools stub [--check]``: write (or compare) python/flexctl/_core.pyi."""
+    args = sys.argv[1:] if argv is None else argv
+    if not args or args[0] != "stub":
+        print("usage: python -m flexctl._devtools stub [--check]", file=sys.stderr)
+        return 2
+    text = core_stub()
+    if "--check" in args:
+        same = STUB.is_file() and STUB.read_text() == text
+        print("up to date" if same else f"{STUB} is out of date: python -m flexctl._devtools stub")
+        return 0 if same else 1
+    STUB.write_text(text)
+    print(f"wrote {STUB}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
