@@ -65,6 +65,7 @@ BUILDS = {
     "bench_build": lambda d: _devtools.cmake_build(ROOT / "bench", d),
     "firmware_build": _firmware,
     "package_build": _package,
+    "examples_build": lambda d: _devtools.cmake_build(ROOT / "examples", d),
     # the same consumer through add_subdirectory(cpp): its one small program only
     "subdirectory_build": lambda d: _devtools.cmake_build(
         ROOT / "tests" / "cmake_consumer", d, {"FLEXCTL_CONSUMER": "subdirectory", "FLEXCTL_SOURCE_DIR": str(ROOT / "cpp")}),
@@ -145,6 +146,12 @@ def firmware_build() -> Path:
 def package_build() -> Path:
     """cpp/ installed (prefix/), the consumer built by find_package (consumer/), the exported headers (gen/)."""
     return build_dir("package_build")
+
+
+@pytest.fixture(scope="session")
+def examples_build() -> Path:
+    """examples/ built (one program per NN_name.cpp)."""
+    return build_dir("examples_build")
 
 
 @pytest.fixture(scope="session")
