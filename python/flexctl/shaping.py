@@ -147,6 +147,25 @@ def zv_n(wn: float, zeta: float = 0.0, n: int = 1) -> Shaper:
 
     ``n = 1`` is ZV, 2 ZVD, 3 ZVDD, 4 ZVDDD. Singh & Vadali (1993): a PPMD controller with ``n`` delay blocks
     ``((1 + K exp(-s dT)) / (1 + K))^n`` is this shaper.
+    
+    Parameters
+    ----------
+    wn : float
+        Natural frequency of the mode, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+    n : int, optional
+        Number of ZV factors, >= 1.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
     """
     n = v.integer(n, "n", 1)
     if n > 200:
@@ -160,22 +179,94 @@ def zv_n(wn: float, zeta: float = 0.0, n: int = 1) -> Shaper:
 
 
 def zv(wn: float, zeta: float = 0.0) -> Shaper:
-    """Zero-vibration shaper: ``[1, K] / (1 + K)`` at ``[0, pi / wd]``."""
+    """Zero-vibration shaper: ``[1, K] / (1 + K)`` at ``[0, pi / wd]``.
+
+    Parameters
+    ----------
+    wn : float
+        Natural frequency of the mode, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
+    """
     return zv_n(wn, zeta, 1)
 
 
 def zvd(wn: float, zeta: float = 0.0) -> Shaper:
-    """Zero vibration and derivative: ``[1, 2K, K^2] / (1 + K)^2``."""
+    """Zero vibration and derivative: ``[1, 2K, K^2] / (1 + K)^2``.
+
+    Parameters
+    ----------
+    wn : float
+        Natural frequency of the mode, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
+    """
     return zv_n(wn, zeta, 2)
 
 
 def zvdd(wn: float, zeta: float = 0.0) -> Shaper:
-    """ZVDD: ``(1 + K z)^3 / (1 + K)^3``."""
+    """ZVDD: ``(1 + K z)^3 / (1 + K)^3``.
+
+    Parameters
+    ----------
+    wn : float
+        Natural frequency of the mode, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
+    """
     return zv_n(wn, zeta, 3)
 
 
 def zvddd(wn: float, zeta: float = 0.0) -> Shaper:
-    """ZVDDD: ``(1 + K z)^4 / (1 + K)^4``."""
+    """ZVDDD: ``(1 + K z)^4 / (1 + K)^4``.
+
+    Parameters
+    ----------
+    wn : float
+        Natural frequency of the mode, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
+    """
     return zv_n(wn, zeta, 4)
 
 
@@ -186,6 +277,23 @@ def mzv(wn: float, zeta: float = 0.0) -> Shaper:
     Undamped, the vectors close when the amplitudes are ``[1, sqrt 2, 1] / (2 + sqrt 2)``; damping is
     absorbed by weighting each impulse with ``exp(-zeta wn t_i)``, i.e. ``K^(phase / pi)``. Duration
     0.75 T_d (ZV 0.5 T_d, ZVD 1.0 T_d).
+    
+    Parameters
+    ----------
+    wn : float
+        Natural frequency of the mode, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
     """
     _, big_k, half = _mode(wn, zeta)
     phase = np.array([0.0, 0.75, 1.5])  # in units of pi
@@ -307,27 +415,120 @@ def ei(wn: float, zeta: float = 0.0, vtol: float = 0.05) -> Shaper:
     """One-hump extra-insensitive shaper: residual exactly ``vtol`` at ``wn`` (a maximum), zero either side.
 
     Undamped: ``[(1 + V)/4, (1 - V)/2, (1 + V)/4]`` at ``[0, T/2, T]`` (Singhose, Seering & Singer 1994).
+    
+    Parameters
+    ----------
+    wn : float
+        Natural frequency of the mode, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+    vtol : float, optional
+        Tolerated residual vibration (fraction of an unshaped step), 0 < vtol < 1.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
     """
     return _ei(wn, zeta, vtol, 1, "ei")
 
 
 def ei2(wn: float, zeta: float = 0.0, vtol: float = 0.05) -> Shaper:
-    """Two-hump EI: four impulses, humps of height ``vtol`` either side of a zero at ``wn`` (Singhose et al. 1997)."""
+    """Two-hump EI: four impulses, humps of height ``vtol`` either side of a zero at ``wn`` (Singhose et al. 1997).
+
+    Parameters
+    ----------
+    wn : float
+        Natural frequency of the mode, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+    vtol : float, optional
+        Tolerated residual vibration (fraction of an unshaped step), 0 < vtol < 1.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
+    """
     return _ei(wn, zeta, vtol, 2, "ei2")
 
 
 def ei3(wn: float, zeta: float = 0.0, vtol: float = 0.05) -> Shaper:
-    """Three-hump EI: five impulses, three humps of height ``vtol``, the centre one at ``wn`` (Singhose et al. 1997)."""
+    """Three-hump EI: five impulses, three humps of height ``vtol``, the centre one at ``wn`` (Singhose et al. 1997).
+
+    Parameters
+    ----------
+    wn : float
+        Natural frequency of the mode, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+    vtol : float, optional
+        Tolerated residual vibration (fraction of an unshaped step), 0 < vtol < 1.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
+    """
     return _ei(wn, zeta, vtol, 3, "ei3")
 
 
 def custom(amplitudes, times) -> Shaper:
-    """A shaper from explicit impulses (normalised to unit sum; times must be >= 0 and ascending)."""
+    """A shaper from explicit impulses (normalised to unit sum; times must be >= 0 and ascending).
+
+    Parameters
+    ----------
+    amplitudes : array_like
+        Impulse amplitudes (any finite values with a non-zero sum).
+    times : array_like
+        Impulse times in s, >= 0, ascending.
+
+    Returns
+    -------
+    Shaper
+        Amplitudes summing to 1, times in s from 0.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
+    """
     return Shaper(amplitudes, times, "custom")
 
 
 def convolve(*shapers: Shaper) -> Shaper:
-    """The shaper whose transform is the product of the given ones (one mode each)."""
+    """The shaper whose transform is the product of the given ones (one mode each).
+
+    Parameters
+    ----------
+    *shapers : Shaper
+        One or more shapers (typically one per mode).
+
+    Returns
+    -------
+    Shaper
+        All sums of one impulse of each, coinciding impulses merged; its duration is the sum of the durations.
+
+    Raises
+    ------
+    TypeError
+        An argument is not a Shaper.
+    """
     if not shapers:
         raise ValueError("shapers: at least one shaper is required")
     for s in shapers:
@@ -348,6 +549,25 @@ def residual_vibration(shaper: Shaper, wn, zeta: float = 0.0) -> np.ndarray:
     ``V = exp(-zeta w t_last) sqrt(C^2 + S^2)`` with ``C, S = sum A_i exp(zeta w t_i) (cos, sin)(w_d t_i)``
     (the percentage vibration of Singhose et al. 1994). Vectorised over ``wn`` (any shape); returns float64 of
     that shape.
+    
+    Parameters
+    ----------
+    shaper : Shaper
+        The impulse train.
+    wn : float or array_like
+        Natural frequencies, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        Residual vibration, float64 of the shape of ``wn`` (1.0 = unshaped).
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
     """
     if not isinstance(shaper, Shaper):
         raise TypeError(f"shaper: expected a Shaper, got {type(shaper).__name__}")
@@ -369,6 +589,27 @@ def insensitivity(shaper: Shaper, wn: float, zeta: float = 0.0, level: float = 0
     ``residual_vibration(shaper, r * wn, zeta) <= level``. ``(nan, nan)`` if the residual at ``wn`` itself
     exceeds ``level``; ``high`` is ``inf`` if the band reaches beyond 10 ``wn``. The width
     ``high - low`` is the usual insensitivity figure.
+    
+    Parameters
+    ----------
+    shaper : Shaper
+        The impulse train.
+    wn : float
+        The design frequency, rad/s, > 0.
+    zeta : float, optional
+        Damping ratio, 0 <= zeta < 1.
+    level : float, optional
+        Tolerated residual vibration, > 0.
+
+    Returns
+    -------
+    (float, float)
+        ``(low, high)``, ratios of ``wn``.
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range; the message starts with its name.
     """
     wn = v.positive(wn, "wn")
     zeta = v.damping(zeta)
