@@ -147,7 +147,7 @@ def zv_n(wn: float, zeta: float = 0.0, n: int = 1) -> Shaper:
 
     ``n = 1`` is ZV, 2 ZVD, 3 ZVDD, 4 ZVDDD. Singh & Vadali (1993): a PPMD controller with ``n`` delay blocks
     ``((1 + K exp(-s dT)) / (1 + K))^n`` is this shaper.
-    
+
     Parameters
     ----------
     wn : float
@@ -277,7 +277,7 @@ def mzv(wn: float, zeta: float = 0.0) -> Shaper:
     Undamped, the vectors close when the amplitudes are ``[1, sqrt 2, 1] / (2 + sqrt 2)``; damping is
     absorbed by weighting each impulse with ``exp(-zeta wn t_i)``, i.e. ``K^(phase / pi)``. Duration
     0.75 T_d (ZV 0.5 T_d, ZVD 1.0 T_d).
-    
+
     Parameters
     ----------
     wn : float
@@ -415,7 +415,7 @@ def ei(wn: float, zeta: float = 0.0, vtol: float = 0.05) -> Shaper:
     """One-hump extra-insensitive shaper: residual exactly ``vtol`` at ``wn`` (a maximum), zero either side.
 
     Undamped: ``[(1 + V)/4, (1 - V)/2, (1 + V)/4]`` at ``[0, T/2, T]`` (Singhose, Seering & Singer 1994).
-    
+
     Parameters
     ----------
     wn : float
@@ -549,7 +549,7 @@ def residual_vibration(shaper: Shaper, wn, zeta: float = 0.0) -> np.ndarray:
     ``V = exp(-zeta w t_last) sqrt(C^2 + S^2)`` with ``C, S = sum A_i exp(zeta w t_i) (cos, sin)(w_d t_i)``
     (the percentage vibration of Singhose et al. 1994). Vectorised over ``wn`` (any shape); returns float64 of
     that shape.
-    
+
     Parameters
     ----------
     shaper : Shaper
@@ -589,7 +589,7 @@ def insensitivity(shaper: Shaper, wn: float, zeta: float = 0.0, level: float = 0
     ``residual_vibration(shaper, r * wn, zeta) <= level``. ``(nan, nan)`` if the residual at ``wn`` itself
     exceeds ``level``; ``high`` is ``inf`` if the band reaches beyond 10 ``wn``. The width
     ``high - low`` is the usual insensitivity figure.
-    
+
     Parameters
     ----------
     shaper : Shaper
