@@ -123,6 +123,16 @@ def pzt_everett(grid: int = 64) -> tuple[np.ndarray, float, float]:
     density with the interaction field centred at 0 V (sigma 30 V) and the coercive field at 4 V (sigma 4 V),
     scaled so that the output spans the drive range (a major loop about 15 % of the span wide, typical of a
     PZT stack).
+
+    Parameters
+    ----------
+    grid : int, optional
+        Table size G (>= 2): the Everett function on G x G points of the input range.
+
+    Returns
+    -------
+    (numpy.ndarray, float, float)
+        The G x G Everett table (``E[i, j]`` at ``u_i >= u_j``), ``u_min``, ``u_max`` in V.
     """
     mu = GaussianDensity.interaction_coercivity(0.0, 30.0, 4.0, 4.0)
     e = everett_table(mu, PZT_U_MIN, PZT_U_MAX, grid)
@@ -130,7 +140,21 @@ def pzt_everett(grid: int = 64) -> tuple[np.ndarray, float, float]:
 
 
 def preisach_model(everett, u_min: float, u_max: float, max_memory=None):
-    """A Preisach model: the compiled ``flexctl._core.Preisach`` when it is built, else the reference."""
+    """A Preisach model: the compiled ``flexctl._core.Preisach`` when it is built, else the reference.
+
+    Parameters
+    ----------
+    everett : array_like
+        G x G Everett table over the uniform grid of ``[u_min, u_max]``.
+    u_min, u_max : float
+        The input range.
+    max_memory : int or None, optional
+        Stored extrema before the oldest pair merges (None: the class's capacity).
+
+    Returns
+    -------
+    flexctl._core.Preisach or flexctl.reference.Preisach
+    """
     from . import _core
 
     cls = getattr(_core, "Preisach", None) or _RefPreisach
@@ -138,7 +162,19 @@ def preisach_model(everett, u_min: float, u_max: float, max_memory=None):
 
 
 def cnia(model, **kw):
-    """A CNIA inverse for ``model``: ``flexctl._core.Cnia`` for a compiled model, else the reference."""
+    """A CNIA inverse for ``model``: ``flexctl._core.Cnia`` for a compiled model, else the reference.
+
+    Parameters
+    ----------
+    model : Preisach
+        The model to invert (core or reference).
+    **kw
+        ``eps``, ``rel_eps``, ``max_iterations`` (the Cnia Config fields).
+
+    Returns
+    -------
+    flexctl._core.Cnia or flexctl.reference.Cnia
+    """
     from . import _core
     from .reference.preisach import Cnia as _RefCnia
 
@@ -167,6 +203,21 @@ def forc_experiment(model, alphas, u_min: float, u_max: float, n_beta: int = 16)
 
     For each ``alpha``: negative saturation (``reset()``), up to ``alpha`` (the output ``y(alpha)``), then
     down through ``beta_k = alpha - k (alpha - u_min)/n_beta``, ``k = 1..n_beta`` (so the last is ``u_min``).
+
+    Parameters
+    ----------
+    model : Preisach
+        The model measured.
+    alphas : array_like
+        Reversal points, in ``[u_min, u_max]``.
+    u_min, u_max : float
+        The input range.
+    n_beta : int, optional
+        Points on each descending curve, >= 1.
+
+    Returns
+    -------
+    Forc
     """
     alphas = v.vector(alphas, "alphas")
     nb = v.integer(n_beta, "n_beta", 1)
@@ -201,6 +252,20 @@ def design_rows(histories, u_min: float, u_max: float, grid: int) -> np.ndarray:
 
     Row ``r`` satisfies ``y_r = rows[r] @ masses`` for any table of this grid with those cell masses (in
     ``np.tril_indices(grid, -1)`` order).
+
+    Parameters
+    ----------
+    histories : sequence of array_like
+        Input histories, each applied from negative saturation.
+    u_min, u_max : float
+        The input range.
+    grid : int
+        Table size G, >= 2.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (total samples, G (G - 1) / 2).
     """
     g = v.integer(grid, "grid", 2)
     probe = _RefPreisach(everett_from_masses(np.tril(np.ones((g, g)), -1)), u_min, u_max)
@@ -219,6 +284,24 @@ def fit_everett(histories, outputs, u_min: float, u_max: float, grid: int, ridge
     Minimises ``sum (y_model - y)^2 + ridge sum m^2`` over the cell masses ``m >= 0`` (bounded linear least
     squares, the active-set method of Lawson & Hanson, ``scipy.optimize.nnls``); each history starts from negative saturation. The result is a
     valid table (non-negative masses, so monotone), accepted by :class:`flexctl.reference.Preisach`.
+
+    Parameters
+    ----------
+    histories : sequence of array_like
+        Input histories.
+    outputs : sequence of array_like
+        The measured output of each history, sample for sample.
+    u_min, u_max : float
+        The input range.
+    grid : int
+        Table size G of the fit, >= 2.
+    ridge : float, optional
+        Weight of the mass regulariser, >= 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        The G x G Everett table.
     """
     a = design_rows(histories, u_min, u_max, grid)
     y = np.concatenate([np.asarray(o, dtype=np.float64).ravel() for o in outputs])
@@ -240,7 +323,22 @@ def fit_everett(histories, outputs, u_min: float, u_max: float, grid: int, ridge
 
 
 def fit_forc(forc: Forc, grid: int, ridge: float = 0.0) -> np.ndarray:
-    """:func:`fit_everett` on FORC data: both ``y(alpha)`` and every ``y(alpha, beta)`` are fitted."""
+    """:func:`fit_everett` on FORC data: both ``y(alpha)`` and every ``y(alpha, beta)`` are fitted.
+
+    Parameters
+    ----------
+    forc : Forc
+        The measured reversal curves.
+    grid : int
+        Table size G of the fit, >= 2.
+    ridge : float, optional
+        Weight of the mass regulariser, >= 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        The G x G Everett table.
+    """
     hists, outs = [], []
     for a in np.unique(forc.alpha):
         sel = forc.alpha == a
@@ -253,7 +351,25 @@ def fit_forc(forc: Forc, grid: int, ridge: float = 0.0) -> np.ndarray:
 def random_histories(gen: np.random.Generator, count: int, u_min: float, u_max: float, reversals: int = 12,
                      samples: int = 8) -> list[np.ndarray]:
     """Held-out inputs: ``count`` piecewise-linear paths through ``reversals`` random extrema (uniform in the
-    range, alternating up and down), ``samples`` points per segment, each starting at ``u_min``."""
+    range, alternating up and down), ``samples`` points per segment, each starting at ``u_min``.
+
+    Parameters
+    ----------
+    gen : numpy.random.Generator
+        Source of the extrema.
+    count : int
+        Number of histories, >= 1.
+    u_min, u_max : float
+        The input range.
+    reversals : int, optional
+        Extrema per history.
+    samples : int, optional
+        Points per segment.
+
+    Returns
+    -------
+    list of numpy.ndarray
+    """
     out = []
     for _ in range(v.integer(count, "count", 1)):
         pts = [u_min]
@@ -267,7 +383,19 @@ def random_histories(gen: np.random.Generator, count: int, u_min: float, u_max: 
 
 def identification_error(truth, fitted, histories) -> float:
     """Relative RMS ``rms(y_fitted - y_truth) / rms(y_truth)`` over the histories (each from negative
-    saturation); ``truth`` and ``fitted`` are Preisach models (core or reference)."""
+    saturation); ``truth`` and ``fitted`` are Preisach models (core or reference).
+
+    Parameters
+    ----------
+    truth, fitted : Preisach
+        The reference model and the identified one.
+    histories : sequence of array_like
+        Input histories.
+
+    Returns
+    -------
+    float
+    """
     yt, yf = [], []
     for hist in histories:
         truth.reset()
@@ -281,7 +409,25 @@ def identification_error(truth, fitted, histories) -> float:
 def decaying_triangle(amplitude: float, periods: int, samples_per_period: int, decay: float = 0.8,
                       center: float = 0.0) -> np.ndarray:
     """A triangle wave about ``center`` whose amplitude shrinks by ``decay`` each period (starts at its minimum):
-    the kind of input of the paper's Fig. 2."""
+    the kind of input of the paper's Fig. 2.
+
+    Parameters
+    ----------
+    amplitude : float
+        Half the first period's peak-to-peak swing.
+    periods : int
+        Number of periods, >= 1.
+    samples_per_period : int
+        Samples per period, >= 4.
+    decay : float, optional
+        Amplitude ratio of consecutive periods.
+    center : float, optional
+        The value the triangle swings about.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     n = v.integer(samples_per_period, "samples_per_period", 4)
     out = []
     for k in range(v.integer(periods, "periods", 1)):
@@ -298,6 +444,17 @@ def loop_width(x, y, points: int = 400) -> float:
 
     ``x`` is split into monotone runs; for each ascending run and the descending run after it, both are
     interpolated on their common ``x`` range and the largest ``|y_up - y_down|`` is kept.
+
+    Parameters
+    ----------
+    x, y : array_like
+        Input and output samples of equal length.
+    points : int, optional
+        Interpolation points per branch pair.
+
+    Returns
+    -------
+    float
     """
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
