@@ -1,7 +1,8 @@
 """Shared fixtures: the repository root and the once-per-session C++ builds.
 
 The C++ builds (the test binary with the embedded flags, the native bench, the firmware loop for the host and
-the Cortex-M4F, and the test binary under ASan + UBSan) start in one background thread as soon as collection
+the Cortex-M4F, the CMake package with its consumers and exported headers, the examples, and the test binary
+under ASan + UBSan) start in one background thread as soon as collection
 shows a test needs them; the tests that need a build run last, so the builds compile while the pure-Python
 tests run, and a fixture waits for its build only when its first test comes.
 """
