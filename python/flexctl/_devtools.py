@@ -172,18 +172,18 @@ def _class_stub(cls: type, ind: str = "", outer: str | None = None) -> list[str]
             continue
         if isinstance(raw, type):
             body += _class_stub(raw, ind + "    ", owner)
+        elif key == "__members__":  # a pybind11 enum's name -> member table
+            body.append(f"{ind}    __members__: ClassVar[dict[str, {name}]]")
         elif isinstance(raw, cls):  # an enum member
             body.append(f"{ind}    {key}: ClassVar[{name}]")
         elif isinstance(raw, property):
             text = (raw.fget.__doc__ or "").strip().splitlines()
-            m = re.match(r"\((.*)\)\s*->\s*(.+)", text[0]) if text else None
+            m = re.search(r"\((.*)\)\s*->\s*(.+)", text[0]) if text else None
             rtype = _doc_type(m.group(2), owner, key, _RETURN_TYPES) if m else "Any"
             body += [f"{ind}    @property", f"{ind}    def {key}(self) -> {rtype}: ..."]
             if raw.fset is not None:
                 vt = _ARG_TYPES.get((owner, key), _ARG_TYPES.get(key, "ArrayLike"))
                 body += [f"{ind}    @{key}.setter", f"{ind}    def {key}(self, value: {vt}) -> None: ..."]
-        elif key == "__members__":
-            body.append(f"{ind}    __members__: ClassVar[dict[str, {name}]]")
         elif callable(raw) or isinstance(raw, staticmethod):
             static = isinstance(raw, staticmethod) or isinstance(inspect.getattr_static(cls, key), staticmethod)
             fn = getattr(cls, key)
