@@ -50,7 +50,7 @@ def test_float_export_configures_and_tracks_the_double_run(package_build, block)
     # the same controller in float arithmetic from float-rounded numbers and inputs: close, not equal
     scale = np.max(np.abs(want))
     assert np.max(np.abs(got - want)) <= 1e-3 * scale, block
-    assert not np.array_equal(got, want) or block == "trajectory"
+    assert not np.array_equal(got, want)
 
 
 def test_exported_headers_state_what_the_build_compiled(package_build):
