@@ -2,7 +2,8 @@
 tests/cpp_export/export_check.cpp (the block name is the header's namespace without ``x_``).
 
 Used by conftest's background ``package_build`` (it writes the headers before compiling the check program)
-and by the test (it feeds the same inputs to ``_core`` and to the program).
+and by the test (it feeds the same inputs to ``_core`` and to the program). A new exportable controller: its
+entry in flexctl.export.ENTRIES, a block here (name -> its contract row) and a block function in export_check.cpp.
 """
 
 from __future__ import annotations
