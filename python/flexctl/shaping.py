@@ -393,3 +393,5 @@ def insensitivity(shaper: Shaper, wn: float, zeta: float = 0.0, level: float = 0
             r = nxt
 
     return (edge(-1, 0.0), edge(+1, 10.0))
+
+from .interop import for_system  # noqa: E402,F401  (python-control/scipy systems -> shaper; flexctl[control])

@@ -24,7 +24,10 @@ def run_linear(plant, u, dt: float, x0=None) -> np.ndarray:
 
     Parameters
     ----------
-    plant : object with ``discretize(dt) -> (Ad, Bd)``
+    plant : object with ``discretize(dt) -> (Ad, Bd)``, or a python-control / scipy LTI system
+        A discrete ``control.StateSpace``/``TransferFunction`` (or ``scipy.signal.dlti``) must have the sample
+        period ``dt``; a continuous one is discretised by its library (zero-order hold). The states are those of
+        the system's state-space realisation (:func:`flexctl.interop.discrete`).
     u : array_like, shape (n,) or (n, m)
         Input at t_k, held constant on [t_k, t_k + dt).
     dt : float
@@ -43,7 +46,12 @@ def run_linear(plant, u, dt: float, x0=None) -> np.ndarray:
         Naming ``dt`` when the discretisation is not finite, ``u``/``x0`` when they are not finite or
         the response overflows.
     """
-    ad, bd = plant.discretize(dt)
+    if hasattr(plant, "discretize"):
+        ad, bd = plant.discretize(dt)
+    else:
+        from .interop import discrete
+
+        ad, bd = discrete(plant, dt)
     nx, nu = bd.shape
     uu = np.asarray(u, dtype=np.float64)
     if uu.ndim == 1:
@@ -77,8 +85,9 @@ def run_closed_loop(controller, A, B, C, XD, x0=None, state_bound=np.inf):
     Parameters
     ----------
     controller : flexctl._core.Smcpe or an object with ``M``, ``N`` and ``step(x, xd)``
-    A : array_like, shape (nx, nx)
-        Discrete state matrix.
+    A : array_like, shape (nx, nx), or a discrete python-control / scipy LTI system
+        Discrete state matrix. A discrete system stands for its realisation ``(A, B, C)`` (its ``D`` must be
+        zero: the measurement is taken before the input of the step); pass ``B = C = None`` with it.
     B : array_like, shape (nx, M) (or (nx,) when M = 1)
         Discrete input matrix.
     C : array_like, shape (M*N, nx)
@@ -101,6 +110,14 @@ def run_closed_loop(controller, A, B, C, XD, x0=None, state_bound=np.inf):
     TypeError, ValueError
         Naming the parameter (``A``, ``B``, ``C``, ``XD``, ``x0``, ``state_bound``).
     """
+    from .interop import discrete_matrices, is_system
+
+    if is_system(A):
+        if B is not None or C is not None:
+            raise TypeError("B: with a system as A, B and C come from the system; pass B=None, C=None")
+        A, B, C, D = discrete_matrices(A, "A")
+        if np.any(D):
+            raise ValueError("A: the system has a direct feedthrough D != 0; the loop measures before the input")
     fast = getattr(controller, "run_linear_plant", None)
     if fast is not None:
         return fast(A, B, C, XD, x0, state_bound)

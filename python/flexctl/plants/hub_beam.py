@@ -610,6 +610,24 @@ class HubBeam:
         # lam[0] is the rigid-body mode (zero up to round-off).
         return np.sqrt(lam[1:]), np.zeros(n)
 
+    def linear(self):
+        """:meth:`linearize` as a continuous ``control.StateSpace``: input the torque ``T``, outputs the hub angle
+        ``theta`` and the tip deflection ``sum_j q_j phi_j(L)`` (:meth:`tip_deflection`).
+
+        Its lightly damped poles are the free-hub modes of :meth:`linear_modes` (undamped). Needs python-control
+        (ImportError naming the extra ``flexctl[control]`` otherwise).
+        """
+        from ..interop import state_space
+
+        a, b = self.linearize()
+        n = self.n_modes
+        c = np.zeros((2, self.n_states))
+        c[0, 0] = 1.0
+        c[1, 1 : n + 1] = self.phi_tip
+        q = [f"q{j}" for j in range(1, n + 1)]
+        return state_space(a, b, c, states=["theta", *q, "theta_dot", *(f"{s}_dot" for s in q)], inputs=["T"],
+                           outputs=["theta", "tip"], what="HubBeam.linear()")
+
     def discretize(self, dt) -> tuple[np.ndarray, np.ndarray]:
         """Exact ZOH (Ad, Bd) of the linearisation at sample period dt."""
         a, b = self.linearize()

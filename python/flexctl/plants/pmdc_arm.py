@@ -578,6 +578,44 @@ class PmdcArm:
         decay = -math.expm1(-r * dt / l)
         return r / decay if decay > 0.0 else l / dt  # -> L / dt as R dt / L -> 0
 
+    def linear(self, q=(0.0, 0.0, 0.0)):
+        """Eq. 25 linearised about rest at the joint angles ``q``, as a continuous ``control.StateSpace``.
+
+        The operating point is the equilibrium ``x0 = (q, 0, I_hold)`` with the :meth:`holding_current` and the
+        voltages ``v0 = R_a I_hold``; the system maps deviations of ``v_a`` from ``v0`` to deviations of the state,
+        outputs the joint angles. At rest the Coriolis, centripetal and air-drag terms are quadratic in ``q'``
+        (no first-order part) and the motor torque balances gravity, so with ``D = D(q)``::
+
+            dq'' = D^-1 (W K_a dI_a - dG/dq dq),     dI_a' = L_a^-1 (dv_a - R_a dI_a - K_e W dq').
+
+        Needs python-control (ImportError naming the extra ``flexctl[control]`` otherwise).
+        """
+        from ..interop import state_space
+
+        q = v.vector(q, "q", 3)
+        if not np.all(np.isfinite(q)):
+            raise ValueError("q: must be finite")
+        _, q2, q3 = (float(x) for x in q)
+        gm2l2s23 = self.g * self.m2 * self.l2 * math.sin(q2 + q3)
+        dg = np.array([[0.0, 0.0, 0.0],
+                       [0.0, -self.g * (self.m1 + self.m2) * self.l1 * math.sin(q2) - gm2l2s23, -gm2l2s23],
+                       [0.0, -gm2l2s23, -gm2l2s23]])
+        d_inv = np.linalg.inv(self.inertia(q))
+        l_inv = np.diag(1.0 / self.L_a)
+        a = np.zeros((9, 9))
+        a[0:3, 3:6] = np.eye(3)
+        a[3:6, 0:3] = -d_inv @ dg
+        a[3:6, 6:9] = d_inv @ self.torque_matrix
+        a[6:9, 3:6] = -l_inv @ np.diag(self.K_e) @ self.W
+        a[6:9, 6:9] = -l_inv @ np.diag(self.R_a)
+        b = np.zeros((9, 3))
+        b[6:9] = l_inv
+        c = np.zeros((3, 9))
+        c[:, 0:3] = np.eye(3)
+        return state_space(a, b, c, states=["phi1", "phi2", "phi3", "phi1_dot", "phi2_dot", "phi3_dot", "I1", "I2",
+                                            "I3"], inputs=["v1", "v2", "v3"], outputs=["phi1", "phi2", "phi3"],
+                           what="PmdcArm.linear()")
+
     def holding_current(self, q) -> np.ndarray:
         """Armature currents whose torque balances gravity at rest in ``q``, A."""
         return self.torque_matrix_inv @ self.gravity(q)

@@ -156,6 +156,17 @@ class PZT:
         d = self.w_z * math.sqrt(1.0 - self.zeta_z**2)
         return np.array([complex(self.zeta_z * self.w_z, d), complex(self.zeta_z * self.w_z, -d)])
 
+    def linear(self):
+        """The linear part ``G`` of eq. 1 as a continuous ``control.StateSpace`` (the hysteresis is not linear and
+        is left out): input ``u_c`` (V), output the displacement ``y`` (um).
+
+        Needs python-control (ImportError naming the extra ``flexctl[control]`` otherwise).
+        """
+        from ..interop import state_space
+
+        return state_space(self._a, self._b, self._c, states=["xi_1", "eta_1", "xi_2", "eta_2"], inputs=["u_c"],
+                           outputs=["y"], what="PZT.linear()")
+
     def discretize(self, dt: float = DT) -> tuple[np.ndarray, np.ndarray]:
         """Exact ZOH ``(Ad, Bd)`` of the linear part (ValueError naming ``dt`` when they are not finite)."""
         return zoh(self._a, self._b, dt)

@@ -231,6 +231,44 @@ class RThetaZRobot:
             out[k + 1] = x
         return out
 
+    def linear(self, x=None, u=None):
+        """Eq. 37-39 linearised at the state ``x`` (default rest at the origin) and input ``u``, as a continuous
+        ``control.StateSpace`` of the deviations; outputs the joint positions ``(theta, R, Z)``.
+
+        ``u`` defaults to :meth:`inverse_dynamics` at ``x`` with zero acceleration (at rest: gravity on Z), the
+        input that keeps the velocities constant. The Jacobian is the derivative of :meth:`derivative`, the
+        smoothed Coulomb friction included: at a zero velocity its slope ``F / v_c`` dominates the viscous ``b``
+        (the sticking friction seen as a stiff damper). Needs python-control (ImportError naming the extra
+        ``flexctl[control]`` otherwise).
+        """
+        from ..interop import state_space
+
+        x = np.zeros(6) if x is None else v.vector(x, "x", 6)
+        if not np.all(np.isfinite(x)):
+            raise ValueError("x: must be finite")
+        u = self.inverse_dynamics(x[:3], x[3:], np.zeros(3)) if u is None else v.vector(u, "u", 3)
+        if not np.all(np.isfinite(u)):
+            raise ValueError("u: must be finite")
+        r, thd, rd, zd = (float(x[i]) for i in (1, 3, 4, 5))
+        mr, ivc = self._mr, self._inv_vc
+        sech2 = [1.0 - math.tanh(w * ivc) ** 2 for w in (thd, rd, zd)]
+        den = self._i0 + mr * r * r
+        num = float(u[0]) - 2.0 * mr * r * rd * thd - self.b_theta * thd - self.F_theta * math.tanh(thd * ivc)
+        a = np.zeros((6, 6))
+        a[0:3, 3:6] = np.eye(3)
+        a[3, 1] = -2.0 * mr * rd * thd / den - num * 2.0 * mr * r / den**2
+        a[3, 3] = (-2.0 * mr * r * rd - self.b_theta - self.F_theta * ivc * sech2[0]) / den
+        a[3, 4] = -2.0 * mr * r * thd / den
+        a[4, 1] = thd * thd
+        a[4, 3] = 2.0 * r * thd
+        a[4, 4] = -(self.b_R + self.F_R * ivc * sech2[1]) / mr
+        a[5, 5] = -(self.b_Z + self.F_Z * ivc * sech2[2]) / self.M4
+        b = np.zeros((6, 3))
+        b[3, 0], b[4, 1], b[5, 2] = 1.0 / den, 1.0 / mr, 1.0 / self.M4
+        c = np.hstack([np.eye(3), np.zeros((3, 3))])
+        return state_space(a, b, c, states=["theta", "R", "Z", "theta_dot", "R_dot", "Z_dot"],
+                           inputs=["tau", "f_R", "f_Z"], outputs=["theta", "R", "Z"], what="RThetaZRobot.linear()")
+
     def energy(self, x) -> np.ndarray:
         """Kinetic plus potential energy ``T + M4 g Z``, J, shape (...)."""
         x = np.asarray(x, dtype=float)

@@ -79,6 +79,17 @@ class TwoMass:
         """Continuous input matrix (force on body 1)."""
         return np.array([[0.0], [0.0], [1.0 / self.m1], [0.0]])
 
+    def linear(self):
+        """The plant as a continuous ``control.StateSpace``: input the force ``u``, output ``x2``.
+
+        ``G(s) = k / (m1 m2 s^2 (s^2 + wn^2))``: a rigid-body double pole and the undamped pair at :attr:`wn`.
+        Needs python-control (ImportError naming the extra ``flexctl[control]`` otherwise).
+        """
+        from ..interop import state_space
+
+        return state_space(self.a, self.b, [[0.0, 1.0, 0.0, 0.0]], states=["x1", "x2", "v1", "v2"], inputs=["u"],
+                           outputs=["x2"], what="TwoMass.linear()")
+
     def discretize(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Exact ZOH (Ad, Bd) at sample period dt (ValueError naming ``dt`` when they are not finite)."""
         return zoh(self.a, self.b, dt)
