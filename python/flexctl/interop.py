@@ -75,7 +75,9 @@ def _s_plane_poles(sys, name: str = "sys") -> tuple[np.ndarray, np.ndarray]:
     if _is_control(sys):
         p = np.asarray(sys.poles(), dtype=complex)
     elif _is_scipy(sys):
-        p = np.asarray(sys.poles, dtype=complex)
+        # a scipy StateSpace's .poles goes through a transfer function (ill-conditioned); its A's eigenvalues do not
+        p = np.linalg.eigvals(np.asarray(sys.A, dtype=np.float64)) if hasattr(sys, "A") else sys.poles
+        p = np.asarray(p, dtype=complex)
     else:
         raise TypeError(f"{name}: expected a control.TransferFunction/StateSpace, a scipy.signal lti/dlti or a "
                         f"flexctl plant, got {type(sys).__name__}")
