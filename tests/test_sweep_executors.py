@@ -10,6 +10,7 @@ import sys
 import numpy as np
 import pytest
 import scipy.stats as stats
+import tqdm  # noqa: F401  (in the test extra: the bar below is tqdm's)
 
 from flexctl import _core, shaping, sim, sweep
 from flexctl.plants import TwoMass
@@ -44,7 +45,8 @@ def serial():
 
 @pytest.fixture(scope="module")
 def dask_client():
-    distributed = pytest.importorskip("dask.distributed")  # in the test extra; CI installs it
+    import dask.distributed as distributed  # the extra flexctl[distributed] (in the test extra); imported here: slow
+
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cl, \
             distributed.Client(cl) as client:
         yield client
@@ -137,9 +139,7 @@ def test_first_error_is_raised_and_options_are_checked():
 
 @pytest.mark.parametrize("have_tqdm", [True, False])
 def test_progress_goes_to_stderr_with_or_without_tqdm(capsys, monkeypatch, have_tqdm):
-    if have_tqdm:
-        pytest.importorskip("tqdm")
-    else:
+    if not have_tqdm:
         monkeypatch.setitem(sys.modules, "tqdm", None)
         monkeypatch.setitem(sys.modules, "tqdm.auto", None)
     bar = sweep.progress_bar(4, "x", True)

@@ -22,6 +22,8 @@ Designs
   Solutions exist for light to moderate damping (all three for zeta <= 0.2 at 0.02 <= vtol <= 0.1, tested);
   beyond that the curves lose their outer zeros and a ValueError naming zeta (or vtol) is raised.
 * ``custom`` and ``convolve`` (several modes: the product of the shapers' transforms).
+* ``for_system``: one design per lightly damped pole pair of a python-control or scipy system, convolved
+  (:func:`flexctl.interop.for_system`, extra ``flexctl[control]``).
 
 Robustness
 ----------
