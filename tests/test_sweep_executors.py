@@ -43,8 +43,9 @@ def serial():
     return sweep.grid(residual, GRID, progress=False)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def dask_client():
+    """A local in-process cluster, 1 worker with 2 threads (torn down before later tests fork process pools)."""
     import dask.distributed as distributed  # the extra flexctl[distributed] (in the test extra); imported here: slow
 
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cl, \
