@@ -152,6 +152,27 @@ def test_progress_goes_to_stderr_with_or_without_tqdm(capsys, monkeypatch, have_
     assert out == "" and "my sweep" in err and "5/5" in err
 
 
+def test_shaper_batch_run_releases_the_gil():
+    """The bench's workload: while ImpulseShaper.run works without the GIL this thread runs, and finds the object
+    busy (the shared batch guard); the result is the serial one."""
+    import threading
+
+    x = np.ones(4_000_000)
+    want = _core.ImpulseShaper(shaping.zvd(3.0), 1e-3).run(x)
+    core = _core.ImpulseShaper(shaping.zvd(3.0), 1e-3)
+    got, refused = {}, []
+    worker = threading.Thread(target=lambda: got.setdefault("y", core.run(x)))
+    worker.start()
+    while worker.is_alive() and not refused:
+        try:
+            core.fault_count  # noqa: B018
+        except RuntimeError as exc:
+            refused.append(str(exc))
+    worker.join()
+    assert refused and "in use by a run() in another thread" in refused[0]
+    assert got["y"].tobytes() == want.tobytes()
+
+
 def test_bench_threads_runs(root):
     """bench/threads.py --quick prints its table (the speed-up itself is measured, never asserted)."""
     proc = subprocess.run([sys.executable, str(root / "bench" / "threads.py"), "--quick", "--json"],
