@@ -116,12 +116,14 @@ def main(argv=None) -> int:
             base = base or r["seconds"]
             r.update(workload=name, samples=n // 20 if args.quick else n, tasks=tasks, speedup=base / r["seconds"])
             runs.append(r)
-    machine = {"cpu_count": os.cpu_count(), "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
+    load = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
+    machine = {"cpu_count": os.cpu_count(), "load_average": load}
     if args.json:
         print(json.dumps({"machine": machine, "runs": runs}))
         return 0
     print(f"CPUs: {machine['cpu_count']}, load average: {machine['load_average']}")
-    print(f"{'workload':<16s} {'threads':>7s} {'tasks':>5s} {'seconds':>9s} {'speed-up':>8s} {'cpu/wall':>8s}  identical")
+    print(f"{'workload':<16s} {'threads':>7s} {'tasks':>5s} {'seconds':>9s} {'speed-up':>8s} {'cpu/wall':>8s}  "
+          "identical")
     for r in runs:
         print(f"{r['workload']:<16s} {r['threads']:>7d} {r['tasks']:>5d} {r['seconds']:>9.3f} {r['speedup']:>8.2f} "
               f"{r['cpu_per_wall']:>8.2f}  {r['identical']}")

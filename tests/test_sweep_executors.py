@@ -20,8 +20,8 @@ N = 1200
 
 
 def residual(k: float, wn_design: float = 1.0, kind: str = "zvd") -> dict:
-    """Peak and tail deflection of a two-mass plant of stiffness ``k`` under a step shaped in C++ for ``wn_design`` times the nominal (k = 1) mode
-    (module level: process pools and dask pickle it by reference)."""
+    """Peak and tail deflection of a two-mass plant of stiffness ``k`` under a step shaped in C++ for ``wn_design``
+    times the nominal (k = 1) mode (module level: process pools and dask pickle it by reference)."""
     plant = TwoMass(1.0, 1.0, k)
     core = _core.ImpulseShaper(getattr(shaping, kind)(wn_design * np.sqrt(2.0)), DT)  # nominal: k = 1
     u = core.run(np.r_[np.zeros(10), np.ones(N - 10)]) * 0.01

@@ -120,7 +120,8 @@ def _pool(n_jobs, executor):
     if executor is None or isinstance(executor, str):
         kind = executor or "threads"
         if kind not in ("threads", "processes"):
-            raise ValueError(f"executor: expected 'threads', 'processes' or a concurrent.futures.Executor, got {kind!r}")
+            raise ValueError(f"executor: expected 'threads', 'processes' or a concurrent.futures.Executor, "
+                             f"got {kind!r}")
         if n_jobs is None or (n_jobs == 1 and executor is None):
             return None, False
         cls = cf.ThreadPoolExecutor if kind == "threads" else cf.ProcessPoolExecutor
@@ -128,7 +129,8 @@ def _pool(n_jobs, executor):
     if n_jobs is not None:
         raise ValueError("n_jobs: give n_jobs or an executor object, not both (the executor has its own workers)")
     if not callable(getattr(executor, "submit", None)):
-        raise TypeError(f"executor: expected a concurrent.futures.Executor (with submit()), got {type(executor).__name__}")
+        raise TypeError(f"executor: expected a concurrent.futures.Executor (with submit()), "
+                        f"got {type(executor).__name__}")
     return executor, False
 
 
