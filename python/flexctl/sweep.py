@@ -94,7 +94,7 @@ def progress_bar(total: int, label: str, enabled: bool | None = None):
     :class:`Progress` otherwise. ``enabled=None``: only for 10 steps or more with stderr a terminal."""
     on = (int(total) >= 10 and sys.stderr.isatty()) if enabled is None else bool(enabled)
     try:
-        from tqdm.auto import tqdm
+        from tqdm import tqdm
     except ImportError:
         return Progress(total, label, on)
     return _Tqdm(tqdm, total, label, on)
