@@ -12,7 +12,8 @@ is checked to be bitwise the serial one. Workloads:
 * ``python_loop``: the control, a pure-Python loop that holds the GIL (threads cannot speed it up).
 
 On a loaded machine the speed-up is bounded by the idle cores, not by the GIL: compare with ``os.cpu_count()``
-and the load average that are printed with the table. ``cpu/wall`` (the process's CPU seconds per wall second)
+and the load average that are printed with the table (with Linux's autogroup scheduling, the threads of one
+session share that session's CPU share, so other busy sessions cap the speed-up whatever the thread count). ``cpu/wall`` (the process's CPU seconds per wall second)
 shows the concurrency even then: a thread holding the GIL keeps it at or below 1.
 """
 
