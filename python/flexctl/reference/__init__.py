@@ -5,10 +5,13 @@ structure with the C++ (for example, the reference shaper interpolates an unboun
 instead of running a precomputed FIR on a ring buffer), so that agreement means something.
 """
 
+from .command_table import CommandTable
 from .impulse_shaper import ImpulseShaper
 from .mirror_descent_ism import MirrorDescentIsm
 from .preisach import Cnia, Preisach, RelayGrid
 from .repetitive_learning_smc import RepetitiveLearningSmc
 from .smcpe import Smcpe
+from .state_feedback import StateFeedback
 
-__all__ = ["Cnia", "ImpulseShaper", "MirrorDescentIsm", "Preisach", "RelayGrid", "RepetitiveLearningSmc", "Smcpe"]
+__all__ = ["Cnia", "CommandTable", "ImpulseShaper", "MirrorDescentIsm", "Preisach", "RelayGrid", "RepetitiveLearningSmc",
+           "Smcpe", "StateFeedback"]
