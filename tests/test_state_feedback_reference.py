@@ -1,0 +1,439 @@
+"""flexctl.reference.StateFeedback: hand-computed steps, the closed forms of pole placement and of the prediction
+observer (Franklin, Powell & Workman 1998, sec. 8.1-8.2), validation naming the field, and the fault rule.
+
+The hand-computed numbers below were worked out on paper from the equations, not by running either implementation.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import pytest
+from scipy.signal import place_poles
+
+from flexctl import _testing as testing
+from flexctl._contract import COUNT_MAX, ConfigError
+from flexctl.reference import CommandTable, StateFeedback
+from flexctl.reference.state_feedback import BOUND
+
+NAN, INF = math.nan, math.inf
+
+# Double integrator at dt = 0.1 (exact ZOH): A = [[1, 0.1], [0, 1]], B = [0.005, 0.1], y = position.
+A2 = np.array([[1.0, 0.1], [0.0, 1.0]])
+B2 = np.array([0.005, 0.1])
+C2 = np.array([1.0, 0.0])
+
+
+def double_integrator(**kw) -> StateFeedback:
+    args = dict(A=A2, B=B2, C=C2, K=[10.0, 5.0], L=[0.5, 2.0], u_min=-1.0, u_max=1.0)
+    args.update(kw)
+    return StateFeedback(**args)
+
+
+def random_plant(gen, nx, nu, ny):
+    """A random discrete plant with eigenvalues inside the unit circle-ish (any will do for the identities)."""
+    a = gen.normal(size=(nx, nx))
+    a *= 0.9 / max(abs(np.linalg.eigvals(a)))
+    return a, gen.normal(size=(nx, nu)), gen.normal(size=(ny, nx))
+
+
+# -- the law, step by step -------------------------------------------------------------------------------------------
+def test_hand_computed_first_two_steps():
+    c = double_integrator()
+    assert (c.nx, c.nu, c.ny) == (2, 1, 1)
+    # step 1: x_hat = 0, x_ref = 0, u_ff = 0 -> u = 0; innovation 0.3 - 0 = 0.3; x_next = L 0.3 = (0.15, 0.6)
+    u = c.step(0.3, [0.0, 0.0], 0.0)
+    assert u.shape == (1,) and u[0] == 0.0
+    np.testing.assert_allclose(c.x_hat, [0.15, 0.6], rtol=1e-15)
+    assert c.k == 1 and not c.fault
+    # step 2: d = (0.15 - 0.1, 0.6 - 0) = (0.05, 0.6); K d = 0.5 + 3 = 3.5; u = 0.2 - 3.5 = -3.3 -> clamped to -1
+    # A x_hat = (0.15 + 0.06, 0.6) = (0.21, 0.6); B u = (-0.005, -0.1); innovation 0.4 - 0.15 = 0.25,
+    # L 0.25 = (0.125, 0.5); x_next = (0.21 - 0.005 + 0.125, 0.6 - 0.1 + 0.5) = (0.33, 1.0)
+    u = c.step(0.4, [0.1, 0.0], 0.2)
+    assert u[0] == -1.0
+    np.testing.assert_allclose(c.x_hat, [0.33, 1.0], rtol=1e-14)
+    np.testing.assert_array_equal(c.u, [-1.0])
+    assert c.k == 2
+
+
+def test_unclamped_step_and_the_feedforward_sign():
+    c = double_integrator(u_min=-INF, u_max=INF)
+    c.reset([1.0, -2.0])
+    # d = (1 - 0.5, -2 - 1) = (0.5, -3); K d = 5 - 15 = -10; u = 0.25 + 10 = 10.25
+    u = c.step(1.0, [0.5, 1.0], 0.25)
+    assert u[0] == pytest.approx(10.25, rel=1e-15)
+    # A x = (0.8, -2); B u = (0.05125, 1.025); innovation 1 - 1 = 0; x_next = (0.85125, -0.975)
+    np.testing.assert_allclose(c.x_hat, [0.85125, -0.975], rtol=1e-14)
+
+
+def test_sums_in_index_order_left_to_right():
+    # (K d) with d = (1, 1, 1), K = (1, 1e16, -1e16): ((0 + 1) + 1e16) - 1e16 = 0 in doubles (1e16 + 1 rounds to
+    # 1e16, the spacing there is 2), although the exact value is 1: the order of the sum is the SPEC's.
+    a = np.eye(3) * 0.5
+    c = StateFeedback(a, [1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1e16, -1e16], [0.0, 0.0, 0.0])
+    c.reset([1.0, 1.0, 1.0])
+    assert c.step(0.0, [0.0, 0.0, 0.0], 0.0)[0] == 0.0
+    # x_next = A x + B u + L r = (0.5 + 0 + 0, 0.5, 0.5)
+    np.testing.assert_array_equal(c.x_hat, [0.5, 0.5, 0.5])
+
+
+def test_the_observer_is_fed_the_clamped_input():
+    # L = 0: the observer is the model alone, x_next = A x_hat + B clamp(u)
+    c = double_integrator(L=[0.0, 0.0], u_min=-0.5, u_max=0.25)
+    u = c.step(0.0, [-1.0, 0.0], 0.0)  # u = -K (0 - (-1, 0)) = -10 -> -0.5
+    assert u[0] == -0.5
+    np.testing.assert_allclose(c.x_hat, [-0.0025, -0.05], rtol=1e-15)
+
+
+def test_measured_state_form():
+    c = double_integrator(u_min=-INF, u_max=INF)
+    # d = (0.2, -0.1); K d = 2 - 0.5 = 1.5; u = 1 - 1.5 = -0.5; x_hat = x
+    u = c.step_state([0.2, -0.1], [0.0, 0.0], 1.0)
+    assert u[0] == pytest.approx(-0.5, rel=1e-15)
+    np.testing.assert_array_equal(c.x_hat, [0.2, -0.1])
+    assert c.k == 1
+
+
+def test_one_dimensional_matrices_are_columns_and_rows():
+    c = double_integrator()
+    cfg = c.config
+    assert cfg["B"].shape == (2, 1) and cfg["C"].shape == (1, 2)
+    assert cfg["K"].shape == (1, 2) and cfg["L"].shape == (2, 1)
+    np.testing.assert_array_equal(cfg["L"][:, 0], [0.5, 2.0])
+    d = StateFeedback(**cfg)  # the 2-D forms give the same controller
+    for y in (0.3, -0.2, 0.7):
+        np.testing.assert_array_equal(c.step(y, [0.1, 0.0], 0.05), d.step(y, [0.1, 0.0], 0.05))
+
+
+def test_scalar_plant():
+    # NX = NU = NY = 1: x_next = 0.9 x + 2 u + 0.3 (y - x); u = u_ff - 0.4 (x - r)
+    c = StateFeedback(0.9, 2.0, 1.0, 0.4, 0.3)
+    c.reset(1.0)
+    u = c.step(2.0, 0.5, 0.1)  # u = 0.1 - 0.2 = -0.1; x_next = 0.9 - 0.2 + 0.3 = 1.0
+    assert u[0] == pytest.approx(-0.1, rel=1e-15)
+    assert c.x_hat[0] == pytest.approx(1.0, rel=1e-15)
+
+
+def test_two_inputs_two_outputs_against_the_matrix_form():
+    gen = testing.rng(1101)
+    a, b, cm = random_plant(gen, 4, 2, 2)
+    k, l_ = gen.normal(size=(2, 4)), gen.normal(size=(4, 2)) * 0.1
+    c = StateFeedback(a, b, cm, k, l_, u_min=-0.7, u_max=0.9)
+    x = np.zeros(4)
+    for _ in range(50):
+        y, r, f = gen.normal(size=2), gen.normal(size=4), gen.normal(size=2)
+        u_expected = np.clip(f - k @ (x - r), -0.7, 0.9)
+        x = a @ x + b @ u_expected + l_ @ (y - cm @ x)
+        np.testing.assert_allclose(c.step(y, r, f), u_expected, rtol=1e-13, atol=1e-14)
+        np.testing.assert_allclose(c.x_hat, x, rtol=1e-12, atol=1e-13)
+
+
+def test_run_is_repeated_step():
+    gen = testing.rng(1102)
+    a, b, cm = random_plant(gen, 3, 1, 1)
+    kw = dict(A=a, B=b, C=cm, K=gen.normal(size=(1, 3)), L=0.1 * gen.normal(size=(3, 1)), u_min=-1.0, u_max=1.0)
+    Y, XR, UFF = gen.normal(size=(200, 1)), gen.normal(size=(200, 3)), gen.normal(size=(200, 1))
+    Y[17, 0] = NAN
+    batch = StateFeedback(**kw).run(Y, XR, UFF)
+    one = StateFeedback(**kw)
+    steps = np.array([one.step(Y[i], XR[i], UFF[i]) for i in range(200)])
+    assert batch.shape == (200, 1)
+    np.testing.assert_array_equal(batch, steps)
+    np.testing.assert_array_equal(StateFeedback(**kw).run(Y[:, 0], XR, UFF[:, 0]), batch)  # 1-D when NY = NU = 1
+    with pytest.raises(ValueError, match=r"^XR:"):
+        StateFeedback(**kw).run(Y, XR[:, :2], UFF)
+    with pytest.raises(ValueError, match=r"^UFF:"):
+        StateFeedback(**kw).run(Y, XR, UFF[:100])
+
+
+# -- closed forms ----------------------------------------------------------------------------------------------------
+def deadbeat_observer_gain(a, c):
+    """Ackermann's formula for a single output: L = a^n O^-1 e_n puts every eigenvalue of a - L c at 0."""
+    n = a.shape[0]
+    obs = np.vstack([c @ np.linalg.matrix_power(a, i) for i in range(n)])
+    e_n = np.zeros((n, 1))
+    e_n[-1, 0] = 1.0
+    return np.linalg.matrix_power(a, n) @ np.linalg.solve(obs, e_n)
+
+
+@pytest.mark.parametrize("nx", [2, 3, 4])
+def test_deadbeat_observer_converges_in_nx_steps(nx):
+    gen = testing.rng(1110 + nx)
+    a, b, c = random_plant(gen, nx, 1, 1)
+    l_ = deadbeat_observer_gain(a, c)
+    np.testing.assert_allclose(np.linalg.matrix_power(a - l_ @ c, nx), 0.0, atol=1e-9)
+    fb = StateFeedback(a, b, c, gen.normal(size=(1, nx)), l_, u_min=-2.0, u_max=2.0)
+    x = gen.normal(size=nx)  # the plant's state, unknown to the observer (x_hat = 0)
+    errs = []
+    for _ in range(nx + 3):
+        errs.append(np.max(np.abs(x - fb.x_hat)))
+        u = fb.step(c @ x, gen.normal(size=nx), gen.normal(size=1))
+        x = a @ x + b @ u  # the plant gets the same (clamped) input
+    assert errs[0] > 0.1 and errs[nx - 1] > 1e-6  # not converged before NX steps
+    assert max(errs[nx:]) <= 1e-9 * max(1.0, np.max(np.abs(x)))
+
+
+def test_observer_error_obeys_a_minus_lc_whatever_the_input():
+    gen = testing.rng(1120)
+    a, b, c = random_plant(gen, 4, 2, 2)
+    l_ = place_poles(a.T, c.T, [0.5, 0.4, 0.3, 0.2]).gain_matrix.T
+    fb = StateFeedback(a, b, c, gen.normal(size=(2, 4)), l_, u_min=-0.3, u_max=0.3)  # saturating often
+    x = gen.normal(size=4)
+    e0 = x - fb.x_hat
+    for k in range(1, 30):
+        u = fb.step(c @ x, gen.normal(size=4), gen.normal(size=2))
+        x = a @ x + b @ u
+        expected = np.linalg.matrix_power(a - l_ @ c, k) @ e0
+        np.testing.assert_allclose(x - fb.x_hat, expected, atol=1e-12)
+
+
+def test_place_poles_gain_gives_the_closed_loop_poles():
+    gen = testing.rng(1130)
+    a, b, c = random_plant(gen, 4, 1, 1)
+    poles = np.array([0.6, 0.5, 0.3 + 0.2j, 0.3 - 0.2j])
+    k = place_poles(a, b, poles).gain_matrix
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(a - b @ k)), np.sort_complex(poles), atol=1e-10)
+    fb = StateFeedback(a, b, c, k, np.zeros((4, 1)))
+    x0 = gen.normal(size=4)
+    x = x0.copy()
+    traj = [x]
+    for _ in range(40):
+        u = fb.step_state(x, np.zeros(4), 0.0)
+        x = a @ x + b @ u
+        traj.append(x)
+    for i, xi in enumerate(traj):
+        np.testing.assert_allclose(xi, np.linalg.matrix_power(a - b @ k, i) @ x0, atol=1e-12)
+    # the slowest pole sets the decay: |x(40)| ~ 0.6^40 |x0| up to the modal constant
+    assert np.max(np.abs(traj[40])) <= 1e3 * 0.6**40 * np.max(np.abs(x0))
+
+
+def test_separation_observer_form_has_the_poles_of_a_minus_bk_and_a_minus_lc():
+    gen = testing.rng(1140)
+    a, b, c = random_plant(gen, 3, 1, 1)
+    k = place_poles(a, b, [0.5, 0.4, 0.3]).gain_matrix
+    l_ = place_poles(a.T, c.T, [0.2, 0.1, 0.05]).gain_matrix.T
+    fb = StateFeedback(a, b, c, k, l_)
+    # (x, x_hat)(k+1) = M (x, x_hat)(k) with u = -K x_hat, y = C x
+    m = np.block([[a, -b @ k], [l_ @ c, a - b @ k - l_ @ c]])
+    np.testing.assert_allclose(np.sort(np.linalg.eigvals(m).real), [0.05, 0.1, 0.2, 0.3, 0.4, 0.5], atol=1e-9)
+    z0 = np.concatenate([gen.normal(size=3), np.zeros(3)])
+    x = z0[:3].copy()
+    for i in range(1, 25):
+        u = fb.step(c @ x, np.zeros(3), 0.0)
+        x = a @ x + b @ u
+        np.testing.assert_allclose(np.concatenate([x, fb.x_hat]), np.linalg.matrix_power(m, i) @ z0, atol=1e-12)
+
+
+def test_fig8_loop_with_a_command_table_tracks_the_nominal_state():
+    """Xu & Meckl Fig. 8 in miniature: u_ff and x_ref from a table, the plant the design model with a wrong start;
+    the tracking error x - x_ref decays as (A - B K)^k e(0) (measured states, limits not reached)."""
+    gen = testing.rng(1150)
+    a, b, c = random_plant(gen, 4, 1, 1)
+    k = place_poles(a, b, [0.7, 0.6, 0.5, 0.4]).gain_matrix
+    n = 60
+    u_ff = np.sin(0.2 * np.arange(n))
+    x_ref = np.zeros((n, 4))
+    for i in range(n - 1):
+        x_ref[i + 1] = a @ x_ref[i] + b[:, 0] * u_ff[i]
+    table = CommandTable(np.column_stack([u_ff, x_ref]), dt=1e-3)
+    fb = StateFeedback(a, b, c, k, np.zeros((4, 1)), u_min=-50.0, u_max=50.0)
+    e0 = gen.normal(size=4) * 0.1
+    x = x_ref[0] + e0
+    for i in range(n):
+        row = table.step()
+        np.testing.assert_allclose(x - row[1:], np.linalg.matrix_power(a - b @ k, i) @ e0, atol=1e-12)
+        u = fb.step_state(x, row[1:], row[:1])
+        x = a @ x + b @ u
+    assert table.done
+
+
+# -- validation ------------------------------------------------------------------------------------------------------
+GOOD = dict(A=A2, B=B2, C=C2, K=[10.0, 5.0], L=[0.5, 2.0], u_min=-1.0, u_max=1.0)
+
+
+@pytest.mark.parametrize("field,over", [
+    ("A", dict(A=np.ones((2, 3)))),
+    ("A", dict(A=np.ones((2, 2, 2)))),
+    ("A", dict(A=np.zeros((0, 0)))),
+    ("B", dict(B=np.ones(3))),
+    ("B", dict(B=np.ones((3, 1)))),
+    ("B", dict(B=np.ones((2, 0)))),
+    ("C", dict(C=np.ones(3))),
+    ("C", dict(C=np.ones((1, 3)))),
+    ("K", dict(K=np.ones(3))),
+    ("K", dict(K=np.ones((2, 2)))),  # NU = 1
+    ("L", dict(L=np.ones(3))),
+    ("L", dict(L=np.ones((2, 2)))),  # NY = 1
+    ("B", dict(A=np.eye(3))),  # the later matrix is named: A fixes NX = 3, B has 2 rows
+    ("u_min", dict(u_min=[0.0, 1.0])),
+])
+def test_shape_errors_name_the_later_matrix(field, over):
+    with pytest.raises(ValueError, match=rf"^{field}:"):
+        StateFeedback(**dict(GOOD, **over))
+
+
+@pytest.mark.parametrize("name", ["A", "B", "C", "K", "L"])
+@pytest.mark.parametrize("bad", [NAN, INF, -INF, np.nextafter(BOUND, INF), -1e300])
+def test_entries_out_of_range_name_the_matrix(name, bad):
+    m = np.array(StateFeedback(**GOOD).config[name])
+    m.flat[-1] = bad
+    with pytest.raises(ConfigError, match=rf"^{name}:") as exc:
+        StateFeedback(**dict(GOOD, **{name: m}))
+    assert (exc.value.field, exc.value.status) == (name, "OutOfRange")
+
+
+def test_bound_itself_is_accepted_and_is_sqrt_max_over_64():
+    assert BOUND == math.sqrt(sys.float_info.max) / 64.0
+    StateFeedback(**dict(GOOD, K=[BOUND, -BOUND]))
+
+
+def test_entries_are_checked_in_field_order():
+    with pytest.raises(ConfigError, match=r"^B:"):
+        StateFeedback(**dict(GOOD, B=[NAN, 0.0], C=[INF, 0.0], u_min=2.0))
+
+
+@pytest.mark.parametrize("lo,hi", [(1.0, 1.0), (2.0, -2.0), (NAN, 1.0), (-1.0, NAN), (INF, INF), (-INF, -INF)])
+def test_limits_not_ordered_are_reported_for_u_max(lo, hi):
+    with pytest.raises(ConfigError, match=r"^u_max:") as exc:
+        StateFeedback(**dict(GOOD, u_min=lo, u_max=hi))
+    assert exc.value.status == "NotOrdered"
+
+
+@pytest.mark.parametrize("name", ["A", "B", "C", "K", "L", "u_min", "u_max"])
+@pytest.mark.parametrize("odd", [None, True, "1", b"\x01", 1 + 0j])
+def test_type_errors_name_the_field(name, odd):
+    with pytest.raises(TypeError, match=rf"^{name}:"):
+        StateFeedback(**dict(GOOD, **{name: odd}))
+
+
+def test_infinite_limits_and_the_rest_value():
+    c = StateFeedback(**dict(GOOD, u_min=2.0, u_max=INF))
+    np.testing.assert_array_equal(c.u, [2.0])  # clamp(0, 2, inf)
+    assert c.step(NAN, [0.0, 0.0], 0.0)[0] == 2.0  # the held rest value before the first good step
+    assert c.fault and c.fault_count == 1
+
+
+# -- faults ----------------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("which", [0, 1, 2])
+@pytest.mark.parametrize("bad", [NAN, INF, -INF, np.nextafter(BOUND, INF), -1e200])
+def test_a_bad_input_holds_and_leaves_the_state(which, bad):
+    c = double_integrator()
+    c.step(0.3, [0.0, 0.0], 0.0)
+    c.step(0.4, [0.1, 0.0], 0.2)
+    x_before, u_before = c.x_hat, c.u
+    args = [np.array([0.5]), np.array([0.1, 0.2]), np.array([0.3])]
+    args[which][-1] = bad
+    out = c.step(*args)
+    np.testing.assert_array_equal(out, u_before)
+    np.testing.assert_array_equal(c.x_hat, x_before)
+    assert c.fault and c.fault_count == 1 and c.k == 2
+    # the next good input resumes as if the bad step never happened
+    twin = double_integrator()
+    twin.step(0.3, [0.0, 0.0], 0.0)
+    twin.step(0.4, [0.1, 0.0], 0.2)
+    np.testing.assert_array_equal(c.step(0.5, [0.1, 0.2], 0.3), twin.step(0.5, [0.1, 0.2], 0.3))
+    assert not c.fault and c.fault_count == 1 and c.k == 3
+    np.testing.assert_array_equal(c.x_hat, twin.x_hat)
+
+
+def test_inputs_at_the_bound_are_accepted():
+    c = double_integrator(L=[0.0, 0.0], K=[0.0, 0.0])
+    out = c.step(BOUND, [BOUND, -BOUND], BOUND)  # u = clamp(BOUND) = 1, x_next = B
+    assert out[0] == 1.0 and not c.fault
+    np.testing.assert_allclose(c.x_hat, B2, rtol=1e-15)
+
+
+def test_a_state_leaving_the_bound_is_a_fault():
+    # L = 1e100, innovation 1e60: x_next = 1e160 > BOUND (~2.1e152) although every input is moderate
+    c = double_integrator(L=[1e100, 0.0])
+    c.step(0.1, [0.0, 0.0], 0.0)
+    x_before, u_before = c.x_hat, c.u
+    assert c.step(1e60, [0.0, 0.0], 0.0)[0] == u_before[0]
+    assert c.fault and c.fault_count == 1 and c.k == 1
+    np.testing.assert_array_equal(c.x_hat, x_before)
+    # overflow to inf in x_next (B u with unbounded limits): a fault as well, and the output stays finite
+    d = StateFeedback(A2, [BOUND, 0.0], C2, [BOUND, 0.0], [0.0, 0.0])
+    d.reset([-BOUND, 0.0])
+    out = d.step(0.0, [BOUND, 0.0], 0.0)  # u = 2 BOUND^2 (finite); B u = 2 BOUND^3 = inf
+    assert d.fault and np.all(np.isfinite(out)) and out[0] == 0.0
+
+
+def test_step_state_faults_on_inputs_only():
+    c = double_integrator(K=[BOUND, BOUND], u_min=-INF, u_max=INF)
+    out = c.step_state([BOUND, BOUND], [-BOUND, -BOUND], 0.0)  # u = -4 BOUND^2, finite: committed
+    assert not c.fault and out[0] == -4.0 * BOUND * BOUND and c.k == 1
+    c.step_state([NAN, 0.0], [0.0, 0.0], 0.0)
+    assert c.fault and c.fault_count == 1 and c.k == 1
+    np.testing.assert_array_equal(c.u, out)
+    np.testing.assert_array_equal(c.x_hat, [BOUND, BOUND])
+
+
+def test_fault_count_saturates():
+    c = double_integrator()
+    c._fault_count = COUNT_MAX - 1  # a state reached after 2^32 - 2 faults
+    c.step(NAN, [0.0, 0.0], 0.0)
+    c.step(NAN, [0.0, 0.0], 0.0)
+    assert c.fault_count == COUNT_MAX
+
+
+def test_outputs_stay_finite_and_inside_the_limits_under_poisoned_inputs():
+    gen = testing.rng(1160)
+    a, b, cm = random_plant(gen, 4, 1, 1)
+    k = place_poles(a, b, [0.5, 0.4, 0.3, 0.2]).gain_matrix
+    l_ = place_poles(a.T, cm.T, [0.3, 0.2, 0.1, 0.0]).gain_matrix.T
+    c = StateFeedback(a, b, cm, k, l_, u_min=-1.5, u_max=0.5)
+    faults = 0
+    for i in range(2000):
+        y, r, f = gen.normal(size=1), gen.normal(size=4), gen.normal(size=1)
+        if gen.random() < 0.05:
+            [y, r, f][int(gen.integers(0, 3))][0] = float(gen.choice([NAN, INF, -INF, 1e300]))
+            faults += 1
+            out = c.step(y, r, f)
+            assert c.fault
+        else:
+            out = c.step(y, r, f)
+            assert not c.fault
+        assert np.all(np.isfinite(out)) and -1.5 <= out[0] <= 0.5
+        assert c.fault_count == faults
+
+
+# -- reset -----------------------------------------------------------------------------------------------------------
+def test_reset_restores_the_initial_state():
+    c = double_integrator()
+    first = [c.step(y, [0.0, 0.1], 0.0) for y in (0.1, NAN, 0.3)]
+    assert c.fault_count == 1
+    c.reset()
+    assert c.k == 0 and not c.fault and c.fault_count == 0
+    np.testing.assert_array_equal(c.x_hat, [0.0, 0.0])
+    np.testing.assert_array_equal(c.u, [0.0])
+    again = [c.step(y, [0.0, 0.1], 0.0) for y in (0.1, NAN, 0.3)]
+    np.testing.assert_array_equal(np.array(first), np.array(again))
+    c.reset([0.25, -0.5])
+    np.testing.assert_array_equal(c.x_hat, [0.25, -0.5])
+
+
+@pytest.mark.parametrize("x0,err", [([1.0], ValueError), ([1.0, 2.0, 3.0], ValueError), ([NAN, 0.0], ValueError),
+                                    ([0.0, -INF], ValueError), ([np.nextafter(BOUND, INF), 0.0], ValueError),
+                                    ("ab", TypeError), ([True, False], TypeError), ([1j, 0.0], TypeError)])
+def test_reset_rejects_a_bad_x0_naming_it(x0, err):
+    c = double_integrator()
+    c.step(0.3, [0.0, 0.0], 0.0)
+    before = c.x_hat
+    with pytest.raises(err, match=r"^x0:"):
+        c.reset(x0)
+    np.testing.assert_array_equal(c.x_hat, before)
+    assert c.k == 1
+
+
+def test_step_shapes_name_the_argument():
+    c = double_integrator()
+    with pytest.raises(ValueError, match=r"^y:"):
+        c.step([0.1, 0.2], [0.0, 0.0], 0.0)
+    with pytest.raises(ValueError, match=r"^x_ref:"):
+        c.step(0.1, [0.0], 0.0)
+    with pytest.raises(ValueError, match=r"^u_ff:"):
+        c.step(0.1, [0.0, 0.0], [0.0, 1.0])
+    with pytest.raises(ValueError, match=r"^x:"):
+        c.step_state([0.0], [0.0, 0.0], 0.0)
