@@ -13,5 +13,5 @@ from .repetitive_learning_smc import RepetitiveLearningSmc
 from .smcpe import Smcpe
 from .state_feedback import StateFeedback
 
-__all__ = ["Cnia", "CommandTable", "ImpulseShaper", "MirrorDescentIsm", "Preisach", "RelayGrid", "RepetitiveLearningSmc",
-           "Smcpe", "StateFeedback"]
+__all__ = ["Cnia", "ImpulseShaper", "MirrorDescentIsm", "Preisach", "RelayGrid", "RepetitiveLearningSmc", "Smcpe"]
+__all__ += ["CommandTable", "StateFeedback"]

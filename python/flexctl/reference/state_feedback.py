@@ -39,12 +39,12 @@ Bound and faults
 ``BOUND = sqrt(DBL_MAX) / 64`` (:data:`BOUND`) caps every matrix entry (configuration), every input component and
 every committed state component. ``BOUND^2 = DBL_MAX / 4096``: sums of up to a thousand products of two such
 numbers cannot overflow, so ``u`` is always finite when the inputs are within the bound (``x_next`` can still
-overflow, through ``B u`` with unbounded limits or ``L`` times a huge innovation: then the step faults). A step commits only when every
-input component is finite with ``|.| <= BOUND`` and every component of ``x_next`` is too; otherwise it is a
-**fault**: the held last output is returned (``clamp(0, u_min, u_max)`` before the first good step), ``x_hat``
-and ``k`` do not change, :attr:`~StateFeedback.fault` is set and :attr:`~StateFeedback.fault_count` incremented
-(saturating at 2^32 - 1). The next good step clears the flag. :meth:`StateFeedback.step_state` checks its inputs
-only (the new estimate *is* the input ``x``).
+overflow, through ``B u`` with unbounded limits or ``L`` times a huge innovation: then the step faults). A step
+commits only when every input component is finite with ``|.| <= BOUND`` and every component of ``x_next`` is too;
+otherwise it is a **fault**: the held last output is returned (``clamp(0, u_min, u_max)`` before the first good
+step), ``x_hat`` and ``k`` do not change, :attr:`~StateFeedback.fault` is set and :attr:`~StateFeedback.fault_count`
+incremented (saturating at 2^32 - 1). The next good step clears the flag. :meth:`StateFeedback.step_state` checks
+its inputs only (the new estimate *is* the input ``x``).
 """
 
 from __future__ import annotations
