@@ -1,0 +1,283 @@
+"""STM scan profiles on the PZT scanner, and the Fig. 8 closed loop (Xu & Meckl, the STM scanner paper).
+
+Scan cycle (sec. "Robust command shaping for velocity tracking")
+----------------------------------------------------------------
+From rest at ``y = 0``: an acceleration section of ``N1`` samples, then ``Ns = D / (v_d dt)`` scan samples on
+which the input is the ramp ``u(N1 + j) = u_T + w0 dt j`` (``w0 = v_d / G(0)``, eq. 11), then a return section of
+``N2`` samples back to rest at ``y = 0``; the input is 0 afterwards. Cycle time ``(N1 + Ns + N2) dt``.
+
+* Velocity tracking: at ``T = N1 dt`` the (augmented) state must equal its own steady state under the ramp
+  (:meth:`flexctl.robust_shaping.RobustModel.ramp_state`, the discrete form of eq. 16-17); then the nominal plant
+  tracks ``v_d`` exactly during the scan and ``y(T) = G(0) u_T - beta w0`` (eq. 18): choosing ``y(T)`` is
+  choosing ``u_T``. The velocity tolerance (0.1 um/s) is the acceptance test of the nominal profile (every scan
+  sample's finite-difference velocity within it), asserted in the tests.
+* Eq. 18 search, solved exactly: for each section length ``N`` the feasible set of ``u_T`` is an interval (the
+  projection of a polytope), found by two linprog (HiGHS) solves (min and max ``u_T``), nested in ``N``. The
+  fastest cycle is the smallest ``N1 + N2`` whose two intervals intersect (the scan offset solved jointly as a
+  variable). :func:`eq18_grid_search` is the paper's iteration over a grid of ``y(T)`` values and finds the same
+  minimum (tested).
+* Tie-break (deterministic): among the splits ``(N1, N2)`` reaching the minimum, the one whose intersection is
+  widest (then the smaller ``N1``); ``u_T`` at the intersection's midpoint, so neither section sits on its
+  feasibility boundary. Each section's input is then the least-energy input meeting its constraints (the LP
+  vertex is not unique).
+* Orders: ``order_track`` robustifies the acceleration section (its transient at ``T`` is the tracking error),
+  ``order_return`` the return. Non-robust 0/0, 1st-order 1/1, 2nd-order 2/2, combined-robust 1/2 (Fig. 6).
+* Perturbation: both mode frequencies scaled by ``lam`` (zero pair, dampings and ``K`` fixed, so the DC gain
+  scales by ``lam^-4``). ``e_t`` = the largest ``|y(k) - y_ss(k)|`` over the scan samples ``k = N1 .. N1 + Ns``,
+  where ``y_ss`` is the perturbed plant's own steady-state response to the same ramp input (the transient, not the
+  ramp's phase lag or gain); ``e_r`` = the largest ``|y(k)|`` after the return (``k >= N1 + Ns + N2``, 400
+  samples); both the worst over ``lam`` on 21 points in [0.9, 1.1].
+* Values the OCR lost: scan length ``D = 5 um`` and ``|u| <= 50 V`` (the drive range of the PZT model; ``D = 2`` or
+  10 um and 20 or 100 V reproduce Table II worse).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import robust_shaping as rs
+from .plants.pzt import DT, PZT
+
+#: Scan speed (um/s), scan length (um), velocity tolerance (um/s), actuator limit (V), frequency perturbation.
+V_D, D, V_TOL, U_MAX, PERTURBATION = 1e3, 5.0, 0.1, 50.0, 0.10
+#: Perturbation grid for the worst-case errors.
+LAMBDAS = np.linspace(1.0 - PERTURBATION, 1.0 + PERTURBATION, 21)
+TAIL = 400
+
+PROFILES = {"non-robust": (0, 0), "1st-order": (1, 1), "2nd-order": (2, 2), "combined": (1, 2)}
+_SECTIONS: dict = {}
+
+
+def linear_pzt(scale: float = 1.0) -> PZT:
+    """Table I's linear part with both mode frequencies scaled by ``scale`` (no hysteresis needed)."""
+    return PZT(f_1=242.0 * scale, f_2=777.0 * scale, hysteresis=_NoHysteresis())
+
+
+class _NoHysteresis:
+    def reset(self):
+        pass
+
+    def run(self, u):
+        return np.asarray(u, dtype=np.float64)
+
+
+_DEFAULT_PLANT = linear_pzt()
+
+
+class _Section:
+    """Feasible ``u_T`` intervals of one section for each length ``N`` (cached)."""
+
+    def __init__(self, model: rs.RobustModel, kind: str, slope: float, ns: int, u_max: float):
+        self.m, self.kind, self.s, self.ns, self.u_max = model, kind, slope, ns, u_max
+        self.cache: dict[int, tuple[float, float] | None] = {}
+        self.ut_bounds = (-u_max, u_max - slope * (ns - 1))
+
+    def constraints(self, n: int):
+        m, s = self.m, self.s
+        phi = m.lifted(n)
+        e = m.equilibrium(1.0)
+        re = m.ramp_state(0.0, 1.0)  # = -R e
+        if self.kind == "accel":  # Phi U - e u_T = -R e s   (from rest)
+            aeq = np.column_stack([phi, -e])
+            beq = re * s
+        else:  # Ad^n (e (u_T + s Ns) - R e s) + Phi U = 0
+            an = m.power(n)
+            aeq = np.column_stack([phi, an @ e])
+            beq = -an @ (e * s * self.ns + re * s)
+        bounds = [(-self.u_max, self.u_max)] * n + [self.ut_bounds]
+        return aeq, beq, bounds
+
+    def interval(self, n: int):
+        if n not in self.cache:
+            aeq, beq, bounds = self.constraints(n)
+            c = np.zeros(n + 1)
+            c[-1] = 1.0
+            lo = rs.lp(aeq, beq, bounds, c=c)
+            if lo.status != 0:
+                self.cache[n] = None
+            else:
+                hi = rs.lp(aeq, beq, bounds, c=-c)
+                self.cache[n] = (float(lo.x[-1]), float(hi.x[-1])) if hi.status == 0 else None
+        return self.cache[n]
+
+    def first_feasible(self, n_max: int) -> int:
+        """Smallest N with a non-empty interval (feasibility is monotone in N: bisection)."""
+        lo, hi = 0, 1
+        while self.interval(hi) is None:
+            lo, hi = hi, 2 * hi
+            if hi > n_max:
+                raise ValueError(f"n_max: no feasible {self.kind} section within {n_max} steps")
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (lo, mid) if self.interval(mid) is not None else (mid, hi)
+        return hi
+
+    def design(self, n: int, u_t: float) -> rs.Design:
+        m, s = self.m, self.s
+        if self.kind == "accel":
+            z0, zf = np.zeros(m.nz), m.ramp_state(u_t, s)
+        else:
+            z0, zf = m.ramp_state(u_t, s, self.ns), np.zeros(m.nz)
+        return rs.energy_optimal_states(m, z0, zf, self.u_max, n)
+
+
+@dataclass(frozen=True)
+class ScanProfile:
+    """A designed scan cycle: ``u`` (N1 + Ns + N2,), section lengths, ``u_T``, ``y_T`` (eq. 18), the orders."""
+
+    u: np.ndarray
+    n1: int
+    ns: int
+    n2: int
+    u_t: float
+    y_t: float
+    order_track: int
+    order_return: int
+    dt: float
+    slope: float
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return self.n1 + self.ns + self.n2
+
+    @property
+    def cycle_ms(self) -> float:
+        return 1e3 * self.n * self.dt
+
+
+def _setup(order_track, order_return, plant, dt, v_d, d, u_max, method, y_t_min=None):
+    plant = _DEFAULT_PLANT if plant is None else plant
+    ns = int(round(d / (v_d * dt)))
+    if ns < 1 or not math.isclose(ns * v_d * dt, d, rel_tol=1e-9):
+        raise ValueError(f"d: the scan length must be a whole number of samples of v_d dt, got {d!r}")
+    slope = v_d / plant.dc_gain * dt  # input increment per sample, eq. 11
+    key = (dt, v_d, d, u_max, method, y_t_min)
+    acc = _section(plant, key, order_track, "accel", slope, ns)
+    ret = _section(plant, key, order_return, "return", slope, ns)
+    return plant, ns, slope, acc, ret
+
+
+def _section(plant, key, order, kind, slope, ns):
+    """A section, shared between profiles on the default plant (its interval cache is pure)."""
+    dt, _, _, u_max, method, y_t_min = key
+    if plant is _DEFAULT_PLANT and (order, kind) + key in _SECTIONS:
+        return _SECTIONS[(order, kind) + key]
+    sec = _Section(rs.RobustModel(plant, dt, order, method), kind, slope, ns, u_max)
+    if y_t_min is not None:  # y(T) >= y_t_min  <=>  u_T >= its eq. 18 preimage (G(0) > 0)
+        y0 = _y_of_ut(sec.m, 0.0, slope)
+        g0 = _y_of_ut(sec.m, 1.0, slope) - y0
+        sec.ut_bounds = (max(sec.ut_bounds[0], (y_t_min - y0) / g0), sec.ut_bounds[1])
+    if plant is _DEFAULT_PLANT:
+        _SECTIONS[(order, kind) + key] = sec
+    return sec
+
+
+def _y_of_ut(plant_model: rs.RobustModel, u_t: float, slope: float) -> float:
+    return float(plant_model.C[0] @ plant_model.physical_ramp_state(u_t, slope))
+
+
+def scan_profile(order_track: int = 1, order_return: int | None = None, plant=None, dt: float = DT,
+                 v_d: float = V_D, d: float = D, u_max: float = U_MAX, method: str = "augment",
+                 n_max: int = 200, return_steps: int | None = None, y_t_min: float | None = 0.0) -> ScanProfile:
+    """The fastest velocity-tracking scan cycle (module docstring), or with ``return_steps`` = ``k_r`` the
+    time-energy-optimal return of that length (eq. 19; the acceleration and ``u_T`` of the time-optimal
+    profile are kept, as in Fig. 7)."""
+    order_return = order_track if order_return is None else order_return
+    plant, ns, slope, acc, ret = _setup(order_track, order_return, plant, dt, v_d, d, u_max, method, y_t_min)
+    a0, r0 = acc.first_feasible(n_max), ret.first_feasible(n_max)
+    best = None
+    for total in range(a0 + r0, 2 * n_max + 1):
+        cands = []
+        for n1 in range(a0, total - r0 + 1):
+            i1, i2 = acc.interval(n1), ret.interval(total - n1)
+            if i1 is None or i2 is None:
+                continue
+            lo, hi = max(i1[0], i2[0]), min(i1[1], i2[1])
+            if lo <= hi:
+                cands.append((-(hi - lo), n1, lo, hi))
+        if cands:
+            best = (total,) + min(cands)
+            break
+    if best is None:
+        raise ValueError(f"n_max: no scan cycle within {n_max} steps per section")
+    _, _, n1, lo, hi = best
+    n2 = best[0] - n1
+    u_t = 0.5 * (lo + hi)
+    ua = acc.design(n1, u_t).u
+    if return_steps is not None:
+        n2 = int(return_steps)
+    ur = ret.design(n2, u_t).u
+    us = u_t + slope * np.arange(ns)
+    u = np.concatenate([ua, us, ur])
+    y_t = _y_of_ut(acc.m, u_t, slope)
+    return ScanProfile(u, n1, ns, n2, u_t, y_t, order_track, order_return, dt, slope,
+                       {"interval": (lo, hi), "method": method})
+
+
+def eq18_grid_search(order_track: int, order_return: int, y_grid, plant=None, dt: float = DT, v_d: float = V_D,
+                     d: float = D, u_max: float = U_MAX, n_max: int = 200) -> list[tuple[float, int, int]]:
+    """The paper's eq. 18 iteration: for each ``y(T)`` in ``y_grid`` the time-optimal section lengths
+    ``(y_T, N1, N2)`` found by linprog feasibility at that fixed ``u_T`` (``N1 + Ns + N2`` the maneuver time)."""
+    plant, ns, slope, acc, ret = _setup(order_track, order_return, plant, dt, v_d, d, u_max, "augment")
+    y1 = _y_of_ut(acc.m, 1.0, slope) - _y_of_ut(acc.m, 0.0, slope)
+    out = []
+    for y in np.asarray(y_grid, float):
+        u_t = (y - _y_of_ut(acc.m, 0.0, slope)) / y1
+        lens = []
+        for sec in (acc, ret):
+            n = None
+            for k in range(1, n_max + 1):
+                aeq, beq, bounds = sec.constraints(k)
+                bounds[-1] = (u_t, u_t)
+                if rs.lp(aeq, beq, bounds).status == 0:
+                    n = k
+                    break
+            lens.append(n)
+        out.append((float(y), lens[0], lens[1]))
+    return out
+
+
+def simulate(u, scale: float = 1.0, tail: int = TAIL, dt: float = DT) -> np.ndarray:
+    """Output ``y(0 .. len(u) + tail)`` of the linear PZT with frequencies scaled by ``scale`` (ZOH, from rest)."""
+    p = linear_pzt(scale)
+    a, b = p.discretize(dt)
+    uu = np.concatenate([np.asarray(u, float), np.zeros(tail)])
+    x = np.zeros(4)
+    y = np.empty(uu.size + 1)
+    c = p.c[0]
+    y[0] = 0.0
+    for k, uk in enumerate(uu):
+        x = a @ x + b[:, 0] * uk
+        y[k + 1] = c @ x
+    return y
+
+
+def errors(profile: ScanProfile, scale: float) -> tuple[float, float]:
+    """(e_t, e_r) of the profile on the plant with frequencies scaled by ``scale`` (module docstring)."""
+    y = simulate(profile.u, scale, dt=profile.dt)
+    m = rs.RobustModel(linear_pzt(scale), profile.dt)
+    j = np.arange(profile.ns + 1)
+    r = np.linalg.inv(np.eye(4) - m.A)
+    e = (r @ m.B)[:, 0]
+    yss = m.C[0] @ (np.outer(e, profile.u_t + profile.slope * j) - (r @ e)[:, None] * profile.slope)
+    k = profile.n1 + j
+    e_t = float(np.max(np.abs(y[k] - yss)))
+    e_r = float(np.max(np.abs(y[profile.n:])))
+    return e_t, e_r
+
+
+def worst_errors(profile: ScanProfile, lambdas=LAMBDAS) -> tuple[float, float]:
+    """Worst ``(e_t, e_r)`` over the frequency scales ``lambdas``."""
+    et, er = zip(*(errors(profile, s) for s in lambdas))
+    return max(et), max(er)
+
+
+def scan_velocity(profile: ScanProfile) -> np.ndarray:
+    """Nominal finite-difference velocity (um/s) over the scan samples."""
+    y = simulate(profile.u, 1.0, tail=0, dt=profile.dt)
+    k = profile.n1 + np.arange(profile.ns + 1)
+    return np.diff(y[k]) / profile.dt
