@@ -503,5 +503,7 @@ void bind_time_optimal_trajectory(py::module_& m);
 void bind_repetitive_learning_smc(py::module_& m);
 void bind_mirror_descent_ism(py::module_& m);
 void bind_preisach(py::module_& m);  // Preisach and Cnia
+void bind_state_feedback(py::module_& m);
+void bind_command_table(py::module_& m);
 
 }  // namespace flexctl_py

@@ -395,4 +395,75 @@ fields are floats or 1-D arrays of 1..3 entries (their lengths are checked again
 validate()/configure(), values by the core only); ``n_shapes`` and ``alpha`` are integers.
 )doc";
 
+inline constexpr const char* state_feedback = R"doc(
+Discrete state feedback with a prediction observer: the feedback block of the PZT scanner's closed loop
+(Xu & Meckl, robust time-optimal command shaping for STM scanning, Fig. 8 [1]_), observer after Franklin,
+Powell & Workman [2]_.
+
+Observer form (``step``): ``u = clamp(u_ff - K (x_hat - x_ref), u_min, u_max)``, then
+``x_hat = A x_hat + B u + L (y - C x_hat)`` with the clamped u (the observer sees what was applied).
+Measured-state form (``step_state``): ``u = clamp(u_ff - K (x - x_ref))``, ``x_hat = x``.
+Same definition as :class:`flexctl.reference.StateFeedback`.
+
+Parameters
+----------
+A : array_like, (nx, nx)
+    Discrete model x(k+1) = A x(k) + B u(k), y = C x; 1 <= nx <= 8.
+B : array_like, (nx, nu) or (nx,)
+    Input matrix; 1 <= nu <= 2 (a 1-D B is one input).
+C : array_like, (ny, nx) or (nx,)
+    Output matrix; 1 <= ny <= 2 (a 1-D C is one output).
+K : array_like, (nu, nx) or (nx,)
+    State-feedback gain (e.g. ``scipy.signal.place_poles(A, B, poles).gain_matrix``).
+L : array_like, (nx, ny) or (nx,)
+    Observer gain (e.g. ``place_poles(A.T, C.T, poles).gain_matrix.T``).
+u_min, u_max : float, default -inf, +inf
+    Limits of every input, u_min < u_max.
+
+Notes
+-----
+Every matrix entry, input and state component must be finite with magnitude <= ``bound`` =
+sqrt(max) / 64. A step whose inputs (or, observer form, whose next estimate) break that faults: u is
+held (clamp(0, u_min, u_max) before the first good step), x_hat and k do not change, ``fault`` is set
+and ``fault_count`` counts it; the next good step resumes. Products are index-order sums.
+
+References
+----------
+.. [1] Xu & Meckl, robust time-optimal and time-energy-optimal command shaping of piezoelectric
+   actuators for scanning tunneling microscopy (Fig. 8: closed loop with the shaped command).
+.. [2] G. F. Franklin, J. D. Powell, M. L. Workman, "Digital Control of Dynamic Systems" (prediction
+   estimator).
+)doc";
+
+inline constexpr const char* state_feedback_config = R"doc(
+StateFeedback configuration; same arguments as the constructor.
+
+The sizes nx, nu, ny are taken from A, B and C when the Config is made; a matrix assigned later must
+keep its shape. ``Config()`` is the 1-state zero model (valid, but inert).
+)doc";
+
+inline constexpr const char* command_table = R"doc(
+A fixed table of command rows played one per sample: the shaped feedforward u_ff(k) and the nominal
+reference (x_ref(k), y_d(k)) of the closed loop of Xu & Meckl (Fig. 8), designed offline
+(:mod:`flexctl.shaping`). No run-time input.
+
+Parameters
+----------
+table : array_like, (T, W) or (T,)
+    1 <= T <= 65536 rows of 1 <= W <= 8 finite values (a 1-D table is one column).
+dt : float
+    Sample period, s (> 0; only for ``t = k dt``).
+end : {'hold', 'repeat'}, default 'hold'
+    After the last row: hold it (index = min(k, T - 1)) or start again (index = k mod T).
+
+Notes
+-----
+``step()`` returns row ``index`` then k += 1; ``run(n)`` is n steps, shape (n, W). ``done`` is
+``end == 'hold' and k >= T``. Same definition as :class:`flexctl.reference.CommandTable`.
+)doc";
+
+inline constexpr const char* command_table_config = R"doc(
+CommandTable configuration; same arguments as the constructor. ``table`` reads back as (T, W).
+)doc";
+
 }  // namespace flexctl_py::doc

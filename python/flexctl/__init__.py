@@ -38,6 +38,7 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 _CORE_NAMES = ("ImpulseShaper", "Smcpe", "MirrorDescentIsm", "TimeOptimalTrajectory", "RepetitiveLearningSmc", "Preisach", "Cnia", "Status", "Result")
+_CORE_NAMES += ("StateFeedback", "CommandTable")  # StateFeedback(A, B, C, K, L, u_min, u_max), CommandTable(table, dt, end)
 
 __all__ = ["__version__", *_CORE_NAMES]
 

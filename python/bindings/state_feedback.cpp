@@ -1,0 +1,266 @@
+// Binding of flexctl::StateFeedback<double, 8, 2, 2>: one bounded-capacity instantiation for every
+// nx = 1..8, nu = 1..2, ny = 1..2. The model is zero-padded to the capacity: the padded states start
+// at 0 and stay 0 (their rows of A, B and L are 0), the padded inputs and outputs only meet zero
+// columns, and every added term of the index-order sums is an exact +0, so the first nx / nu
+// components are those of StateFeedback<double, nx, nu, ny> (up to the sign of a zero).
+#include <algorithm>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "common.hpp"
+#include "docstrings.hpp"
+#include "flexctl/state_feedback.hpp"
+
+namespace flexctl_py {
+namespace {
+
+constexpr int kMaxX = 8, kMaxU = 2, kMaxY = 2;
+using Core = flexctl::StateFeedback<double, kMaxX, kMaxU, kMaxY>;
+using CC = Core::Config;
+constexpr const char* kMats[] = {"A", "B", "C", "K", "L"};
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Config {
+  static constexpr const char* kName = "StateFeedback.Config";
+  CC c;
+  int nx = 1, nu = 1, ny = 1;
+
+  static Config defaults() { return Config{}; }
+  static Config make(py::handle A, py::handle B, py::handle C, py::handle K, py::handle L, py::handle u_min,
+                     py::handle u_max) {
+    Config k;
+    k.set_shapes(A, B, C, K, L);
+    k.c.u_min = real(u_min, "u_min");
+    k.c.u_max = real(u_max, "u_max");
+    return k;
+  }
+
+  // (rows, cols) of matrix f for the sizes in force.
+  void dims(int f, int& r, int& c) const {
+    const int rc[5][2] = {{nx, nx}, {nx, nu}, {ny, nx}, {nu, nx}, {nx, ny}};
+    r = rc[f][0], c = rc[f][1];
+  }
+  // Sizes from the arrays (A square; 1-D B, C, K, L are NU = 1 / NY = 1 vectors), the first
+  // inconsistent matrix in the order A, B, C, K, L named; then the entries copied, padded with 0.
+  void set_shapes(py::handle A, py::handle B, py::handle C, py::handle K, py::handle L) {
+    const RealArray a[5] = {real_array(A, "A"), real_array(B, "B"), real_array(C, "C"), real_array(K, "K"),
+                            real_array(L, "L")};
+    auto bad = [&](int f, const std::string& want) {
+      raise_value(kMats[f], "expected " + want + ", got shape " + shape_str(a[f].ndim, a[f].shape));
+    };
+    if (!(a[0].ndim == 2 && a[0].shape[0] == a[0].shape[1] && a[0].shape[0] >= 1 && a[0].shape[0] <= kMaxX))
+      bad(0, "a square (nx, nx) array with 1 <= nx <= 8");
+    const py::ssize_t n = a[0].shape[0];
+    const std::string ns = std::to_string(n);
+    py::ssize_t m = 0, p = 0;
+    if (a[1].is(n)) m = 1;
+    else if (a[1].ndim == 2 && a[1].shape[0] == n && a[1].shape[1] >= 1 && a[1].shape[1] <= kMaxU) m = a[1].shape[1];
+    else bad(1, "shape (" + ns + ",) or (" + ns + ", nu) with 1 <= nu <= 2");
+    if (a[2].is(n)) p = 1;
+    else if (a[2].ndim == 2 && a[2].shape[1] == n && a[2].shape[0] >= 1 && a[2].shape[0] <= kMaxY) p = a[2].shape[0];
+    else bad(2, "shape (" + ns + ",) or (ny, " + ns + ") with 1 <= ny <= 2");
+    if (!((m == 1 && a[3].is(n)) || a[3].is(m, n))) bad(3, "shape (" + std::to_string(m) + ", " + ns + ")" + (m == 1 ? " or (" + ns + ",)" : ""));
+    if (!((p == 1 && a[4].is(n)) || a[4].is(n, p))) bad(4, "shape (" + ns + ", " + std::to_string(p) + ")" + (p == 1 ? " or (" + ns + ",)" : ""));
+    nx = static_cast<int>(n), nu = static_cast<int>(m), ny = static_cast<int>(p);
+    for (int f = 0; f < 5; ++f) copy_in(f, a[f]);
+  }
+  template <class M>
+  static void fill(M& dst, const double* src, int r, int c) {
+    dst.setZero();
+    for (int i = 0; i < r; ++i)
+      for (int j = 0; j < c; ++j) dst(i, j) = src[i * c + j];
+  }
+  void copy_in(int f, const RealArray& a) {
+    int r, cols;
+    dims(f, r, cols);
+    switch (f) {
+      case 0: fill(c.A, a.data, r, cols); break;
+      case 1: fill(c.B, a.data, r, cols); break;
+      case 2: fill(c.C, a.data, r, cols); break;
+      case 3: fill(c.K, a.data, r, cols); break;
+      default: fill(c.L, a.data, r, cols); break;
+    }
+  }
+  template <class M>
+  static py::array get(const M& src, int r, int cols) {
+    py::array out = new_f64(r, cols);
+    double* o = data_of(out);
+    for (int i = 0; i < r; ++i)
+      for (int j = 0; j < cols; ++j) o[i * cols + j] = src(i, j);
+    return out;
+  }
+  py::array matrix(int f) const {
+    int r, cols;
+    dims(f, r, cols);
+    switch (f) {
+      case 0: return get(c.A, r, cols);
+      case 1: return get(c.B, r, cols);
+      case 2: return get(c.C, r, cols);
+      case 3: return get(c.K, r, cols);
+      default: return get(c.L, r, cols);
+    }
+  }
+  // A matrix assigned on its own keeps the sizes: the shape must be the one in force.
+  void set_matrix(int f, py::handle v) {
+    const RealArray a = real_array(v, kMats[f]);
+    int r, cols;
+    dims(f, r, cols);
+    const bool vec = (f == 1 || f == 3) ? nu == 1 : (f == 2 || f == 4) ? ny == 1 : false;
+    if (!(a.is(r, cols) || (vec && a.is(nx))))
+      raise_value(kMats[f], "expected shape (" + std::to_string(r) + ", " + std::to_string(cols) + ") (the sizes in force; "
+                            "a new Config changes them), got " + shape_str(a.ndim, a.shape));
+    copy_in(f, a);
+  }
+};
+
+/// A real vector of n components: shape (n,), or a scalar when n == 1.
+void vector_in(py::handle obj, const char* name, int n, double* dst) {
+  const RealArray a = real_array(obj, name);
+  if (!(a.is(n) || (n == 1 && a.ndim == 0)))
+    raise_value(name, "expected shape (" + std::to_string(n) + ",), got " + shape_str(a.ndim, a.shape));
+  std::copy(a.data, a.data + n, dst);
+}
+/// A (T, n) record (or (T,) when n == 1); T from the first one (t < 0).
+RealArray record_in(py::handle obj, const char* name, int n, py::ssize_t& t) {
+  RealArray a = real_array(obj, name);
+  const bool two = a.ndim == 2 && a.shape[1] == n, one = a.ndim == 1 && n == 1;
+  if (!((two || one) && (t < 0 || a.shape[0] == t)))
+    raise_value(name, "expected shape (" + (t >= 0 ? std::to_string(t) : std::string("T")) + ", " + std::to_string(n) +
+                          "), got " + shape_str(a.ndim, a.shape));
+  t = a.shape[0];
+  return a;
+}
+
+class Feedback : public Bound {
+ public:
+  static constexpr const char* kName = "StateFeedback";
+  static std::unique_ptr<Feedback> make(py::handle A, py::handle B, py::handle C, py::handle K, py::handle L,
+                                        py::handle lo, py::handle hi) {
+    auto s = std::make_unique<Feedback>();
+    s->adopt(Config::make(A, B, C, K, L, lo, hi));
+    return s;
+  }
+  static std::unique_ptr<Feedback> make_fast(PyObject* const* a) { return make(a[0], a[1], a[2], a[3], a[4], a[5], a[6]); }
+  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
+  void adopt(const Config& k) {
+    raise_if_rejected<Core>(core_.configure(k.c));
+    nx_ = k.nx, nu_ = k.nu, ny_ = k.ny;
+  }
+  Config config() const { return Config{core_.config(), nx_, nu_, ny_}; }
+  const Core& core() const { return core_; }
+
+  py::array step(py::handle y, py::handle xr, py::handle uff) {
+    Core::Output yv = Core::Output::Zero();
+    Core::State xv = Core::State::Zero();
+    Core::Input uv = Core::Input::Zero();
+    vector_in(y, "y", ny_, yv.data());
+    vector_in(xr, "x_ref", nx_, xv.data());
+    vector_in(uff, "u_ff", nu_, uv.data());
+    return out(core_.step(yv, xv, uv));
+  }
+  py::array step_state(py::handle x, py::handle xr, py::handle uff) {
+    Core::State xm = Core::State::Zero(), xv = Core::State::Zero();
+    Core::Input uv = Core::Input::Zero();
+    vector_in(x, "x", nx_, xm.data());
+    vector_in(xr, "x_ref", nx_, xv.data());
+    vector_in(uff, "u_ff", nu_, uv.data());
+    return out(core_.step_state(xm, xv, uv));
+  }
+  py::array run(py::handle Y, py::handle XR, py::handle UFF) {
+    py::ssize_t T = -1;
+    const RealArray y = record_in(Y, "Y", ny_, T), xr = record_in(XR, "XR", nx_, T), uff = record_in(UFF, "UFF", nu_, T);
+    py::array res = new_f64(T, nu_);
+    double* o = data_of(res);
+    const int nx = nx_, nu = nu_, ny = ny_;
+    batch(*this, T * nx, [&] {
+      Core::Output yv = Core::Output::Zero();
+      Core::State xv = Core::State::Zero();
+      Core::Input uv = Core::Input::Zero();
+      for (py::ssize_t t = 0; t < T; ++t) {
+        std::copy(y.data + t * ny, y.data + (t + 1) * ny, yv.data());
+        std::copy(xr.data + t * nx, xr.data + (t + 1) * nx, xv.data());
+        std::copy(uff.data + t * nu, uff.data + (t + 1) * nu, uv.data());
+        const Core::Input& u = core_.step(yv, xv, uv);
+        std::copy(u.data(), u.data() + nu, o + t * nu);
+      }
+    });
+    return res;
+  }
+  void reset(py::handle x0) {
+    if (x0.is_none()) return core_.reset();
+    Core::State x = Core::State::Zero();
+    vector_in(x0, "x0", nx_, x.data());
+    if (!core_.reset(x)) raise_value("x0", "every component must be finite with |x0| <= sqrt(max) / 64");
+  }
+  py::array x_hat() const { return vec(core_.x_hat().data(), nx_); }
+  py::array u() const { return vec(core_.u().data(), nu_); }
+  int nx() const { return nx_; }
+  int nu() const { return nu_; }
+  int ny() const { return ny_; }
+
+ private:
+  py::array out(const Core::Input& u) const { return vec(u.data(), nu_); }
+  static py::array vec(const double* v, int n) {
+    py::array a = new_f64(n);
+    std::copy(v, v + n, data_of(a));
+    return a;
+  }
+  Core core_;
+  int nx_ = 1, nu_ = 1, ny_ = 1;
+};
+
+}  // namespace
+
+void bind_state_feedback(py::module_& m) {
+  using C = Config;
+  using S = Feedback;
+  auto cls = bind_class<S>(m, "StateFeedback", doc::state_feedback);
+  auto cfg = bind_class<C>(cls, "Config", doc::state_feedback_config);
+  def_config_repr<Core>(cfg);
+  cfg.def(FLEXCTL_INIT(&C::defaults))
+      .def(FLEXCTL_INIT(&C::make), py::arg("A"), py::arg("B"), py::arg("C"), py::arg("K"), py::arg("L"),
+           py::arg("u_min") = -kInf, py::arg("u_max") = kInf);
+  for (int f = 0; f < 5; ++f)
+    cfg.def_property(
+        kMats[f], [f](py::handle h) { return self<C>(h).matrix(f); },
+        [f](py::handle h, py::handle v) { self<C>(h).set_matrix(f, v); }, Core::kFields[f].rule);
+  def_real(cfg, "u_min", &C::c, &CC::u_min, "Lower limit of every input.");
+  def_real(cfg, "u_max", &C::c, &CC::u_max, "Upper limit of every input.");
+  cfg.def_property_readonly("nx", [](py::handle h) { return self<C>(h).nx; }, "States (from A).")
+      .def_property_readonly("nu", [](py::handle h) { return self<C>(h).nu; }, "Inputs (from B).")
+      .def_property_readonly("ny", [](py::handle h) { return self<C>(h).ny; }, "Outputs (from C).");
+
+  cls.def(FLEXCTL_INIT(&S::make), py::arg("A"), py::arg("B"), py::arg("C"), py::arg("K"), py::arg("L"),
+          py::arg("u_min") = -kInf, py::arg("u_max") = kInf)
+      .def_static("validate", [](py::handle c) { return result_of<Core>(Core::validate(arg_of<C>(c, "config").c)); },
+                  py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
+      .def("configure", guard(&S::configure), py::arg("config"),
+           "Adopt a Config (then reset()); ValueError naming the field, the old one kept, when rejected.")
+      .def_property_readonly("config", guard(&S::config), "A copy of the Config in force.")
+      .def_property_readonly("configured", core_getter<S>(&Core::configured), "True once a Config was accepted.")
+      .def("step", guard(&S::step), py::arg("y"), py::arg("x_ref"), py::arg("u_ff"),
+           "Observer form: u = clamp(u_ff - K (x_hat - x_ref)), then x_hat = A x_hat + B u + L (y - C x_hat); "
+           "returns u, a new (nu,) array.")
+      .def("step_state", guard(&S::step_state), py::arg("x"), py::arg("x_ref"), py::arg("u_ff"),
+           "Measured-state form: u = clamp(u_ff - K (x - x_ref)), x_hat = x; returns u (nu,).")
+      .def("run", guard(&S::run), py::arg("Y"), py::arg("XR"), py::arg("UFF"),
+           "Observer form over (T, ny), (T, nx), (T, nu) records -> U (T, nu); bit for bit T step() calls.")
+      .def("reset", guard(&S::reset), py::arg("x0") = py::none(),
+           "x_hat = x0 (zeros when None), k = 0, fault cleared, u = clamp(0, u_min, u_max).")
+      .def_property_readonly("x_hat", guard(&S::x_hat), "State estimate (nx,).")
+      .def_property_readonly("u", guard(&S::u), "Last applied input (nu,).")
+      .def_property_readonly("k", core_getter<S>(&Core::k), "Good steps since reset().")
+      .def_property_readonly("fault", core_getter<S>(&Core::fault), "True when the last step faulted (u held).")
+      .def_property_readonly("fault_count", core_getter<S>(&Core::fault_count), "Faulted steps since reset().")
+      .def_property_readonly("bound", [](py::handle h) { (void)self<S>(h); return Core::bound(); },
+                             "sqrt(max) / 64: the largest |entry|, |input| and |state| accepted.")
+      .def_property_readonly("nx", guard(&S::nx), "States.")
+      .def_property_readonly("nu", guard(&S::nu), "Inputs.")
+      .def_property_readonly("ny", guard(&S::ny), "Measured outputs.");
+  FastInit<S, 7>::install(cls, &S::make_fast, {"A", "B", "C", "K", "L", "u_min", "u_max"},
+                          {py::object(), py::object(), py::object(), py::object(), py::object(), py::float_(-kInf),
+                           py::float_(kInf)});
+}
+
+}  // namespace flexctl_py
