@@ -48,7 +48,6 @@ import numpy as np
 from scipy import optimize
 
 from . import _validate as v
-from .plants._lti import zoh
 
 __all__ = [
     "RobustModel",
@@ -109,6 +108,8 @@ class RobustModel:
     docstring; ``order = 0`` is the plant itself, ``Ad = A``)."""
 
     def __init__(self, plant, dt: float, order: int = 0, method: str = "augment"):
+        from .plants._lti import zoh  # here: flexctl.plants imports flexctl.shaping, which re-exports this module
+
         a, b, c = _continuous(plant)
         self.dt = v.positive(dt, "dt")
         if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 0 <= order <= 3:
@@ -391,6 +392,8 @@ def least_squares_residual(plant, x0, xf, u_max: float, dt: float, n_steps: int,
 
 def final_state_error(plant, u, dt: float, x0=None, u_after: float = 0.0) -> np.ndarray:
     """Physical final state ``x(N)`` minus the rest state of ``u_after`` for ``u`` applied to ``plant``."""
+    from .plants._lti import zoh
+
     a, b, _ = _continuous(plant)
     ad, bd = zoh(a, b, dt)
     x = np.zeros(a.shape[0]) if x0 is None else np.asarray(x0, float).copy()

@@ -281,3 +281,128 @@ def scan_velocity(profile: ScanProfile) -> np.ndarray:
     y = simulate(profile.u, 1.0, tail=0, dt=profile.dt)
     k = profile.n1 + np.arange(profile.ns + 1)
     return np.diff(y[k]) / profile.dt
+
+
+# -- the closed loop of Fig. 8 ---------------------------------------------------------------------------------
+#: Closed-loop pole choices (continuous equivalents, mapped by z = exp(s dt)): state feedback keeps both modal
+#: frequencies and raises their damping to FEEDBACK_ZETA; the observer (plant + ramp input-disturbance model) puts
+#: its six poles at OBSERVER_POLES_HZ (frequency, damping) pairs.
+FEEDBACK_ZETA = 0.6
+OBSERVER_POLES = ((700.0, 0.7), (1200.0, 0.7), (500.0, 0.9))
+#: The closed loop's feedforward is the combined-robust profile designed for |u| <= FF_U_MAX, leaving the
+#: feedback 10 V of the +-50 V range (the open-loop designs use all of it and would saturate the loop).
+FF_U_MAX = 40.0
+#: The identified hysteresis's coercive field, relative to the truth's (the cancellation-error model).
+CANCELLATION = 0.10
+DWELL, CYCLES = 20, 3
+
+
+def _z_poles(pairs, dt):
+    out = []
+    for f, z in pairs:
+        w = 2.0 * math.pi * f
+        s = complex(-z * w, w * math.sqrt(1.0 - z * z))
+        out += [np.exp(s * dt), np.exp(np.conj(s) * dt)]
+    return np.array(out)
+
+
+def closed_loop_design(plant=None, dt: float = DT):
+    """(A, B, C, K, L) of the Fig. 8 feedback on the nominal ZOH model, augmented with a ramp input disturbance.
+
+    State ``[x (4), d, r]``: ``x(k+1) = A x + B (u + d)``, ``d(k+1) = d + r``, ``r(k+1) = r``, ``y = C x``. The
+    disturbance states absorb what the linear model does not know at the plant's input (the hysteresis
+    cancellation error, the gain change of the frequency perturbation): ``K = [K_x, 1, 0]`` cancels the estimated
+    ``d`` (integral action), ``K_x`` by ``scipy.signal.place_poles`` on ``(A, B)`` at both modal frequencies with
+    damping ``FEEDBACK_ZETA``; ``L`` by ``place_poles`` on ``(A', C')`` at ``OBSERVER_POLES`` (Hz, damping).
+    """
+    from scipy.signal import place_poles
+
+    plant = _DEFAULT_PLANT if plant is None else plant
+    a, b = plant.discretize(dt)
+    c = plant.c
+    kx = place_poles(a, b, _z_poles(((plant.f_1, FEEDBACK_ZETA), (plant.f_2, FEEDBACK_ZETA)), dt)).gain_matrix
+    aa = np.zeros((6, 6))
+    aa[:4, :4], aa[:4, 4:5] = a, b
+    aa[4, 4] = aa[4, 5] = aa[5, 5] = 1.0
+    ba = np.vstack([b, np.zeros((2, 1))])
+    ca = np.hstack([c, np.zeros((1, 2))])
+    ka = np.hstack([kx, [[1.0, 0.0]]])
+    la = place_poles(aa.T, ca.T, _z_poles(OBSERVER_POLES, dt)).gain_matrix.T
+    return aa, ba, ca, ka, la
+
+
+def identified_hysteresis(cancellation: float = CANCELLATION):
+    """(truth, identified) Preisach models: the identified one has the truth's Gaussian density with the coercive
+    field (mean and spread) scaled by ``1 - cancellation`` (the loop ``cancellation`` narrower), normalised to the
+    same output span, so the CNIA leaves a cancellation error of about ``cancellation`` x the loop width."""
+    from . import hysteresis as hy
+
+    truth = hy.preisach_model(*hy.pzt_everett())
+    s = 1.0 - cancellation
+    mu = hy.GaussianDensity.interaction_coercivity(0.0, 30.0, 4.0 * s, 4.0 * s)
+    e = hy.everett_table(mu, hy.PZT_U_MIN, hy.PZT_U_MAX, 64)
+    return truth, hy.preisach_model(e * (hy.PZT_SPAN / e[-1, 0]), hy.PZT_U_MIN, hy.PZT_U_MAX)
+
+
+def closed_loop(profile: ScanProfile | None = None, scale: float = 1.0 + PERTURBATION,
+                cancellation: float = CANCELLATION, cycles: int = CYCLES, impl: str = "core") -> dict:
+    """Simulate Fig. 8 (the default ``scale`` is the paper's +10 % frequency error, K and the zeros fixed):
+    ``CommandTable`` (rows ``[u_ff, x_ref, 0, 0]``, end "repeat": the scan line repeats with
+    ``DWELL`` rest samples) -> ``StateFeedback`` (observer form, output clamped to +-U_MAX: the desired linear
+    input v) -> CNIA on the identified hysteresis -> the true hysteresis -> the linear PZT with both mode
+    frequencies scaled by ``scale``. ``impl`` "core" (``flexctl._core``) or "reference". Returns the arrays of the
+    last cycle: ``y``, ``y_d`` (the design output ``C x_ref``), ``v``, ``u`` (voltage), ``u_c`` (true hysteresis
+    output), ``scan`` (mask of the scan samples), and the cancellation error ``u_c - v`` (max over the run)."""
+    from . import hysteresis as hy
+
+    if impl == "core":
+        from . import _core as lib
+    elif impl == "reference":
+        from . import reference as lib
+    else:
+        raise ValueError(f"impl: expected 'core' or 'reference', got {impl!r}")
+    profile = scan_profile(1, 2, u_max=FF_U_MAX) if profile is None else profile
+    dt = profile.dt
+    u_ff = np.concatenate([profile.u, np.zeros(DWELL)])
+    p0 = _DEFAULT_PLANT
+    a0, b0 = p0.discretize(dt)
+    x_ref = np.zeros((u_ff.size, 4))
+    for k in range(1, u_ff.size):
+        x_ref[k] = a0 @ x_ref[k - 1] + b0[:, 0] * u_ff[k - 1]
+    table = np.column_stack([u_ff, x_ref])
+    aa, ba, ca, ka, la = closed_loop_design(p0, dt)
+    player = lib.CommandTable(table, dt, end="repeat")
+    fb = lib.StateFeedback(aa, ba, ca, ka, la, u_min=-U_MAX, u_max=U_MAX)
+    truth, ident = identified_hysteresis(cancellation)
+    inv = hy.cnia(ident)
+    plant = linear_pzt(scale)
+    a, b = plant.discretize(dt)
+    c = plant.c[0]
+    # start at rest with y = 0: the CNIA's input for v = 0 from negative saturation, applied to both models
+    u0 = inv.step(0.0)
+    uc0 = truth.apply(u0)
+    x = np.linalg.solve(np.eye(4) - a, b[:, 0]) * uc0
+    fb.reset(np.concatenate([np.zeros(4), [uc0], np.zeros(aa.shape[0] - 5)]) if aa.shape[0] > 4 else None)
+    n = u_ff.size * cycles
+    y, v, u, uc = (np.empty(n) for _ in range(4))
+    xr = np.zeros((n, aa.shape[0]))
+    for k in range(n):
+        row = player.step()
+        xr[k, :4] = row[1:]
+        y[k] = c @ x
+        v[k] = fb.step(np.array([y[k]]), xr[k], row[:1])[0]
+        u[k] = inv.step(float(v[k]))
+        uc[k] = truth.apply(u[k])
+        x = a @ x + b[:, 0] * uc[k]
+    last = slice(n - u_ff.size, n)
+    scan = np.zeros(u_ff.size, bool)
+    scan[profile.n1: profile.n1 + profile.ns + 1] = True
+    y_d = x_ref @ p0.c[0]
+    return {"y": y[last], "y_d": y_d, "v": v[last], "u": u[last], "u_c": uc[last], "scan": scan,
+            "cancellation_error": float(np.max(np.abs(uc - v))), "dt": dt}
+
+
+def closed_loop_errors(result: dict) -> tuple[float, float]:
+    """(scan error, transition peak), um: max ``|y - y_d|`` over the scan samples and over the others."""
+    err = np.abs(result["y"] - result["y_d"])
+    return float(np.max(err[result["scan"]])), float(np.max(err[~result["scan"]]))

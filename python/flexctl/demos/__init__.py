@@ -12,6 +12,8 @@ _MODULES = {
     "hysteresis": "flexctl.demos.hysteresis",
     "mirror-descent-arm": "flexctl.demos.mirror_descent_arm",
     "learning-robot": "flexctl.demos.learning_robot",
+    "stm-scan": "flexctl.demos.stm_scan",
+    "stm-closed-loop": "flexctl.demos.stm_closed_loop",
 }
 
 
