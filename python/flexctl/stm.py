@@ -345,12 +345,13 @@ def identified_hysteresis(cancellation: float = CANCELLATION):
 
 
 def closed_loop(profile: ScanProfile | None = None, scale: float = 1.0 + PERTURBATION,
-                cancellation: float = CANCELLATION, cycles: int = CYCLES, impl: str = "core") -> dict:
+                cancellation: float = CANCELLATION, cycles: int = CYCLES, impl: str = "core",
+                feedback: bool = True) -> dict:
     """Simulate Fig. 8 (the default ``scale`` is the paper's +10 % frequency error, K and the zeros fixed):
     ``CommandTable`` (rows ``[u_ff, x_ref, 0, 0]``, end "repeat": the scan line repeats with
     ``DWELL`` rest samples) -> ``StateFeedback`` (observer form, output clamped to +-U_MAX: the desired linear
     input v) -> CNIA on the identified hysteresis -> the true hysteresis -> the linear PZT with both mode
-    frequencies scaled by ``scale``. ``impl`` "core" (``flexctl._core``) or "reference". Returns the arrays of the
+    frequencies scaled by ``scale``. ``feedback=False`` zeroes K (the open loop through the same blocks). ``impl`` "core" (``flexctl._core``) or "reference". Returns the arrays of the
     last cycle: ``y``, ``y_d`` (the design output ``C x_ref``), ``v``, ``u`` (voltage), ``u_c`` (true hysteresis
     output), ``scan`` (mask of the scan samples), and the cancellation error ``u_c - v`` (max over the run)."""
     from . import hysteresis as hy
@@ -371,6 +372,8 @@ def closed_loop(profile: ScanProfile | None = None, scale: float = 1.0 + PERTURB
         x_ref[k] = a0 @ x_ref[k - 1] + b0[:, 0] * u_ff[k - 1]
     table = np.column_stack([u_ff, x_ref])
     aa, ba, ca, ka, la = closed_loop_design(p0, dt)
+    if not feedback:  # open loop through the same blocks: v = u_ff
+        ka = np.zeros_like(ka)
     player = lib.CommandTable(table, dt, end="repeat")
     fb = lib.StateFeedback(aa, ba, ca, ka, la, u_min=-U_MAX, u_max=U_MAX)
     truth, ident = identified_hysteresis(cancellation)
