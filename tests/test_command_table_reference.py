@@ -60,6 +60,12 @@ def test_time_is_the_step_count_times_dt():
     assert acc != c.t
     c.run(3)
     assert c.t == 13 * 0.1
+    assert CommandTable(np.zeros((3, 2)), dt=0.1).duration == 3 * 0.1
+
+
+def test_dt_is_a_scalar():
+    with pytest.raises(TypeError, match=r"^dt:"):
+        CommandTable(TABLE, dt=[0.1])
 
 
 def test_one_dimensional_table_is_one_column():

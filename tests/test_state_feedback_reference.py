@@ -109,7 +109,7 @@ def test_one_dimensional_matrices_are_columns_and_rows():
 
 def test_scalar_plant():
     # NX = NU = NY = 1: x_next = 0.9 x + 2 u + 0.3 (y - x); u = u_ff - 0.4 (x - r)
-    c = StateFeedback(0.9, 2.0, 1.0, 0.4, 0.3)
+    c = StateFeedback([[0.9]], [2.0], [1.0], [0.4], [0.3])
     c.reset(1.0)
     u = c.step(2.0, 0.5, 0.1)  # u = 0.1 - 0.2 = -0.1; x_next = 0.9 - 0.2 + 0.3 = 1.0
     assert u[0] == pytest.approx(-0.1, rel=1e-15)
@@ -267,7 +267,10 @@ GOOD = dict(A=A2, B=B2, C=C2, K=[10.0, 5.0], L=[0.5, 2.0], u_min=-1.0, u_max=1.0
     ("L", dict(L=np.ones(3))),
     ("L", dict(L=np.ones((2, 2)))),  # NY = 1
     ("B", dict(A=np.eye(3))),  # the later matrix is named: A fixes NX = 3, B has 2 rows
-    ("u_min", dict(u_min=[0.0, 1.0])),
+    ("A", dict(A=2.0)),  # A is always 2-D
+    ("A", dict(A=[1.0, 2.0])),
+    ("B", dict(B=2.0)),  # scalars are not 1 x 1 matrices
+    ("L", dict(L=2.0)),
 ])
 def test_shape_errors_name_the_later_matrix(field, over):
     with pytest.raises(ValueError, match=rf"^{field}:"):
@@ -285,7 +288,7 @@ def test_entries_out_of_range_name_the_matrix(name, bad):
 
 
 def test_bound_itself_is_accepted_and_is_sqrt_max_over_64():
-    assert BOUND == math.sqrt(sys.float_info.max) / 64.0
+    assert BOUND == math.sqrt(sys.float_info.max) / 64.0 == StateFeedback(**GOOD).bound
     StateFeedback(**dict(GOOD, K=[BOUND, -BOUND]))
 
 
@@ -304,6 +307,9 @@ def test_limits_not_ordered_are_reported_for_u_max(lo, hi):
 @pytest.mark.parametrize("name", ["A", "B", "C", "K", "L", "u_min", "u_max"])
 @pytest.mark.parametrize("odd", [None, True, "1", b"\x01", 1 + 0j])
 def test_type_errors_name_the_field(name, odd):
+    if name.startswith("u_"):
+        with pytest.raises(TypeError, match=rf"^{name}:"):
+            StateFeedback(**dict(GOOD, **{name: [0.0, 1.0]}))  # the limits are scalars
     with pytest.raises(TypeError, match=rf"^{name}:"):
         StateFeedback(**dict(GOOD, **{name: odd}))
 

@@ -82,7 +82,7 @@ class CommandTable:
             raise ValueError(f"table: expected at least one row and one column, got shape {tab.shape}")
         a = v.real_array(dt, "dt")
         if a.ndim != 0:
-            raise ValueError(f"dt: expected a scalar, got shape {a.shape}")
+            raise TypeError(f"dt: expected a real number, got an array of shape {a.shape}")
         dt = float(a)
         if not isinstance(end, str):
             raise TypeError(f"end: expected a string, got {type(end).__name__}")
@@ -142,6 +142,11 @@ class CommandTable:
     def t(self) -> float:
         """``k dt``: the time of the next step."""
         return self._k * self.dt
+
+    @property
+    def duration(self) -> float:
+        """``rows * dt``, s: one pass through the table."""
+        return self._rows * self.dt
 
     @property
     def index(self) -> int:

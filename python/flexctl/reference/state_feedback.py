@@ -78,22 +78,22 @@ _RULES = {
 
 
 def _scalar(value, name: str) -> float:
-    """A real scalar (TypeError naming ``name`` otherwise); may be non-finite (checked by the caller)."""
+    """A real scalar (TypeError naming ``name`` otherwise, an array too); may be non-finite (checked later)."""
     a = v.real_array(value, name)
     if a.ndim != 0:
-        raise ValueError(f"{name}: expected a scalar, got shape {a.shape}")
+        raise TypeError(f"{name}: expected a real number, got an array of shape {a.shape}")
     return float(a)
 
 
-def _matrix(value, name: str, vector_as: str) -> np.ndarray:
-    """A 2-D float64 copy; a scalar is (1, 1); a 1-D array is a column (``vector_as="column"``) or a row."""
+def _matrix(value, name: str, vector_as: str | None) -> np.ndarray:
+    """A 2-D float64 copy. A 1-D array is a column (``vector_as="column"``) or a row (``"row"``); ``None``: 2-D only.
+    Scalars are refused (a 1 x 1 matrix is written ``[[a]]``, or ``[a]`` for B, C, K, L)."""
     a = v.real_array(value, name)
-    if a.ndim == 0:
-        a = a.reshape(1, 1)
-    elif a.ndim == 1:
+    if a.ndim == 1 and vector_as is not None:
         a = a.reshape(-1, 1) if vector_as == "column" else a.reshape(1, -1)
     if a.ndim != 2:
-        raise ValueError(f"{name}: expected a 2-D array, got shape {a.shape}")
+        want = "a 2-D array" if vector_as is None else "a 1-D or 2-D array"
+        raise ValueError(f"{name}: expected {want}, got shape {a.shape}")
     return a
 
 
@@ -129,7 +129,7 @@ class StateFeedback(Faults):
     Parameters
     ----------
     A : array_like, shape (NX, NX)
-        Discrete plant (design) matrix; fixes ``NX``. A scalar is a (1, 1) matrix.
+        Discrete plant (design) matrix; fixes ``NX`` (always 2-D: ``[[a]]`` when ``NX = 1``).
     B : array_like, shape (NX, NU) or (NX,)
         Input matrix; fixes ``NU`` (a 1-D ``B`` is one column, ``NU = 1``).
     C : array_like, shape (NY, NX) or (NX,)
@@ -154,12 +154,12 @@ class StateFeedback(Faults):
         A parameter of the wrong shape or out of range; the message starts with its name and ``':'`` (a
         :class:`flexctl._contract.ConfigError` with ``.field`` and ``.status`` for a rejected value).
     TypeError
-        A parameter that is not made of real numbers.
+        A parameter that is not made of real numbers (or an array for ``u_min``/``u_max``).
     """
 
     def __init__(self, A, B, C, K, L, u_min=-math.inf, u_max=math.inf):
         # Types and shapes first (A fixes NX, B fixes NU, C fixes NY), then the values in the Config's order.
-        a = _matrix(A, "A", "row")
+        a = _matrix(A, "A", None)
         b = _matrix(B, "B", "column")
         c = _matrix(C, "C", "row")
         k = _matrix(K, "K", "row")
@@ -328,6 +328,11 @@ class StateFeedback(Faults):
         """The configuration in force, keyed by the Config field names (matrices as 2-D copies)."""
         return {"A": self._A.copy(), "B": self._B.copy(), "C": self._C.copy(), "K": self._K.copy(),
                 "L": self._L.copy(), "u_min": self._u_min, "u_max": self._u_max}
+
+    @property
+    def bound(self) -> float:
+        """:data:`BOUND`, ``sqrt(DBL_MAX) / 64``: the largest ``|entry|``, ``|input|`` and ``|state|`` accepted."""
+        return BOUND
 
     @property
     def x_hat(self) -> np.ndarray:
