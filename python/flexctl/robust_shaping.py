@@ -35,7 +35,9 @@ Conventions (what the paper leaves open)
   equality-and-bounds problem feasible; ``N - 1`` is then infeasible by the solver's own status (2), recorded
   in :attr:`Design.status_below`. The equality rows are scaled to unit norm before the LP. The returned input is
   the unique least-energy input among those reaching the target in ``N`` steps (``scipy.optimize.minimize``,
-  SLSQP, started from the LP vertex): the LP vertex is not unique, this choice is deterministic and smooth.
+  SLSQP, started from the LP vertex, ``ftol`` 1e-10; its result is accepted when it meets the scaled constraints
+  to 1e-7, since SLSQP may stop at the optimum with "positive directional derivative", else the LP vertex is
+  kept): the LP vertex is not unique, this choice is deterministic and smooth.
   :attr:`Design.residual` is the eq. 6 objective ``||z(N) - z_f||`` of the returned input (augmented state);
   :func:`least_squares_residual` evaluates eq. 6 by ``scipy.optimize.lsq_linear`` for any ``N``.
 """
@@ -221,7 +223,7 @@ class RobustModel:
 class Design:
     """A designed input: ``u`` (N,), ``n`` = N, ``residual`` (eq. 6 objective ``||z(N) - z_f||`` of ``u``),
     ``status_below``: linprog's status for ``N - 1`` steps (2 = infeasible; -1 when ``N - 1`` < ``n_min``),
-    ``order``, ``method``."""
+    ``order``, ``method``; ``extra``: free-form details (empty here)."""
 
     u: np.ndarray
     n: int

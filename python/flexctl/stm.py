@@ -16,6 +16,8 @@ which the input is the ramp ``u(N1 + j) = u_T + w0 dt j`` (``w0 = v_d / G(0)``, 
   fastest cycle is the smallest ``N1 + N2`` whose two intervals intersect (the scan offset solved jointly as a
   variable). :func:`eq18_grid_search` is the paper's iteration over a grid of ``y(T)`` values and finds the same
   minimum (tested).
+* ``y(T) >= 0`` by default (``y_t_min = 0``; Fig. 7's axis): without it the 1st-order design reaches its speed at
+  ``y(T) = -6 um`` after a long excursion below the start, and its perturbed ``e_t`` grows eightfold.
 * Tie-break (deterministic): among the splits ``(N1, N2)`` reaching the minimum, the one whose intersection is
   widest (then the smaller ``N1``); ``u_T`` at the intersection's midpoint, so neither section sits on its
   feasibility boundary. Each section's input is then the least-energy input meeting its constraints (the LP
@@ -347,13 +349,23 @@ def identified_hysteresis(cancellation: float = CANCELLATION):
 def closed_loop(profile: ScanProfile | None = None, scale: float = 1.0 + PERTURBATION,
                 cancellation: float = CANCELLATION, cycles: int = CYCLES, impl: str = "core",
                 feedback: bool = True) -> dict:
-    """Simulate Fig. 8 (the default ``scale`` is the paper's +10 % frequency error, K and the zeros fixed):
-    ``CommandTable`` (rows ``[u_ff, x_ref, 0, 0]``, end "repeat": the scan line repeats with
-    ``DWELL`` rest samples) -> ``StateFeedback`` (observer form, output clamped to +-U_MAX: the desired linear
-    input v) -> CNIA on the identified hysteresis -> the true hysteresis -> the linear PZT with both mode
-    frequencies scaled by ``scale``. ``feedback=False`` zeroes K (the open loop through the same blocks). ``impl`` "core" (``flexctl._core``) or "reference". Returns the arrays of the
-    last cycle: ``y``, ``y_d`` (the design output ``C x_ref``), ``v``, ``u`` (voltage), ``u_c`` (true hysteresis
-    output), ``scan`` (mask of the scan samples), and the cancellation error ``u_c - v`` (max over the run)."""
+    """Simulate Fig. 8 (the default ``scale`` is the paper's +10 % frequency error, K and the zeros fixed).
+
+    ``CommandTable`` (rows ``[u_ff, x_ref]``, end "repeat": the scan line repeats with ``DWELL`` rest samples)
+    -> ``StateFeedback`` (observer form on :func:`closed_loop_design`'s model, ``x_ref`` padded with zero
+    disturbance states, output clamped to +-U_MAX: the desired linear input ``v``) -> CNIA on the identified
+    hysteresis -> the true hysteresis -> the linear PZT with both mode frequencies scaled by ``scale``.
+    The loop starts at rest at ``y = 0``: the CNIA's input for ``v = 0`` from negative saturation, the plant at the
+    equilibrium of the resulting true output, the observer's ``d`` at it. ``feedback=False`` zeroes K (the open
+    loop through the same blocks); ``impl`` "core" (``flexctl._core``) or "reference".
+
+    Cancellation error (the paper's "0.1"): :func:`identified_hysteresis` with ``cancellation = 0.1`` gives a loop
+    10 % narrower than the truth's (14.1 V against 15.7 V on a 48 V triangle); ``max |u_c - v|`` over the run is
+    about 0.93 V (half the width difference plus the CNIA's 0.2 V tolerance).
+
+    Returns the arrays of the last cycle: ``y``, ``y_d`` (the design output ``C x_ref``), ``v``, ``u`` (voltage),
+    ``u_c`` (true hysteresis output), ``scan`` (mask of the scan samples ``N1 .. N1 + Ns``), and
+    ``cancellation_error`` (``max |u_c - v|`` over the whole run), ``dt``."""
     from . import hysteresis as hy
 
     if impl == "core":
