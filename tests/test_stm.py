@@ -119,3 +119,12 @@ def test_closed_loop_without_errors_is_at_the_cnia_tolerance():
 
 def test_demo_seed_table_is_the_papers():
     assert stm_scan.SEED["combined"] == (13.4, 0.025, 0.04) and stm_scan.SEED["non-robust"] == (8.4, 0.18, 1.37)
+
+
+@pytest.mark.parametrize("name, order", [("non-robust", 0), ("1st-order", 1), ("2nd-order", 2)])
+def test_scan_errors_grow_like_dw_to_the_order_plus_one(name, order):
+    p = stm.scan_profile(*stm.PROFILES[name])
+    dw = np.array([1e-3, 2e-3, 4e-3, 8e-3])
+    e = np.array([stm.errors(p, 1.0 + x) for x in dw])
+    for col in (0, 1):  # e_t (tracking section) and e_r (return)
+        assert np.polyfit(np.log(dw), np.log(e[:, col]), 1)[0] == pytest.approx(order + 1, abs=0.1)
