@@ -291,8 +291,10 @@ def scan_velocity(profile: ScanProfile) -> np.ndarray:
 #: Closed-loop pole choices (continuous equivalents, mapped by z = exp(s dt)): state feedback keeps both modal
 #: frequencies and raises their damping to FEEDBACK_ZETA; the observer (plant + ramp input-disturbance model) puts
 #: its six poles at OBSERVER_POLES_HZ (frequency, damping) pairs.
-FEEDBACK_ZETA = 0.6
-OBSERVER_POLES = ((700.0, 0.7), (1200.0, 0.7), (500.0, 0.9))
+#: Chosen on a small grid (damping 0.4-0.8, observer pairs x 0.7-1.5, real pair 300-900 Hz) for the smallest worst
+#: scan error over -10 % and +10 %.
+FEEDBACK_ZETA = 0.4
+OBSERVER_POLES = ((700.0, 0.7), (1200.0, 0.7), (300.0, 0.9))
 #: The closed loop's feedforward is the combined-robust profile designed for |u| <= FF_U_MAX, leaving the
 #: feedback 10 V of the +-50 V range (the open-loop designs use all of it and would saturate the loop).
 FF_U_MAX = 40.0

@@ -8,8 +8,8 @@ Set-up (choices the paper leaves open are stated here; :func:`flexctl.stm.closed
   20 rest samples; the third cycle is measured).
 * Feedback: ``flexctl._core.StateFeedback`` in observer form on the nominal ZOH model augmented with a ramp input
   disturbance ``(d, r)`` (integral action against the cancellation error and the gain change):
-  ``K = [K_x, 1, 0]``, ``K_x`` by ``scipy.signal.place_poles`` at both modal frequencies with damping 0.6, the
-  observer's six poles at (700 Hz, 0.7), (1200 Hz, 0.7), (500 Hz, 0.9); output clamped to +-50 V. Its output
+  ``K = [K_x, 1, 0]``, ``K_x`` by ``scipy.signal.place_poles`` at both modal frequencies with damping 0.4, the
+  observer's six poles at (700 Hz, 0.7), (1200 Hz, 0.7), (300 Hz, 0.9); output clamped to +-50 V. Its output
   ``v`` is the desired hysteresis output; the CNIA (``flexctl._core.Cnia``, 0.2 % tolerance) inverts the
   *identified* Preisach model to the drive voltage.
 * Plant: the true Preisach hysteresis (:func:`flexctl.hysteresis.pzt_everett`) and the linear part with both mode
