@@ -49,3 +49,16 @@ template class flexctl::RepetitiveLearningSmc<float, 1, 16, 128>;
 template class flexctl::RepetitiveLearningSmc<double, 1, 16, 128>;
 template class flexctl::RepetitiveLearningSmc<float, 3, 100, 400>;
 template class flexctl::RepetitiveLearningSmc<double, 3, 512, 8192>;
+
+#include "flexctl/state_feedback.hpp"
+
+template class flexctl::StateFeedback<float, 4, 1, 1>;
+template class flexctl::StateFeedback<double, 4, 1, 1>;
+template class flexctl::StateFeedback<float, 3, 2, 2>;
+template class flexctl::StateFeedback<double, 8, 2, 2>;
+
+#include "flexctl/command_table.hpp"
+
+template class flexctl::CommandTable<float, 100, 5>;
+template class flexctl::CommandTable<double, 100, 5>;
+template class flexctl::CommandTable<double, 1, 1>;

@@ -8,11 +8,13 @@
 #include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/cnia_inverse.hpp"
+#include "flexctl/command_table.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
 #include "flexctl/preisach_model.hpp"
 #include "flexctl/repetitive_learning_smc.hpp"
 #include "flexctl/smcpe.hpp"
+#include "flexctl/state_feedback.hpp"
 #include "flexctl/time_optimal_trajectory.hpp"
 
 namespace {
@@ -216,6 +218,52 @@ void no_heap_every_controller() {
             for (int k = 0; k < 1000; ++k) buf[k] = Scalar(k % 11) * Scalar(3) - Scalar(15);
             o.run(p, buf, buf, 1000);
             CHECK(std::isfinite(static_cast<double>(acc + buf[999])));
+          }) == 0u);
+  }
+  {  // StateFeedback 4 states, 1 input, 1 output (the bench shape): observer and measured-state forms, reset(x0)
+    using F = flexctl::StateFeedback<Scalar, 4, 1, 1>;
+    F f;
+    CHECK(allocations_of("StateFeedback", f, [](F& o) {
+            typename F::Config c;
+            c.A = F::MatA::Identity() * Scalar(0.9);
+            c.B.setConstant(Scalar(0.1));
+            c.C.setConstant(Scalar(0.5));
+            c.K.setConstant(Scalar(0.3));
+            c.L.setConstant(Scalar(0.2));
+            c.u_min = Scalar(-1);
+            c.u_max = Scalar(1);
+            CHECK(F::validate(c).ok());
+            CHECK(o.configure(c).ok());
+            CHECK(o.reset(F::State::Constant(Scalar(0.1))));
+            typename F::Output y;
+            const typename F::State xr = F::State::Constant(Scalar(0.05));
+            const typename F::Input uff = F::Input::Constant(Scalar(0.2));
+            Scalar acc = 0;
+            for (int k = 0; k < 10000; ++k) {
+              y(0) = Scalar(k % 5) * Scalar(0.1);
+              acc += o.step(y, xr, uff)(0) + o.step_state(xr, xr, uff)(0);
+            }
+            CHECK(std::isfinite(static_cast<double>(acc)));
+          }) == 0u);
+  }
+  {  // CommandTable 256 x 5 (the bench width), hold then repeat
+    using T = flexctl::CommandTable<Scalar, 256, 5>;
+    static T t;
+    CHECK(allocations_of("CommandTable", t, [](T& o) {
+            static typename T::Config c;
+            c.rows = 200;
+            for (int i = 0; i < 200; ++i)
+              for (int j = 0; j < 5; ++j) c.table[i][j] = Scalar(i % 7) * Scalar(j + 1);
+            c.dt = Scalar(2e-4);
+            CHECK(T::validate(c).ok());
+            CHECK(o.configure(c).ok());
+            Scalar acc = 0;
+            for (int k = 0; k < 1000; ++k) acc += o.step()(4) + o.t();
+            c.end = flexctl::End::Repeat;
+            CHECK(o.configure(c).ok());
+            for (int k = 0; k < 1000; ++k) acc += o.step()(2);
+            o.reset();
+            CHECK(std::isfinite(static_cast<double>(acc)));
           }) == 0u);
   }
 }

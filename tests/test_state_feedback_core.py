@@ -1,0 +1,226 @@
+"""flexctl._core.StateFeedback from Python: the shapes read from the arrays (1-D vectors, every size the binding
+instantiates, against the reference), the closed loop of Xu & Meckl's Fig. 8 on a model that matches (the plant
+follows the nominal state exactly; the observer error is (A - L C)^k e0 in closed form, with place_poles gains),
+the observer seeing the clamped input, argument errors naming the parameter, reset(x0), faults and Config."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+from scipy.signal import place_poles
+
+from flexctl import _core
+from flexctl import _testing as testing
+from flexctl.plants._lti import zoh
+from flexctl.reference import StateFeedback as Reference
+
+Core = _core.StateFeedback
+BOUND = math.sqrt(np.finfo(float).max) / 64
+
+
+def rel_err(a, b) -> float:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b)))) if a.size else 0.0
+
+
+def two_mode_model(dt=2e-4):
+    """Two lightly damped modes (2 kHz and 7 kHz, 2 % damping) in modal coordinates, by exact ZOH."""
+    w, z = 2 * np.pi * np.array([2e3, 7e3]), 0.02
+    a = np.zeros((4, 4))
+    b = np.zeros((4, 1))
+    for i in range(2):
+        a[2 * i:2 * i + 2, 2 * i:2 * i + 2] = [[0.0, 1.0], [-w[i] ** 2, -2 * z * w[i]]]
+        b[2 * i + 1, 0] = w[i] ** 2 * (1.0 if i == 0 else 0.4)
+    c = np.array([[1.0, 0.0, 1.0, 0.0]])
+    ad, bd = zoh(a, b, dt)
+    return ad, bd, c
+
+
+def gains(ad, bd, c):
+    k = place_poles(ad, bd, [0.6, 0.62, 0.5 + 0.2j, 0.5 - 0.2j]).gain_matrix
+    l = place_poles(ad.T, c.T, [0.3, 0.32, 0.2 + 0.1j, 0.2 - 0.1j]).gain_matrix.T
+    return k, l
+
+
+def random_model(gen, nx, nu, ny):
+    n = gen.uniform(-1.0, 1.0, (nx, nx))
+    n *= 0.8 / np.max(np.sum(np.abs(n), axis=1))
+    B, C = gen.normal(size=(nx, nu)), gen.normal(size=(ny, nx))
+    K, L = 0.5 * gen.normal(size=(nu, nx)), 0.3 * gen.normal(size=(nx, ny))
+    return dict(A=n + L @ C, B=B, C=C, K=K, L=L)
+
+
+# -- shapes ----------------------------------------------------------------------------------------------------------
+def test_one_dimensional_vectors_are_one_input_and_one_output():
+    ad, bd, c = two_mode_model()
+    k, l = gains(ad, bd, c)
+    a = Core(ad, bd.ravel(), c.ravel(), k.ravel(), l.ravel(), u_min=-5.0, u_max=5.0)
+    b = Core(ad, bd, c, k, l, u_min=-5.0, u_max=5.0)
+    assert (a.nx, a.nu, a.ny) == (4, 1, 1)
+    cfg = a.config
+    assert cfg.B.shape == (4, 1) and cfg.C.shape == (1, 4) and cfg.K.shape == (1, 4) and cfg.L.shape == (4, 1)
+    gen = testing.rng(3)
+    Y, XR, U = gen.normal(size=(200, 1)), gen.normal(size=(200, 4)), gen.normal(size=(200, 1))
+    assert a.run(Y, XR, U).tobytes() == b.run(Y, XR, U).tobytes()
+    # a scalar y / u_ff is accepted when ny / nu is 1, and run() takes (T,) records then
+    a.reset(), b.reset()
+    assert np.array_equal(a.step(0.3, XR[0], 0.1), b.step([0.3], XR[0], [0.1]))
+    assert a.run(Y[:, 0], XR, U[:, 0]).shape == (200, 1)
+
+
+@pytest.mark.parametrize("nx,nu,ny", [(1, 1, 1), (2, 2, 1), (3, 1, 2), (5, 2, 2), (8, 1, 1), (8, 2, 2)])
+def test_every_size_equals_the_reference(nx, nu, ny):
+    """One padded instantiation serves every size: core == reference (observer and measured-state forms)."""
+    gen = testing.rng(100 * nx + 10 * nu + ny)
+    m = random_model(gen, nx, nu, ny)
+    core, ref = Core(**m, u_min=-1.5, u_max=2.0), Reference(**m, u_min=-1.5, u_max=2.0)
+    t = 400
+    Y, XR, U = gen.normal(size=(t, ny)), 0.5 * gen.normal(size=(t, nx)), gen.normal(size=(t, nu))
+    a = core.run(Y, XR, U)
+    b = np.array([ref.step(Y[i], XR[i], U[i]) for i in range(t)])
+    assert a.shape == (t, nu) and rel_err(a, b) <= 1e-12
+    assert rel_err(core.x_hat, ref.x_hat) <= 1e-12 and core.k == ref.k == t
+    X = gen.normal(size=(t, nx))
+    a = np.array([core.step_state(X[i], XR[i], U[i]) for i in range(t)])
+    b = np.array([ref.step_state(X[i], XR[i], U[i]) for i in range(t)])
+    assert rel_err(a, b) <= 1e-12 and np.array_equal(core.x_hat, X[-1])
+
+
+# -- the closed loop (Fig. 8) on a matching model --------------------------------------------------------------------
+def test_plant_follows_the_nominal_state_exactly_when_model_and_start_match():
+    """x_ref from the model driven by u_ff: the deviation e = x - x_ref obeys e' = (A - B K) e from e(0) = 0 and
+    the observer error stays 0, so u = u_ff and x = x_ref on every step (to rounding)."""
+    ad, bd, c = two_mode_model()
+    k, l = gains(ad, bd, c)
+    sf = Core(ad, bd, c, k, l)
+    gen = testing.rng(8)
+    t = 600
+    uff = np.convolve(gen.normal(size=t), np.ones(20) / 20, mode="same")
+    xr = np.zeros((t, 4))
+    for i in range(t - 1):
+        xr[i + 1] = ad @ xr[i] + bd[:, 0] * uff[i]
+    x = np.zeros(4)
+    scale = np.max(np.abs(xr), axis=0)  # per state (the modal velocities are ~1e3 times the positions)
+    for i in range(t):
+        assert np.all(np.abs(x - xr[i]) <= 1e-10 * scale)  # 600 steps of rounding in two propagations
+        u = sf.step(c @ x, xr[i], [uff[i]])
+        assert abs(u[0] - uff[i]) <= 1e-10 * max(1.0, abs(uff[i]))
+        x = ad @ x + bd[:, 0] * u[0]
+
+
+def test_observer_error_is_the_closed_form_power_of_a_minus_lc():
+    ad, bd, c = two_mode_model()
+    k, l = gains(ad, bd, c)
+    sf = Core(ad, bd, c, k, l, u_min=-3.0, u_max=3.0)
+    e0 = np.array([0.02, -30.0, 0.01, 50.0])
+    sf.reset(e0)  # x_hat(0) = e0 while the plant starts at rest: error x - x_hat = -e0
+    x = np.zeros(4)
+    gen = testing.rng(9)
+    m = ad - l @ c
+    for i in range(40):
+        u = sf.step(c @ x, np.zeros(4), [gen.normal()])
+        x = ad @ x + bd[:, 0] * u[0]
+        expect = -np.linalg.matrix_power(m, i + 1) @ e0
+        np.testing.assert_allclose(x - sf.x_hat, expect, rtol=1e-9, atol=1e-9 * np.max(np.abs(e0)))
+    assert np.max(np.abs(x - sf.x_hat)) < 1e-12 * np.max(np.abs(e0)) * 1e6  # poles <= 0.36: 0.36^40 ~ 1e-18
+
+
+def test_observer_sees_the_clamped_input():
+    """Double integrator (dt = 0.1), place_poles gains: the core's u and x_hat against the equations in numpy."""
+    dt = 0.1
+    ad, bd, c = np.array([[1.0, dt], [0.0, 1.0]]), np.array([[dt * dt / 2], [dt]]), np.array([[1.0, 0.0]])
+    k = place_poles(ad, bd, [0.8, 0.85]).gain_matrix
+    l = place_poles(ad.T, c.T, [0.4, 0.5]).gain_matrix.T
+    sf = Core(ad, bd, c, k, l, u_min=-0.5, u_max=0.8)
+    gen = testing.rng(10)
+    xh = np.zeros(2)
+    clamped = 0
+    for _ in range(300):
+        y, xr, uff = 0.02 * gen.normal(size=1), 0.05 * gen.normal(size=2), 0.5 * gen.normal(size=1)
+        raw = uff - k @ (xh - xr)
+        u = np.clip(raw, -0.5, 0.8)
+        clamped += int(raw[0] != u[0])
+        xh = ad @ xh + bd @ u + l @ (y - c @ xh)
+        np.testing.assert_allclose(sf.step(y, xr, uff), u, rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(sf.x_hat, xh, rtol=1e-11, atol=1e-12)
+    assert 30 <= clamped <= 270  # both regimes exercised
+
+
+# -- argument errors, reset, faults ----------------------------------------------------------------------------------
+def good(**over):
+    m = random_model(testing.rng(21), 3, 1, 2)
+    return dict(m, **over)
+
+
+@pytest.mark.parametrize("i,name,shape", [(0, "y", "(2,)"), (1, "x_ref", "(3,)"), (2, "u_ff", "(1,)")])
+def test_step_errors_name_the_argument(i, name, shape):
+    sf = Core(**good())
+    args = [np.zeros(2), np.zeros(3), np.zeros(1)]
+    args[i] = np.zeros(4)
+    with pytest.raises(ValueError, match=rf"^{name}: expected shape {re.escape(shape)}"):
+        sf.step(*args)
+    for bad in ("0.1", None, [1j, 0, 0], True):
+        args[i] = bad
+        with pytest.raises(TypeError, match=rf"^{name}:"):
+            sf.step(*args)
+    assert sf.k == 0 and sf.fault_count == 0
+
+
+@pytest.mark.parametrize("i,name", [(0, "Y"), (1, "XR"), (2, "UFF")])
+def test_run_errors_name_the_argument(i, name):
+    sf = Core(**good())
+    args = [np.zeros((5, 2)), np.zeros((5, 3)), np.zeros((5, 1))]
+    args[i] = np.zeros((4, args[i].shape[1]))  # T disagrees with Y's (or Y's with XR's)
+    if i == 0:
+        args[0] = np.zeros((5, 3))
+    with pytest.raises(ValueError, match=rf"^{name}:"):
+        sf.run(*args)
+
+
+def test_reset_x0():
+    sf = Core(**good())
+    sf.step(np.ones(2), np.zeros(3), np.zeros(1))
+    sf.reset([0.1, 0.2, 0.3])
+    assert np.array_equal(sf.x_hat, [0.1, 0.2, 0.3]) and sf.k == 0 and not sf.fault and sf.fault_count == 0
+    for bad, exc in ((np.zeros(2), ValueError), ([0.0, math.nan, 0.0], ValueError), ([0.0, 2 * BOUND, 0.0], ValueError),
+                     ("x", TypeError), ([1j, 0, 0], TypeError)):
+        with pytest.raises(exc, match="^x0:"):
+            sf.reset(bad)
+        assert np.array_equal(sf.x_hat, [0.1, 0.2, 0.3])  # unchanged
+    sf.reset()
+    assert np.array_equal(sf.x_hat, np.zeros(3))
+
+
+def test_fault_holds_the_output_and_the_state():
+    sf = Core(**good(u_min=0.25, u_max=4.0))
+    assert np.array_equal(sf.u, [0.25])  # clamp(0, u_min, u_max) before the first good step
+    assert np.array_equal(sf.step([math.nan, 0.0], np.zeros(3), [0.0]), [0.25]) and sf.fault
+    u = sf.step([0.1, 0.2], np.zeros(3), [1.0])
+    xh, k = sf.x_hat.copy(), sf.k
+    for bad in ([math.inf, 0.0], [0.0, -1.01 * BOUND]):
+        assert np.array_equal(sf.step(bad, np.zeros(3), [1.0]), u) and sf.fault
+        assert np.array_equal(sf.x_hat, xh) and sf.k == k
+    assert sf.fault_count == 3
+
+
+def test_config_round_trip_and_validate():
+    g = good(u_min=-1.0, u_max=1.0)
+    cfg = Core.Config(**g)
+    assert (cfg.nx, cfg.nu, cfg.ny) == (3, 1, 2)
+    assert Core.validate(cfg)
+    sf = Core(**g)
+    back = sf.config
+    for name in ("A", "B", "C", "K", "L"):
+        np.testing.assert_array_equal(getattr(back, name), np.asarray(g[name]).reshape(getattr(back, name).shape))
+    cfg.A = np.full((3, 3), math.nan)
+    res = Core.validate(cfg)
+    assert not res and res.field == "A" and res.status == _core.Status.OutOfRange
+    with pytest.raises(ValueError, match="^A: expected shape \\(3, 3\\)"):
+        cfg.A = np.eye(4)
+    with pytest.raises(ValueError, match="^A:"):
+        sf.configure(cfg)
+    np.testing.assert_array_equal(sf.config.A, g["A"])  # the old one kept
+    assert "StateFeedback.Config(A=" in repr(sf.config)
