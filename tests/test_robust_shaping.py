@@ -105,3 +105,25 @@ def test_bad_arguments_name_the_parameter():
         rs.robust_time_optimal(PLANT, X0, XF, -1.0, DT)
     with pytest.raises(ValueError, match="^n_max"):
         rs.robust_time_optimal(PLANT, X0, XF, U_MAX, DT, n_max=3)
+
+
+def test_a_plant_with_a_real_pole_as_a_tuple():
+    """(a, b, c) with a real pole (kept at multiplicity one) and one oscillatory mode (robustified)."""
+    w, z, p = 2 * np.pi * 200.0, 0.05, 900.0
+    a = np.array([[0.0, 1.0, 0.0], [-w * w, -2 * z * w, w * w], [0.0, 0.0, -p]])
+    b = np.array([[0.0], [0.0], [p]])
+    c = np.array([[1.0, 0.0, 0.0]])
+    plant = (a, b, c)
+    xf = rs.RobustModel(plant, 1e-4).equilibrium(1.0)
+    designs = {m: rs.robust_time_optimal(plant, np.zeros(3), xf, 2.0, 1e-4, order=1, method=m)
+               for m in ("augment", "derivative")}
+    assert designs["augment"].n == designs["derivative"].n
+    assert rs.RobustModel(plant, 1e-4, order=2).nz == 3 + 2 * 2  # two repeated copies of the one pair
+
+    def scaled(s):
+        ws = w * s
+        return (np.array([[0.0, 1.0, 0.0], [-ws * ws, -2 * z * ws, ws * ws], [0.0, 0.0, -p]]), b, c)
+
+    dw = np.array([1e-3, 2e-3, 4e-3])
+    r = [np.linalg.norm(rs.final_state_error(scaled(1 + e), designs["augment"].u, 1e-4, u_after=1.0)) for e in dw]
+    assert np.polyfit(np.log(dw), np.log(r), 1)[0] == pytest.approx(2.0, abs=0.1)
