@@ -13,11 +13,13 @@
 #include <vector>
 
 #include "flexctl/cnia_inverse.hpp"
+#include "flexctl/command_table.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
 #include "flexctl/preisach_model.hpp"
 #include "flexctl/repetitive_learning_smc.hpp"
 #include "flexctl/smcpe.hpp"
+#include "flexctl/state_feedback.hpp"
 #include "flexctl/time_optimal_trajectory.hpp"
 #include "random.hpp"
 
@@ -54,6 +56,14 @@ Md3::Vector g_md_in[kInputs / 8][5];  // x1, x2, x1_ref, x2_ref, x2_ref_dot
 Rlsmc3::Vector g_e3[kInputs / 8];
 Rlsmc3::Vector g_ed3[kInputs / 8];
 volatile double g_sink;
+// StateFeedback nx = 4, nu = ny = 1, observer form; CommandTable 4096 x 5, repeat (bench/run.py: the same).
+using Sf4 = flexctl::StateFeedback<double, 4, 1, 1>;
+using Ct5 = flexctl::CommandTable<double, 4096, 5>;
+Sf4 g_sf4;
+Ct5 g_ct5;
+Sf4::Output g_sf_y[kInputs / 8];
+Sf4::State g_sf_xr[kInputs / 8];
+Sf4::Input g_sf_uff[kInputs / 8];
 
 // Preisach/CNIA: the table and the input histories of bench/run.py (no randomness: the same on both
 // sides). E[i][j] = d + d^2 with d = (i - j) / (G - 1) over [-1, 2] (mass on the diagonal and a uniform
@@ -194,7 +204,26 @@ void setup(flexctl_test::Rng& rng) {
     }
     for (Md3::Vector& v : g_md_in[i])
       for (int j = 0; j < 3; ++j) v(j) = 0.3 * rng.normal();
+    g_sf_y[i](0) = 0.1 * rng.normal();
+    for (int j = 0; j < 4; ++j) g_sf_xr[i](j) = 0.1 * rng.normal();
+    g_sf_uff[i](0) = 0.1 * rng.normal();
   }
+  Sf4::Config sc;
+  sc.A << 0.9, 0.1, 0.0, 0.0, -0.1, 0.9, 0.0, 0.0, 0.0, 0.0, 0.8, 0.2, 0.0, 0.0, -0.2, 0.8;
+  sc.B << 0.0, 0.1, 0.0, 0.05;
+  sc.C << 1.0, 0.0, 1.0, 0.0;
+  sc.K << 0.5, 0.2, 0.3, 0.1;
+  sc.L << 0.3, 0.1, 0.2, 0.05;
+  sc.u_min = -1.0;
+  sc.u_max = 1.0;
+  if (!g_sf4.configure(sc).ok()) std::abort();
+  static Ct5::Config tc;  // 160 kB: static
+  for (int i = 0; i < 4096; ++i)
+    for (int j = 0; j < 5; ++j) tc.table[i][j] = rng.normal();
+  tc.rows = 4096;
+  tc.end = flexctl::End::Repeat;
+  tc.dt = 2e-4;
+  if (!g_ct5.configure(tc).ok()) std::abort();
 }
 
 }  // namespace
@@ -240,6 +269,12 @@ extern "C" __attribute__((noinline)) double step_time_optimal_trajectory(int i) 
   return 0.0;
 }
 
+extern "C" __attribute__((noinline)) double step_state_feedback_4(int i) {
+  const int j = i & (kInputs / 8 - 1);
+  return g_sf4.step(g_sf_y[j], g_sf_xr[j], g_sf_uff[j])(0);
+}
+extern "C" __attribute__((noinline)) double step_command_table_5(int) { return g_ct5.step().sum(); }
+
 // Preisach apply() along the nested histories; CNIA step() (trials, then the commit) on the outputs of
 // such a history (memory up to 16 / 32 extrema, the capacity of 64 never full: no merge).
 extern "C" __attribute__((noinline)) double step_preisach_g32_m4(int i) { return g_p32_m4.apply(g_h4[i & (kHistory - 1)]); }
@@ -278,6 +313,8 @@ const Entry kEntries[] = {
     {"cnia_g32_m16", step_cnia_g32_m16, sizeof(Cnia), nullptr},
     {"cnia_g128_m32", step_cnia_g128_m32, sizeof(Cnia), nullptr},
     {"repetitive_learning_smc_3x100", step_repetitive_learning_smc_3x100, sizeof(Rlsmc3), nullptr},
+    {"state_feedback_4", step_state_feedback_4, sizeof(Sf4), nullptr},
+    {"command_table_5", step_command_table_5, sizeof(Ct5), nullptr},
 };
 
 void time_entry(const Entry& e, int rounds, int per_round) {

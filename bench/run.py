@@ -8,7 +8,7 @@ Rows are named after the class in snake_case plus the shape: impulse_shaper_zvd 
 mirror_descent_ism_3 (l1 loss, exact Sign, N = 3), time_optimal_trajectory, repetitive_learning_smc_3x100 (3 axes,
 N = 100 hats, span 1 s at dt = 1 ms, alpha = 5, T = 10 s: 199 grid points in the trapezoid's support), preisach_gG_mM (apply() on a G x G
 table along nested reversals, memory up to M) and cnia_gG_mM (one CNIA inversion at rel_eps 0.2 %, memory up to
-M). The native numbers come from bench/bench.cpp (built here with the cmake of this environment). With valgrind
+M), state_feedback_4 (nx = 4, nu = ny = 1, observer form) and command_table_5 (4096 rows of width 5, repeat). The native numbers come from bench/bench.cpp (built here with the cmake of this environment). With valgrind
 installed, callgrind gives exact, repeatable counts per step(): `instructions` (Ir), `mispredicts` (conditional +
 indirect branch mispredictions, Bcm + Bim, of callgrind's branch simulator, --branch-sim=yes) and, for the
 shapers, `batch_instructions` (Ir per sample inside run()). Inputs come from flexctl._testing's seeded
@@ -147,6 +147,31 @@ def mirror_descent_entry(gen, quick: bool) -> dict:
             "reference_ns": per_call_ns(lambda: ref.step(*one), 2_000)}
 
 
+# The same configurations as bench.cpp's state_feedback_4 (nx = 4, nu = ny = 1, observer form) and command_table_5
+# (4096 x 5, repeat).
+SF4 = dict(A=[[0.9, 0.1, 0.0, 0.0], [-0.1, 0.9, 0.0, 0.0], [0.0, 0.0, 0.8, 0.2], [0.0, 0.0, -0.2, 0.8]],
+           B=[0.0, 0.1, 0.0, 0.05], C=[1.0, 0.0, 1.0, 0.0], K=[0.5, 0.2, 0.3, 0.1], L=[0.3, 0.1, 0.2, 0.05],
+           u_min=-1.0, u_max=1.0)
+
+
+def state_feedback_entry(gen, quick: bool) -> dict:
+    core, ref = _core.StateFeedback(**SF4), reference.StateFeedback(**SF4)
+    t = 20_000 if quick else 200_000
+    inp = [0.1 * gen.normal(size=(t, n)) for n in (1, 4, 1)]
+    one = [a[0] for a in inp]
+    return {"name": "state_feedback_4", "python_ns": per_call_ns(lambda: core.step(*one), 20_000),
+            "batch_ns": per_call_ns(lambda: core.run(*inp), 1) / t,
+            "reference_ns": per_call_ns(lambda: ref.step(*one), 2_000)}
+
+
+def command_table_entry(gen, quick: bool) -> dict:
+    table = gen.normal(size=(4096, 5))
+    core, ref = _core.CommandTable(table, 2e-4, end="repeat"), reference.CommandTable(table, 2e-4, end="repeat")
+    n = 20_000 if quick else 200_000
+    return {"name": "command_table_5", "python_ns": per_call_ns(core.step, 20_000),
+            "batch_ns": per_call_ns(lambda: core.run(n), 1) / n, "reference_ns": per_call_ns(ref.step, 2_000)}
+
+
 def trajectory_entry(quick: bool) -> dict:
     from flexctl.trajectory import TimeOptimal
 
@@ -279,6 +304,8 @@ def main(argv: list[str] | None = None) -> int:
     rows.append(mirror_descent_entry(gen, args.quick))
     rows.append(trajectory_entry(args.quick))
     rows.append(repetitive_learning_entry(gen, args.quick))
+    rows.append(state_feedback_entry(gen, args.quick))
+    rows.append(command_table_entry(gen, args.quick))
     for name, g, depth in (("preisach_g32_m4", 32, 4), ("preisach_g32_m16", 32, 16), ("preisach_g128_m32", 128, 32)):
         rows.append(preisach_entry(name, g, depth, args.quick))
     for name, g, depth in (("cnia_g32_m16", 32, 16), ("cnia_g128_m32", 128, 32)):
