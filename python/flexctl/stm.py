@@ -21,7 +21,7 @@ which the input is the ramp ``u(N1 + j) = u_T + w0 dt j`` (``w0 = v_d / G(0)``, 
 * Tie-break (deterministic): among the splits ``(N1, N2)`` reaching the minimum, the one whose intersection is
   widest (then the smaller ``N1``); ``u_T`` at the intersection's midpoint, so neither section sits on its
   feasibility boundary. Each section's input is then the least-energy input meeting its constraints (the LP
-  vertex is not unique).
+  vertex is not unique). Across the whole tie interval ``e_t`` and ``e_r`` change by less than 3 %.
 * Orders: ``order_track`` robustifies the acceleration section (its transient at ``T`` is the tracking error),
   ``order_return`` the return. Non-robust 0/0, 1st-order 1/1, 2nd-order 2/2, combined-robust 1/2 (Fig. 6).
 * Perturbation: both mode frequencies scaled by ``lam`` (zero pair, dampings and ``K`` fixed, so the DC gain
