@@ -208,22 +208,22 @@ void setup(flexctl_test::Rng& rng) {
     for (int j = 0; j < 4; ++j) g_sf_xr[i](j) = 0.1 * rng.normal();
     g_sf_uff[i](0) = 0.1 * rng.normal();
   }
-  Sf4::Config sc;
-  sc.A << 0.9, 0.1, 0.0, 0.0, -0.1, 0.9, 0.0, 0.0, 0.0, 0.0, 0.8, 0.2, 0.0, 0.0, -0.2, 0.8;
-  sc.B << 0.0, 0.1, 0.0, 0.05;
-  sc.C << 1.0, 0.0, 1.0, 0.0;
-  sc.K << 0.5, 0.2, 0.3, 0.1;
-  sc.L << 0.3, 0.1, 0.2, 0.05;
-  sc.u_min = -1.0;
-  sc.u_max = 1.0;
-  if (!g_sf4.configure(sc).ok()) std::abort();
-  static Ct5::Config tc;  // 160 kB: static
+  Sf4::Config sfc;
+  sfc.A << 0.9, 0.1, 0.0, 0.0, -0.1, 0.9, 0.0, 0.0, 0.0, 0.0, 0.8, 0.2, 0.0, 0.0, -0.2, 0.8;
+  sfc.B << 0.0, 0.1, 0.0, 0.05;
+  sfc.C << 1.0, 0.0, 1.0, 0.0;
+  sfc.K << 0.5, 0.2, 0.3, 0.1;
+  sfc.L << 0.3, 0.1, 0.2, 0.05;
+  sfc.u_min = -1.0;
+  sfc.u_max = 1.0;
+  if (!g_sf4.configure(sfc).ok()) std::abort();
+  static Ct5::Config ctc;  // 160 kB: static
   for (int i = 0; i < 4096; ++i)
-    for (int j = 0; j < 5; ++j) tc.table[i][j] = rng.normal();
-  tc.rows = 4096;
-  tc.end = flexctl::End::Repeat;
-  tc.dt = 2e-4;
-  if (!g_ct5.configure(tc).ok()) std::abort();
+    for (int j = 0; j < 5; ++j) ctc.table[i][j] = rng.normal();
+  ctc.rows = 4096;
+  ctc.end = flexctl::End::Repeat;
+  ctc.dt = 2e-4;
+  if (!g_ct5.configure(ctc).ok()) std::abort();
 }
 
 }  // namespace
