@@ -25,6 +25,8 @@ TRACKING = [f"{path}/k={k:g}" for path in ("to", "si") for k in (0.4, 1.0, 3.5)]
 LEARNING = ["rl/k=1"]  # RepetitiveLearningSmc on a periodic task (its own plant and metrics)
 CASES = TRACKING + LEARNING  # float == double on these
 MD_CASES = [f"md/k={k:g}" for k in (0.4, 1.0, 3.5)]  # MirrorDescentIsm<Scalar, 3> on three joints
+SF_CASES = [f"sf/k={k:g}" for k in (0.4, 1.0, 3.5)]  # CommandTable -> StateFeedback<Scalar, 2, 1, 1>, mass x'' = k u
+MD_CASES += SF_CASES  # (listed with MD: every case the loop prints)
 
 
 def _require_qemu() -> bool:
@@ -77,6 +79,25 @@ def test_host_loop_tracks_under_stiffness_error(host_runs, scalar):
     assert h["ok"] == 1 and h["faults"] == 0, text
     assert h["max_error"] <= h["tolerance"] < h["uncompensated"] / 10, h
     assert 1 <= h["iterations_mean"] <= h["iterations_max"] <= 60, h
+
+
+@pytest.mark.parametrize("scalar", ["float", "double"])
+def test_host_loop_command_table_and_state_feedback(host_runs, scalar):
+    """The dyadic design is exact on the nominal plant (error 0, u = u_ff = +-4); a gain error of 0.4 or 3.5 is
+    corrected by the feedback (0.4 saturates at 12), the error half a second after the move well below the move."""
+    cases = host_runs[scalar][2]["cases"]
+    nominal = cases["sf/k=1"]
+    assert nominal["final_error"] == 0.0 and nominal["overshoot"] == 0.0 and nominal["peak_u"] == 4.0, nominal
+    assert nominal["max_du"] == 8.0, nominal  # the bang-bang switch of the table, and nothing else
+    for key in ("sf/k=0.4", "sf/k=3.5"):
+        c = cases[key]
+        assert c["faults"] == 0 and c["ok"] == 1 and 1e-5 < c["final_error"] <= 2e-2, (key, c)
+        assert c["peak_u"] <= 12.0 and c["overshoot"] <= 0.1, (key, c)
+    assert cases["sf/k=0.4"]["peak_u"] == 12.0  # k = 0.4 needs 4 / 0.4 = 10 plus feedback: the clamp at 12 holds
+    f, d = host_runs["float"][2]["cases"], host_runs["double"][2]["cases"]
+    for key in SF_CASES:
+        for m in run_qemu.METRICS:
+            assert run_qemu.close(f[key][m], d[key][m], rtol=1e-2, atol=1e-8), (key, m, f[key][m], d[key][m])
 
 
 @pytest.mark.parametrize("scalar", ["float", "double"])

@@ -12,6 +12,10 @@
 // and, separately, the hysteresis compensation of a piezoactuator (Xu & Meckl, Fig. 2): a triangle-and-
 // decaying desired output through CniaInverse into a PreisachModel<Scalar,16,16> (one "hysteresis=" line:
 // the inversion error must stay within its tolerance, the uncompensated error far above it).
+// and the closed loop of Xu & Meckl's Fig. 8 on its own axis:
+//   SF: CommandTable (u_ff and the nominal state x_ref, designed offline on the nominal model) ->
+//       StateFeedback<Scalar,2,1,1> (prediction observer) -> clamp, around a mass x'' = k u whose gain k
+//       (0.4, 1, 3.5; nominal 1) the design does not know.
 // and one repetitive task on its own axis:
 //   RL: periodic reference -> RepetitiveLearningSmc -> clamp, around a mass with viscous and Coulomb
 //       friction (sliding-mode repetitive learning control, ASME J. Dyn. Syst. Meas. Control 122, 2000,
@@ -37,11 +41,13 @@
 #include <cstdio>
 
 #include "flexctl/cnia_inverse.hpp"
+#include "flexctl/command_table.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
 #include "flexctl/preisach_model.hpp"
 #include "flexctl/repetitive_learning_smc.hpp"
 #include "flexctl/smcpe.hpp"
+#include "flexctl/state_feedback.hpp"
 #include "flexctl/time_optimal_trajectory.hpp"
 
 #ifndef FLEXCTL_SCALAR
@@ -452,6 +458,90 @@ Scalar desired_output(std::uint32_t n) {  // t = n dt
   return Scalar(amp * (2.0 * tri - 1.0));
 }
 
+// ---------------------------------------------------------------------------
+// SF: the command table and state feedback of Xu & Meckl's Fig. 8 around a mass x'' = k u (nominal k = 1,
+// exact ZOH: A = [1 h; 0 1], B = [h^2/2; h], y = x) at its own period h = 2^-10 s. The table (the offline
+// design) is the bang-bang move of D = 1 in 1024 samples on the nominal model, u_ff = +-4, with x_ref the
+// nominal model driven by it, then rest at (1, 0). K and L by pole placement in closed form for this model:
+// det(zI - (A - B K)) = (z - p)^2 gives K = ((1 - p)^2 / h^2, (1 - p)(3 + p) / (2 h)), det(zI - (A - L C)) =
+// (z - q)^2 gives L = (2 (1 - q), (1 - q)^2 / h). With h, p = 1 - 2^-6 and q = 1 - 2^-3 dyadic, every gain
+// (K = (256, 31.875), L = (0.25, 16)) and every table entry is exact in float, so on the nominal plant the loop
+// is exact on host and target alike (final_error = 0); the mismatched gains k = 0.4, 3.5 leave an error
+// final_error = |x - 1| half a second after the move that is far above float resolution.
+using Feedback = flexctl::StateFeedback<Scalar, 2, 1, 1>;
+constexpr int kSfMoveSteps = 1024;
+using Table = flexctl::CommandTable<Scalar, kSfMoveSteps + 1, 3>;  // u_ff, x_ref (position, velocity)
+constexpr double kSfDt = 1.0 / 1024.0;
+constexpr std::uint32_t kSfSteps = kSfMoveSteps + 512;
+constexpr Scalar kSfULim = Scalar(12);
+constexpr double kSfFinalErrorBound = 2e-2;
+Feedback g_sf;
+Table g_table;
+
+bool configure_sf() {
+  static Table::Config t;  // 12 kB: static, as firmware keeps it
+  double x = 0.0, v = 0.0;
+  for (int n = 0; n <= kSfMoveSteps; ++n) {
+    const double u = n == kSfMoveSteps ? 0.0 : (n < kSfMoveSteps / 2 ? 4.0 : -4.0);
+    t.table[n] = {Scalar(u), Scalar(x), Scalar(v)};
+    x += kSfDt * v + 0.5 * kSfDt * kSfDt * u;
+    v += kSfDt * u;
+  }
+  t.rows = kSfMoveSteps + 1;
+  t.end = flexctl::End::Hold;
+  t.dt = Scalar(kSfDt);
+  flexctl::Result r = g_table.configure(t);
+  if (!r.ok()) {
+    std::printf("configure failed: block=command_table field=%s status=%s\n", flexctl::field_name<Table>(r),
+                flexctl::to_string(r.status));
+    return false;
+  }
+  const double h = kSfDt, p = 1.0 - 1.0 / 64, q = 1.0 - 1.0 / 8;
+  Feedback::Config c;
+  c.A << Scalar(1), Scalar(h), Scalar(0), Scalar(1);
+  c.B << Scalar(0.5 * h * h), Scalar(h);
+  c.C << Scalar(1), Scalar(0);
+  c.K << Scalar((1 - p) * (1 - p) / (h * h)), Scalar((1 - p) * (3 + p) / (2 * h));
+  c.L << Scalar(2 * (1 - q)), Scalar((1 - q) * (1 - q) / h);
+  c.u_min = -kSfULim;
+  c.u_max = kSfULim;
+  r = g_sf.configure(c);
+  if (!r.ok()) {
+    std::printf("configure failed: block=state_feedback field=%s status=%s\n", flexctl::field_name<Feedback>(r),
+                flexctl::to_string(r.status));
+    return false;
+  }
+  return true;
+}
+
+// final_error = |x - 1| after kSfSteps, overshoot = max(0, max_t x - 1); the plant (exact for a held input) in double.
+Metrics run_sf_case(double k_true) {
+  g_table.reset();
+  g_sf.reset();
+  Metrics m;
+  double x = 0.0, v = 0.0, u_prev = 0.0, y_max = 0.0;
+  g_in_loop = true;
+  for (std::uint32_t n = 0; n < kSfSteps; ++n) {
+    const auto row = g_table.step();
+    const Feedback::Output y = Feedback::Output::Constant(Scalar(x));
+    const Feedback::State x_ref(row(1), row(2));
+    const Feedback::Input u_ff = Feedback::Input::Constant(row(0));
+    const double u = static_cast<double>(g_sf.step(y, x_ref, u_ff)(0));
+    m.peak_u = std::fmax(m.peak_u, std::fabs(u));
+    m.max_du = std::fmax(m.max_du, std::fabs(u - u_prev));
+    u_prev = u;
+    x += kSfDt * v + 0.5 * kSfDt * kSfDt * k_true * u;
+    v += kSfDt * k_true * u;
+    y_max = std::fmax(y_max, x);
+  }
+  g_in_loop = false;
+  m.final_error = std::fabs(x - 1.0);
+  m.overshoot = std::fmax(0.0, y_max - 1.0);
+  m.finite = std::isfinite(x) && std::isfinite(v);
+  m.faults = g_sf.fault_count();
+  return m;
+}
+
 struct HystMetrics {
   double max_error = 0.0;        // max |Gamma(u) - f_d| with CNIA
   double uncompensated = 0.0;    // the same without (u linear in f_d)
@@ -628,6 +718,17 @@ int main() {
     const bool ok = m.finite && m.faults == 0 && m.final_error <= kMdFinalErrorBound;
     pass = pass && ok;
     std::printf("case=md k=%.6e final_error=%.6e overshoot=%.6e peak_u=%.6e max_du=%.6e faults=%lu ok=%d\n", k,
+                m.final_error, m.overshoot, m.peak_u, m.max_du, static_cast<unsigned long>(m.faults), ok ? 1 : 0);
+  }
+  if (!configure_sf()) {
+    std::fflush(stdout);
+    return 2;
+  }
+  for (double k : ks) {
+    const Metrics m = run_sf_case(k);
+    const bool ok = m.finite && m.faults == 0 && m.final_error <= kSfFinalErrorBound;
+    pass = pass && ok;
+    std::printf("case=sf k=%.6e final_error=%.6e overshoot=%.6e peak_u=%.6e max_du=%.6e faults=%lu ok=%d\n", k,
                 m.final_error, m.overshoot, m.peak_u, m.max_du, static_cast<unsigned long>(m.faults), ok ? 1 : 0);
   }
   if (!configure_hysteresis()) {

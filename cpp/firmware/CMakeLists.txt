@@ -26,7 +26,8 @@ flexctl_cm4f_image(firmware_loop rdimon)
 target_link_options(firmware_loop PRIVATE -u _printf_float)
 
 # Size probes: FLEXCTL_PROBE picks the controller (0 = baseline, startup only).
-set(FLEXCTL_PROBES baseline impulse_shaper smcpe_1x4 smcpe_3x2 time_optimal_trajectory preisach_cnia mirror_descent_ism_3 repetitive_learning_smc)
+set(FLEXCTL_PROBES baseline impulse_shaper smcpe_1x4 smcpe_3x2 time_optimal_trajectory preisach_cnia mirror_descent_ism_3 repetitive_learning_smc
+    state_feedback_4 command_table_5)
 list(LENGTH FLEXCTL_PROBES _n)
 math(EXPR _last "${_n} - 1")
 foreach(_i RANGE ${_last})

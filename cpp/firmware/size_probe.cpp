@@ -3,7 +3,8 @@
 // FLEXCTL_PROBE: 0 baseline (startup + empty main), 1 ImpulseShaper<float,8,2048>,
 // 2 Smcpe<float,1,4>, 3 Smcpe<float,3,2>, 4 TimeOptimalTrajectory<float>,
 // 5 PreisachModel<float,16,16> inverted by CniaInverse<float> (g_probe is the model),
-// 6 MirrorDescentIsm<float,3>, 7 RepetitiveLearningSmc<float,3,32,256>.
+// 6 MirrorDescentIsm<float,3>, 7 RepetitiveLearningSmc<float,3,32,256>,
+// 8 StateFeedback<float,4,1,1>, 9 CommandTable<float,256,5>.
 // Each probe configures from volatile values (so nothing constant-folds away),
 // resets and steps; what the linker keeps (--gc-sections) beyond the baseline
 // is the controller's code and data plus the libm/libgcc routines it calls.
@@ -150,6 +151,45 @@ int main() {
   g_probe.reset(g_steps == 3);
   const Probe::Vector e = Probe::Vector::Constant(v);
   for (int i = 0; i < g_steps; ++i) g_out = g_probe.step(e, e)(0);
+  return 0;
+}
+#elif FLEXCTL_PROBE == 8
+#include "flexctl/state_feedback.hpp"
+using Probe = flexctl::StateFeedback<float, 4, 1, 1>;  // observer form (the bench shape)
+Probe g_probe;
+int main() {
+  const float v = g_in;
+  Probe::Config c;
+  c.A = Probe::MatA::Identity() * v;
+  c.B.setConstant(v);
+  c.C.setConstant(v);
+  c.K.setConstant(v);
+  c.L.setConstant(v);
+  c.u_min = -v;
+  c.u_max = v;
+  if (!ok(g_probe.configure(c))) return 1;
+  g_probe.reset();
+  const Probe::Output y = Probe::Output::Constant(v);
+  const Probe::State xr = Probe::State::Constant(v);
+  const Probe::Input uff = Probe::Input::Constant(v);
+  for (int i = 0; i < g_steps; ++i) g_out = g_probe.step(y, xr, uff)(0);
+  return 0;
+}
+
+#elif FLEXCTL_PROBE == 9
+#include "flexctl/command_table.hpp"
+using Probe = flexctl::CommandTable<float, 256, 5>;  // 5 kB table in the instance (.bss)
+Probe g_probe;
+int main() {
+  static Probe::Config c;  // the table, filled at run time (as from a design download)
+  for (int i = 0; i < 256; ++i)
+    for (int j = 0; j < 5; ++j) c.table[i][j] = g_in * float(i + j);
+  c.rows = 256;
+  c.end = g_steps > 2 ? flexctl::End::Repeat : flexctl::End::Hold;
+  c.dt = 2e-4f;
+  if (!ok(g_probe.configure(c))) return 1;
+  g_probe.reset();
+  for (int i = 0; i < g_steps; ++i) g_out = g_probe.step()(4);
   return 0;
 }
 #endif

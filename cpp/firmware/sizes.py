@@ -31,6 +31,8 @@ PROBES = {
     "preisach_cnia": "PreisachModel<float,16,16> + CniaInverse<float>",
     "mirror_descent_ism_3": "MirrorDescentIsm<float,3>",
     "repetitive_learning_smc": "RepetitiveLearningSmc<float,3,32,256>",
+    "state_feedback_4": "StateFeedback<float,4,1,1>",
+    "command_table_5": "CommandTable<float,256,5>",
 }
 
 
