@@ -26,7 +26,6 @@ LEARNING = ["rl/k=1"]  # RepetitiveLearningSmc on a periodic task (its own plant
 CASES = TRACKING + LEARNING  # float == double on these
 MD_CASES = [f"md/k={k:g}" for k in (0.4, 1.0, 3.5)]  # MirrorDescentIsm<Scalar, 3> on three joints
 SF_CASES = [f"sf/k={k:g}" for k in (0.4, 1.0, 3.5)]  # CommandTable -> StateFeedback<Scalar, 2, 1, 1>, mass x'' = k u
-MD_CASES += SF_CASES  # (listed with MD: every case the loop prints)
 
 
 def _require_qemu() -> bool:
@@ -55,7 +54,7 @@ def test_host_loop_tracks_under_stiffness_error(host_runs, scalar):
     assert rc == 0, text
     assert out["result"] == "PASS", text
     assert out["heap_calls"] == 0, "the control loop allocated"
-    assert sorted(out["cases"]) == sorted(CASES + MD_CASES), text
+    assert sorted(out["cases"]) == sorted(CASES + MD_CASES + SF_CASES), text
     for key in MD_CASES:  # tracked into the eps dead zone (2e-3) from s(0) = 0, within the joint limits
         c = out["cases"][key]
         assert c["faults"] == 0 and c["ok"] == 1 and c["final_error"] <= 5e-3, (key, c)
@@ -140,7 +139,7 @@ def test_qemu_cortex_m4_matches_host(build_root, tmp_path):
     r = json.loads(report.read_text())
     assert r["ok"] and not r["skipped"]
     assert r["target"]["result"] == "PASS" and r["target"]["heap_calls"] == 0
-    assert sorted(r["target"]["cases"]) == sorted(CASES + MD_CASES)
+    assert sorted(r["target"]["cases"]) == sorted(CASES + MD_CASES + SF_CASES)
     assert all(row["ok"] for row in r["comparison"])
     assert r["target"]["hysteresis"]["ok"] == 1 and any(row["case"] == "hysteresis" for row in r["comparison"])
     assert {s["controller"] for s in r["sizes"]} == set(run_qemu.sizes.PROBES.values())
