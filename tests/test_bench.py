@@ -18,6 +18,7 @@ def test_bench_quick_writes_schema(root, tmp_path, bench_build):
     names = {r["name"] for r in data["results"]}
     assert {"impulse_shaper_zvd", "impulse_shaper_5split", "smcpe_1x4", "smcpe_3x2", "mirror_descent_ism_3",
             "time_optimal_trajectory", "repetitive_learning_smc_3x100"} <= names
+    assert {"state_feedback_4", "command_table_5"} <= names
     for r in data["results"]:
         assert {"name", "native_ns", "native_worst_ns", "instructions", "python_ns", "batch_ns",
                 "reference_ns", "mispredicts"} <= set(r)

@@ -27,8 +27,9 @@
 // than BOUND in magnitude, or (observer form) when a component of x_next is: the last output is held
 // (clamp(0, u_min, u_max) before the first good step), x_hat and k do not change, fault() is set and
 // fault_count() counts it (saturating); the next good step resumes and clears the flag.
-// Cost: NU (NX) + NX (NX + NU + NY) + NY NX multiply-adds per observer step, no branch on the data
-// (the fault decision is a flag accumulated over the components; NX = 4, NU = NY = 1: 32).
+// Cost: NU (NX) + NX (NX + NU + NY) + NY NX multiply-adds per observer step (NX = 4, NU = NY = 1: 32),
+// no branch on the data: the fault decision accumulates max |v| and the NaN/Inf detector v * 0 over the
+// components and branches once.
 #pragma once
 
 #include <Eigen/Core>
@@ -120,9 +121,9 @@ class StateFeedback {
   /// As reset(), with x_hat = x0. Returns false (and changes nothing) when a component of x0 is NaN
   /// or larger than bound() in magnitude.
   bool reset(const State& x0) noexcept {
-    bool ok = true;
-    for (int i = 0; i < NX; ++i) ok = ok & within(x0(i), bound_);
-    if (!ok) return false;
+    Guard g;
+    for (int i = 0; i < NX; ++i) g.add(x0(i));
+    if (!g.ok(bound_)) return false;
     start(x0);
     return true;
   }
@@ -131,22 +132,24 @@ class StateFeedback {
   /// sample. Returns the clamped u and advances the estimate; a faulted step holds the last u.
   const Input& step(const Output& y, const State& x_ref, const Input& u_ff) noexcept {
     if (!configured_) return hold();
-    bool ok = inputs_within(x_ref, u_ff);
-    for (int i = 0; i < NY; ++i) ok = ok & within(y(i), bound_);
+    Guard in;
+    inputs(in, x_ref, u_ff);
+    for (int i = 0; i < NY; ++i) in.add(y(i));
     Input u;
     control(st_.x_hat, x_ref, u_ff, u);
     Scalar r[NY];  // innovation y - C x_hat
     for (int i = 0; i < NY; ++i) r[i] = y(i) - dot_row(cfg_.C, i, st_.x_hat);
     State next;
+    Guard nx;
     for (int i = 0; i < NX; ++i) {
       Scalar ax = Scalar(0), bu = Scalar(0), lr = Scalar(0);
       for (int j = 0; j < NX; ++j) ax += cfg_.A(i, j) * st_.x_hat(j);
       for (int j = 0; j < NU; ++j) bu += cfg_.B(i, j) * u(j);
       for (int j = 0; j < NY; ++j) lr += cfg_.L(i, j) * r[j];
       next(i) = (ax + bu) + lr;
-      ok = ok & within(next(i), bound_);
+      nx.add(next(i));
     }
-    if (!ok) return hold();
+    if (!(in.ok(bound_) && nx.ok(bound_))) return hold();
     st_.x_hat = next;
     return accept(u);
   }
@@ -154,9 +157,10 @@ class StateFeedback {
   /// Measured-state form: u = clamp(u_ff - K (x - x_ref)), then x_hat = x (faults on the inputs only).
   const Input& step_state(const State& x, const State& x_ref, const Input& u_ff) noexcept {
     if (!configured_) return hold();
-    bool ok = inputs_within(x_ref, u_ff);
-    for (int i = 0; i < NX; ++i) ok = ok & within(x(i), bound_);
-    if (!ok) return hold();
+    Guard in;
+    inputs(in, x_ref, u_ff);
+    for (int i = 0; i < NX; ++i) in.add(x(i));
+    if (!in.ok(bound_)) return hold();
     Input u;
     control(x, x_ref, u_ff, u);
     st_.x_hat = x;
@@ -200,11 +204,21 @@ class StateFeedback {
     for (int j = 0; j < NX; ++j) s += m(i, j) * v(j);
     return s;
   }
-  bool inputs_within(const State& x_ref, const Input& u_ff) const noexcept {
-    bool ok = true;
-    for (int i = 0; i < NX; ++i) ok = ok & within(x_ref(i), bound_);
-    for (int i = 0; i < NU; ++i) ok = ok & within(u_ff(i), bound_);
-    return ok;
+  // The storable test of a set of values without a data-dependent branch: the largest |v| (a NaN is
+  // dropped by the max) and v * 0 summed (0 for finite v, NaN for NaN and +/-Inf).
+  struct Guard {
+    Scalar big = Scalar(0);
+    Scalar bad = Scalar(0);
+    void add(Scalar v) noexcept {
+      const Scalar a = std::fabs(v);
+      big = big < a ? a : big;
+      bad += v * Scalar(0);
+    }
+    bool ok(Scalar bound) const noexcept { return big <= bound && bad == bad; }
+  };
+  static void inputs(Guard& g, const State& x_ref, const Input& u_ff) noexcept {
+    for (int i = 0; i < NX; ++i) g.add(x_ref(i));
+    for (int i = 0; i < NU; ++i) g.add(u_ff(i));
   }
   // u = clamp(u_ff - K (x - x_ref)): d first, then the index-order sum.
   void control(const State& x, const State& x_ref, const Input& u_ff, Input& u) const noexcept {
