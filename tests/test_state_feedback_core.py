@@ -125,7 +125,7 @@ def test_observer_error_is_the_closed_form_power_of_a_minus_lc():
         x = ad @ x + bd[:, 0] * u[0]
         expect = -np.linalg.matrix_power(m, i + 1) @ e0
         np.testing.assert_allclose(x - sf.x_hat, expect, rtol=1e-9, atol=1e-9 * np.max(np.abs(e0)))
-    assert np.max(np.abs(x - sf.x_hat)) < 1e-12 * np.max(np.abs(e0)) * 1e6  # poles <= 0.36: 0.36^40 ~ 1e-18
+    assert np.max(np.abs(x - sf.x_hat)) < 1e-6 * np.max(np.abs(e0))  # observer poles <= 0.36: converged
 
 
 def test_observer_sees_the_clamped_input():
