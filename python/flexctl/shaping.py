@@ -638,3 +638,4 @@ def insensitivity(shaper: Shaper, wn: float, zeta: float = 0.0, level: float = 0
     return (edge(-1, 0.0), edge(+1, 10.0))
 
 from .interop import for_system  # noqa: E402,F401  (python-control/scipy systems -> shaper; flexctl[control])
+from .robust_shaping import RobustModel, energy_optimal, least_squares_residual, robust_time_optimal  # noqa: E402,F401
