@@ -393,3 +393,5 @@ def insensitivity(shaper: Shaper, wn: float, zeta: float = 0.0, level: float = 0
             r = nxt
 
     return (edge(-1, 0.0), edge(+1, 10.0))
+
+from .recommend import recommend  # noqa: E402  (ranked shaper advice for measured modes)

@@ -1,0 +1,244 @@
+"""Which shaper to use for measured modes: a ranked table and a suggested shaper.
+
+For each candidate design (ZV, MZV, ZVD, EI, 2- and 3-hump EI of :mod:`flexctl.shaping`; for several modes the
+convolution of one design per mode, every combination up to three modes) the design frequency of each mode's
+factor is tuned within ``wn (1 +/- band)`` to minimise the worst residual vibration over that band (the
+residual curves are not symmetric about the design frequency once damped), the shaper is realised at the sample
+period ``dt`` exactly as :class:`flexctl.ImpulseShaper` runs it (delays between samples split), and its
+``residual`` is the worst ``shaping.residual_vibration`` of that realisation over every mode's band. The
+ranking trades the vibration left against the delay added, as a printer's resonance calibration suggests a
+shaper: designs leaving at most ``target`` come first, shortest first; the rest follow, least residual first.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+
+from . import _validate as v
+from . import shaping
+
+__all__ = ["Recommendation", "Ranking", "recommend", "KINDS", "BAND_POINTS"]
+
+#: Candidate designs, by name.
+KINDS = ("zv", "mzv", "zvd", "ei", "ei2", "ei3")
+#: Frequencies per mode at which the band's worst residual is evaluated.
+BAND_POINTS = 201
+#: All combinations of designs are tried up to this many modes (beyond: one design for every mode).
+MAX_MIXED_MODES = 3
+
+
+@dataclass(frozen=True, eq=False)
+class Recommendation:
+    """One ranked candidate.
+
+    Attributes
+    ----------
+    name : str
+        ``"zv"``, ``"ei2"``, or for several modes ``"zvd*ei"`` (one factor per mode, strongest mode first).
+    shaper : Shaper
+        The design (continuous-time impulse times); ``flexctl.ImpulseShaper(shaper, dt)`` runs it.
+    residual : float
+        Worst residual vibration over every mode's band, as a fraction of an unshaped step, of the shaper as
+        realised at ``dt``.
+    duration : float
+        Its delay (the time of its last impulse), s.
+    spectrum_residual : float or None
+        With a measured spectrum: ``sqrt(sum psd V^2 / sum psd)``, the share of the spectrum's vibration
+        amplitude left (V the residual curve over the spectrum's frequencies); else None.
+    """
+
+    name: str
+    shaper: shaping.Shaper
+    residual: float
+    duration: float
+    spectrum_residual: float | None = None
+
+
+class Ranking(list):
+    """Recommendations, the suggested one first.
+
+    Attributes
+    ----------
+    modes : list
+        The modes it was designed for (``wn``, ``zeta``).
+    band, dt, target : float
+        The arguments used.
+    best : Recommendation
+        The first entry.
+    """
+
+    def __init__(self, items, modes, band: float, dt: float, target: float):
+        super().__init__(items)
+        self.modes = list(modes)
+        self.band = band
+        self.dt = dt
+        self.target = target
+
+    @property
+    def best(self) -> Recommendation:
+        return self[0]
+
+    def table(self) -> str:
+        """The ranked table as text, with the suggested shaper on the last line."""
+        width = max(6, *(len(r.name) for r in self))
+        lines = [f"{'shaper':{width}s} {'residual':>9s} {'duration s':>11s}"]
+        for r in self:
+            lines.append(f"{r.name:{width}s} {100 * r.residual:8.2f}% {r.duration:11.4f}")
+        lines.append(f"suggested shaper: {self.best.name} (residual {100 * self.best.residual:.2f} % over "
+                     f"+/-{100 * self.band:g} %, delay {self.best.duration:.4f} s)")
+        return "\n".join(lines)
+
+
+def _design_unit(kind: str, zeta: float, vtol: float) -> shaping.Shaper | None:
+    """The design at wn = 1 rad/s (times scale as 1 / wn for a fixed zeta); None if it does not exist."""
+    try:
+        if kind.startswith("ei"):
+            return getattr(shaping, kind)(1.0, zeta, vtol)
+        return getattr(shaping, kind)(1.0, zeta)
+    except ValueError:
+        return None  # e.g. no multi-hump EI for heavy damping
+
+
+def _scaled(unit: shaping.Shaper, wn: float, name: str) -> shaping.Shaper:
+    return shaping.Shaper(unit.amplitudes, unit.times / wn, name)
+
+
+def _worst(s: shaping.Shaper, grid: np.ndarray, zeta: float) -> float:
+    return float(np.max(shaping.residual_vibration(s, grid, zeta)))
+
+
+def _tuned(unit: shaping.Shaper, kind: str, wn: float, zeta: float, band: float) -> shaping.Shaper:
+    """The design frequency in wn (1 +/- band) that minimises the worst residual over the band."""
+    grid = wn * np.linspace(1.0 - band, 1.0 + band, BAND_POINTS)
+
+    def cost(scale: float) -> float:
+        return _worst(_scaled(unit, scale * wn, kind), grid, zeta)
+
+    scales = np.linspace(1.0 - band, 1.0 + band, 41)
+    costs = [cost(q) for q in scales]
+    i = int(np.argmin(costs))
+    lo, hi = scales[max(i - 1, 0)], scales[min(i + 1, scales.size - 1)]
+    best = scales[i]
+    if hi > lo:
+        sol = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6})
+        if sol.fun < costs[i]:
+            best = float(sol.x)
+    return _scaled(unit, best * wn, kind)
+
+
+def _realised(s: shaping.Shaper, dt: float) -> shaping.Shaper:
+    """The impulse train the runtime shaper applies at dt (its taps)."""
+    from . import _core
+
+    delays, weights = _core.ImpulseShaper(s, dt).taps
+    return shaping.custom(weights, np.asarray(delays, dtype=np.float64) * dt)
+
+
+def _as_modes(modes_or_psd):
+    """(list of (wn, zeta), (f_hz, psd) or None)."""
+    if hasattr(modes_or_psd, "wn"):
+        modes_or_psd = [modes_or_psd]
+    if isinstance(modes_or_psd, (list, tuple)) and modes_or_psd and all(hasattr(m, "wn") for m in modes_or_psd):
+        out = []
+        for i, m in enumerate(modes_or_psd):
+            try:
+                wn = v.positive(m.wn, "wn")
+                zeta = v.damping(getattr(m, "zeta", 0.0))
+            except (TypeError, ValueError) as exc:
+                raise type(exc)(f"modes: mode {i}: {exc}") from None
+            out.append((wn, zeta))
+        return out, None
+    if isinstance(modes_or_psd, (list, tuple)) and len(modes_or_psd) == 2 and not any(
+            hasattr(m, "wn") for m in modes_or_psd):
+        from . import identify
+
+        f_hz, p = modes_or_psd
+        found = identify.modes_from_psd(f_hz, p)
+        return [(m.wn, m.zeta) for m in found], (np.asarray(f_hz, dtype=np.float64), np.asarray(p, dtype=np.float64))
+    raise TypeError("modes: expected a Mode (anything with .wn and .zeta), a list of them, or a (f_hz, psd) pair")
+
+
+def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = None,
+              target: float = 0.05) -> Ranking:
+    """Rank the shapers for the given modes; the first entry is the suggested one.
+
+    Parameters
+    ----------
+    modes : Mode, list of Mode, or (f_hz, psd)
+        Modes (anything with ``wn`` in rad/s and ``zeta``; e.g. :func:`flexctl.identify.modes`'s result), or a
+        measured spectrum, whose modes are found by :func:`flexctl.identify.modes_from_psd` (and which then
+        also gives each entry's ``spectrum_residual``).
+    dt : float
+        Sample period the shaper will run at, s; every band must lie below the Nyquist frequency.
+    band : float
+        Relative frequency uncertainty in [0, 0.5): the residual is the worst over ``wn (1 +/- band)``.
+    max_duration : float, optional
+        Leave out designs whose delay exceeds this, s.
+    target : float
+        Residual deemed good enough, in (0, 1) (also the EI designs' ``vtol``): those at or below it are
+        ranked shortest first, ahead of the rest.
+
+    Returns
+    -------
+    Ranking
+        A list of :class:`Recommendation`; ``.best`` (the first) is the suggestion, ``.table()`` the text.
+
+    Raises
+    ------
+    ValueError
+        Naming ``modes`` (empty, bad mode), ``dt`` (a band above the Nyquist frequency), ``band``,
+        ``target`` or ``max_duration`` (no design that short), or the spectrum's input (``f_hz``, ``psd``).
+    """
+    dt = v.positive(dt, "dt")
+    band = v.real(band, "band")
+    if not 0.0 <= band < 0.5:
+        raise ValueError(f"band: must lie in [0, 0.5), got {band}")
+    target = v.open_unit(target, "target")
+    if max_duration is not None:
+        max_duration = v.positive(max_duration, "max_duration")
+    if isinstance(modes, (list, tuple)) and len(modes) == 0:
+        raise ValueError("modes: at least one mode is required")
+    mode_list, spectrum = _as_modes(modes)
+    for wn, _ in mode_list:
+        if wn * (1.0 + band) * dt >= math.pi:
+            raise ValueError(f"dt: the mode at {wn / (2 * math.pi):.6g} Hz (+{100 * band:g} %) lies above the "
+                             f"Nyquist frequency {0.5 / dt:.6g} Hz")
+    grids = [(wn * np.linspace(1.0 - band, 1.0 + band, BAND_POINTS), zeta) for wn, zeta in mode_list]
+    # one tuned factor per (mode, design)
+    factors = []
+    for wn, zeta in mode_list:
+        per = {}
+        for kind in KINDS:
+            unit = _design_unit(kind, zeta, target)
+            if unit is not None:
+                per[kind] = _tuned(unit, kind, wn, zeta, band)
+        factors.append(per)
+    if len(mode_list) <= MAX_MIXED_MODES:
+        combos = itertools.product(*(list(per) for per in factors))
+    else:
+        combos = ([k] * len(mode_list) for k in KINDS if all(k in per for per in factors))
+    entries = []
+    for combo in combos:
+        parts = [factors[i][k] for i, k in enumerate(combo)]
+        s = parts[0] if len(parts) == 1 else shaping.convolve(*parts)
+        if max_duration is not None and s.duration > max_duration:
+            continue
+        run = _realised(s, dt)
+        residual = max(_worst(run, grid, zeta) for grid, zeta in grids)
+        spectral = None
+        if spectrum is not None:
+            f, p = spectrum
+            pos = f > 0.0
+            curve = np.max([shaping.residual_vibration(run, 2 * np.pi * f[pos], z) for _, z in mode_list], axis=0)
+            spectral = float(np.sqrt(np.sum(p[pos] * curve**2) / np.sum(p[pos])))
+        entries.append(Recommendation("*".join(combo), s, residual, s.duration, spectral))
+    if not entries:
+        raise ValueError(f"max_duration: no design is as short as {max_duration} s")
+    good = sorted((e for e in entries if e.residual <= target * (1.0 + 1e-6)), key=lambda e: (e.duration, e.residual))
+    rest = sorted((e for e in entries if e.residual > target * (1.0 + 1e-6)), key=lambda e: (e.residual, e.duration))
+    return Ranking(good + rest, mode_list, band, dt, target)
