@@ -1,4 +1,5 @@
-"""Command line: ``python -m flexctl demo NAME [--json] [--plot FILE]`` and ``demo --list [--json]``.
+"""Command line: ``python -m flexctl demo NAME [--json] [--plot FILE]``, ``demo --list [--json]`` and
+``calibrate FILE.csv [--dt DT] [--psd] [--band B] [--max-duration S] [--json] [--plot FILE]``.
 
 Errors are one line on stderr with exit status 2. ``--plot`` is checked before the demo runs: matplotlib
 must be installed, the file's directory must exist, and its extension must be one matplotlib writes
@@ -59,6 +60,59 @@ def _plot_target(path: str) -> Path:
     return target
 
 
+CALIBRATE_HELP = """Identify the lightly damped modes in a recorded response and rank the shapers for them.
+
+FILE.csv holds the samples: two columns t,y (time in s, uniformly sampled, then y) or one column y with --dt.
+Separators: comma, semicolon, tab or blanks; one header line of names and lines starting with # are skipped.
+By default y is a free decay or step response (flexctl.identify.modes); with --psd it is a broadband or
+sweep excitation whose Welch spectrum is searched for resonances (flexctl.identify.modes_from_psd). The ranked
+table (flexctl.shaping.recommend) lists each shaper's worst residual vibration over +/- --band around every
+mode and its delay; the last line is the suggested shaper."""
+
+
+def _calibrate(args) -> int:
+    from . import identify, recommend
+
+    target = None
+    if args.plot is not None:
+        try:
+            target = _plot_target(args.plot)
+        except _UsageError as exc:
+            return _fail(str(exc))
+    try:
+        y, dt = identify.read_csv(args.file, args.dt)
+        if args.psd:
+            spectrum = identify.psd(y, dt)
+            found = identify.modes_from_psd(*spectrum)
+            ranking = recommend.recommend(spectrum, dt, band=args.band, max_duration=args.max_duration)
+        else:
+            spectrum = None
+            found = identify.modes(y, dt)
+            ranking = recommend.recommend(found, dt, band=args.band, max_duration=args.max_duration)
+    except (ValueError, TypeError) as exc:
+        return _fail(f"calibrate: {exc}")
+    if target is not None:
+        recommend.plot(ranking, str(target), y=y, dt=dt, spectrum=spectrum)
+    if args.json:
+        print(json.dumps({
+            "dt": dt,
+            "fit_nrmse": found.nrmse,
+            "modes": [{"f_hz": m.f_hz, "wn": m.wn, "zeta": m.zeta, "amplitude": m.amplitude} for m in found],
+            "ranking": [{"name": r.name, "residual": r.residual, "duration": r.duration,
+                         "amplitudes": r.shaper.amplitudes.tolist(), "times": r.shaper.times.tolist()}
+                        for r in ranking],
+            "suggested": ranking.best.name,
+        }))
+        return 0
+    print(f"{len(found)} mode(s), fit nrmse {found.nrmse:.3g}:")
+    for m in found:
+        print(f"  {m.f_hz:10.4f} Hz  zeta {m.zeta:.4f}  amplitude {m.amplitude:.4g}")
+    print(ranking.table())
+    if target is not None:
+        print(f"plot written to {target}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog=PROG, description="flexctl demos")
     parser.add_argument("--version", action="version", version=f"flexctl {__version__}")
@@ -68,8 +122,20 @@ def main(argv: list[str] | None = None) -> int:
     d.add_argument("--list", action="store_true", help="list the demos (with --json: a name -> summary object)")
     d.add_argument("--json", action="store_true", help="print the metrics as one JSON object, nothing else")
     d.add_argument("--plot", metavar="FILE", help="save a plot, e.g. FILE.png or FILE.pdf (needs flexctl[plot])")
+    c = sub.add_parser("calibrate", help="identify the modes in a recorded response and suggest a shaper",
+                       description=CALIBRATE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    c.add_argument("file", metavar="FILE.csv", help="two columns t,y (s, uniform) or one column y with --dt")
+    c.add_argument("--dt", type=float, help="sample period in s, for a one-column file")
+    c.add_argument("--psd", action="store_true",
+                   help="the record is a broadband/sweep excitation: find the modes in its Welch spectrum")
+    c.add_argument("--band", type=float, default=0.1, help="relative frequency uncertainty (default 0.1: +/-10 %%)")
+    c.add_argument("--max-duration", type=float, help="longest shaper delay allowed, s")
+    c.add_argument("--json", action="store_true", help="print the modes and the ranking as one JSON object")
+    c.add_argument("--plot", metavar="FILE", help="save the spectrum and residual curves (needs flexctl[plot])")
     args = parser.parse_args(argv)
 
+    if args.command == "calibrate":
+        return _calibrate(args)
     if args.list:
         summaries = {name: demos.load(name).SUMMARY for name in demos.names()}
         width = max(map(len, summaries))

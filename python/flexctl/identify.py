@@ -34,7 +34,7 @@ from scipy import linalg, optimize, signal
 
 from . import _validate as v
 
-__all__ = ["Mode", "Modes", "modes", "modes_from_psd", "psd", "MIN_SAMPLES", "ZETA_MAX"]
+__all__ = ["Mode", "Modes", "modes", "modes_from_psd", "psd", "read_csv", "MIN_SAMPLES", "ZETA_MAX"]
 
 #: Fewest samples (time series) or frequency bins (spectrum) accepted.
 MIN_SAMPLES = 32
@@ -399,3 +399,67 @@ def modes_from_psd(f_hz, psd, n_modes: int | None = None) -> Modes:
         raise ValueError(f"psd: no lightly damped resonance (zeta <= {ZETA_MAX}) fits the peaks")
     noise = float(np.sqrt(np.mean((p - fitted) ** 2)))
     return Modes(found, noise / max(float(np.std(p)), 1e-300), noise, fitted)
+
+
+def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
+    """``(y, dt)`` from a CSV file of samples.
+
+    Two columns are ``t, y`` (time in s, uniformly sampled: ``dt`` is read from it and must not be given); one
+    column is ``y`` alone and needs ``dt``. Comma, semicolon, tab or blank separated; one header line of names
+    is skipped; lines starting with ``#`` are comments. Raises ValueError naming the file (unreadable, not
+    numbers, wrong column count, non-finite value with its line, non-uniform time) or ``dt``.
+    """
+    name = str(path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        raise ValueError(f"{name}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{name}: cannot be read ({exc.__class__.__name__}: {exc})") from None
+    rows = []
+    for number, line in enumerate(text.splitlines(), 1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        fields = [x for x in line.replace(",", " ").replace(";", " ").split()]
+        try:
+            values = [float(x) for x in fields]
+        except ValueError:
+            if not rows and not any(_is_number(x) for x in fields):
+                continue  # the header
+            raise ValueError(f"{name}: line {number}: not a number in {line!r}") from None
+        if not all(math.isfinite(x) for x in values):
+            raise ValueError(f"{name}: line {number}: must be finite, got {line!r}")
+        if rows and len(values) != len(rows[0][1]):
+            raise ValueError(f"{name}: line {number}: {len(values)} columns, the first row has {len(rows[0][1])}")
+        rows.append((number, values))
+    if not rows:
+        raise ValueError(f"{name}: no samples in the file")
+    data = np.array([r[1] for r in rows])
+    if data.shape[1] == 1:
+        if dt is None:
+            raise ValueError(f"dt: a one-column file ({name}) needs the sample period, --dt")
+        return data[:, 0], v.positive(dt, "dt")
+    if data.shape[1] != 2:
+        raise ValueError(f"{name}: expected 1 column (y, with --dt) or 2 columns (t, y), got {data.shape[1]}")
+    if dt is not None:
+        raise ValueError(f"dt: {name} has a time column; give no --dt")
+    t = data[:, 0]
+    if t.size < 2:
+        raise ValueError(f"{name}: too short, {t.size} sample(s)")
+    steps = np.diff(t)
+    step = float(np.median(steps))
+    if not step > 0.0 or np.max(np.abs(steps - step)) > 1e-3 * step:
+        raise ValueError(f"{name}: the time column must ascend uniformly (steps from {np.min(steps):g} "
+                         f"to {np.max(steps):g} s)")
+    # the sample period from the whole span (the column's rounding averages out)
+    return data[:, 1], float(t[-1] - t[0]) / (t.size - 1)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

@@ -20,7 +20,6 @@ import numpy as np
 from scipy import optimize
 
 from . import _validate as v
-from . import shaping
 
 __all__ = ["Recommendation", "Ranking", "recommend", "KINDS", "BAND_POINTS"]
 
@@ -242,3 +241,51 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
     good = sorted((e for e in entries if e.residual <= target * (1.0 + 1e-6)), key=lambda e: (e.duration, e.residual))
     rest = sorted((e for e in entries if e.residual > target * (1.0 + 1e-6)), key=lambda e: (e.residual, e.duration))
     return Ranking(good + rest, mode_list, band, dt, target)
+
+
+def plot(ranking: Ranking, path: str, y=None, dt: float | None = None, spectrum=None, show: int = 6) -> None:
+    """Save a figure: the spectrum with the modes marked, and the residual curves of the ``show`` best entries
+    over frequency with each mode's band shaded, the suggested shaper drawn bold. The spectrum is ``spectrum``
+    (``(f_hz, psd)``) or, from a record ``y`` sampled every ``dt``, its Hann-windowed periodogram. Needs
+    matplotlib."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import identify
+
+    if spectrum is None and y is not None:
+        spectrum = identify.psd(y, dt, nperseg=np.size(y))  # one Hann-windowed segment: the finest resolution
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    f_top = max(wn for wn, _ in ranking.modes) * (1.0 + ranking.band) * 2.0 / (2 * np.pi)
+    f = np.linspace(f_top / 2000, f_top, 2000)
+    if spectrum is not None:
+        fs, ps = spectrum
+        ax1.semilogy(fs[fs > 0], ps[fs > 0], color="k", lw=1, label="measured")
+    for i, (wn, zeta) in enumerate(ranking.modes):
+        for ax in (ax1, ax2):
+            ax.axvspan(wn * (1 - ranking.band) / (2 * np.pi), wn * (1 + ranking.band) / (2 * np.pi),
+                       color="C0", alpha=0.12, label=f"+/-{100 * ranking.band:g} % bands" if i == 0 and ax is ax2 else None)
+        ax1.axvline(wn / (2 * np.pi), color="r", ls="--", lw=1,
+                    label=f"mode {i + 1}: {wn / (2 * np.pi):.3g} Hz, zeta {zeta:.3g}")
+    for j, r in enumerate(ranking[:show]):
+        run = _realised(r.shaper, ranking.dt)
+        curve = np.max([shaping.residual_vibration(run, 2 * np.pi * f, z) for _, z in ranking.modes], axis=0)
+        ax2.plot(f, curve, lw=2.5 if j == 0 else 1,
+                 label=f"{r.name} ({100 * r.residual:.1f} %, {1e3 * r.duration:.0f} ms)" + (" <- suggested" if j == 0 else ""))
+    ax2.axhline(ranking.target, color="gray", ls=":", lw=1)
+    ax1.set(ylabel="PSD", title="spectrum and identified modes", xlim=(0, f_top))
+    ax2.set(xlabel="f [Hz]", ylabel="residual vibration", ylim=(0, 1.05),
+            title=f"suggested shaper: {ranking.best.name}")
+    for ax in (ax1, ax2):
+        ax.grid(True)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+# Imported last: flexctl.shaping re-exports recommend() from its last line, so either module may be imported
+# first (the functions above look ``shaping`` up when called).
+from . import shaping  # noqa: E402
