@@ -21,7 +21,7 @@ from scipy import optimize
 
 from . import _validate as v
 
-__all__ = ["Recommendation", "Ranking", "recommend", "KINDS", "BAND_POINTS"]
+__all__ = ["Recommendation", "Ranking", "recommend", "realised", "plot", "KINDS", "BAND_POINTS"]
 
 #: Candidate designs, by name.
 KINDS = ("zv", "mzv", "zvd", "ei", "ei2", "ei3")
@@ -130,8 +130,8 @@ def _tuned(unit: shaping.Shaper, kind: str, wn: float, zeta: float, band: float)
     return _scaled(unit, best * wn, kind)
 
 
-def _realised(s: shaping.Shaper, dt: float) -> shaping.Shaper:
-    """The impulse train the runtime shaper applies at dt (its taps)."""
+def realised(s: shaping.Shaper, dt: float) -> shaping.Shaper:
+    """The impulse train :class:`flexctl.ImpulseShaper` applies at ``dt`` (its taps: delays between samples split)."""
     from . import _core
 
     delays, weights = _core.ImpulseShaper(s, dt).taps
@@ -227,7 +227,7 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
         s = parts[0] if len(parts) == 1 else shaping.convolve(*parts)
         if max_duration is not None and s.duration > max_duration:
             continue
-        run = _realised(s, dt)
+        run = realised(s, dt)
         residual = max(_worst(run, grid, zeta) for grid, zeta in grids)
         spectral = None
         if spectrum is not None:
@@ -270,7 +270,7 @@ def plot(ranking: Ranking, path: str, y=None, dt: float | None = None, spectrum=
         ax1.axvline(wn / (2 * np.pi), color="r", ls="--", lw=1,
                     label=f"mode {i + 1}: {wn / (2 * np.pi):.3g} Hz, zeta {zeta:.3g}")
     for j, r in enumerate(ranking[:show]):
-        run = _realised(r.shaper, ranking.dt)
+        run = realised(r.shaper, ranking.dt)
         curve = np.max([shaping.residual_vibration(run, 2 * np.pi * f, z) for _, z in ranking.modes], axis=0)
         ax2.plot(f, curve, lw=2.5 if j == 0 else 1,
                  label=f"{r.name} ({100 * r.residual:.1f} %, {1e3 * r.duration:.0f} ms)" + (" <- suggested" if j == 0 else ""))

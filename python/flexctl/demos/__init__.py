@@ -12,6 +12,7 @@ _MODULES = {
     "hysteresis": "flexctl.demos.hysteresis",
     "mirror-descent-arm": "flexctl.demos.mirror_descent_arm",
     "learning-robot": "flexctl.demos.learning_robot",
+    "calibrate": "flexctl.demos.calibrate",
 }
 
 
