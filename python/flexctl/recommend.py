@@ -47,8 +47,9 @@ class Recommendation:
     duration : float
         Its delay (the time of its last impulse), s.
     spectrum_residual : float or None
-        With a measured spectrum: ``sqrt(sum psd V^2 / sum psd)``, the share of the spectrum's vibration
-        amplitude left (V the residual curve over the spectrum's frequencies); else None.
+        With a measured spectrum: ``sqrt(sum e V^2 / sum e)``, the share of the spectrum's resonant vibration
+        amplitude left, ``e`` the spectrum's excess over its median level and ``V`` the residual curve (the worst
+        over the modes' dampings) at the spectrum's frequencies; else None.
     """
 
     name: str
@@ -233,8 +234,10 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
         if spectrum is not None:
             f, p = spectrum
             pos = f > 0.0
+            # the resonant part: what stands above the spectrum's median level (broadband noise is not shaped away)
+            excess = np.clip(p[pos] - np.median(p[pos]), 0.0, None)
             curve = np.max([shaping.residual_vibration(run, 2 * np.pi * f[pos], z) for _, z in mode_list], axis=0)
-            spectral = float(np.sqrt(np.sum(p[pos] * curve**2) / np.sum(p[pos])))
+            spectral = float(np.sqrt(np.sum(excess * curve**2) / np.sum(excess)))
         entries.append(Recommendation("*".join(combo), s, residual, s.duration, spectral))
     if not entries:
         raise ValueError(f"max_duration: no design is as short as {max_duration} s")

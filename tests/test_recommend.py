@@ -1,0 +1,123 @@
+"""flexctl.shaping.recommend: the ranking rule, the residuals it reports, and every refusal."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from flexctl import identify, recommend as rec, shaping
+
+DT = 1e-3
+WN = 2 * math.pi * 5.0
+
+
+def worst(s, wn, zeta, band, dt=DT):
+    """Worst residual over wn (1 +/- band) of s as the runtime shaper realises it, on a fine grid."""
+    grid = wn * np.linspace(1 - band, 1 + band, 2001)
+    return float(np.max(shaping.residual_vibration(rec.realised(s, dt), grid, zeta)))
+
+
+def test_reexported_from_shaping_and_importable_first():
+    assert shaping.recommend is rec.recommend
+    for first in ("flexctl.recommend", "flexctl.shaping"):
+        out = subprocess.run([sys.executable, "-c", f"import {first}; import flexctl.shaping as s; s.recommend"],
+                             capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+
+
+def test_without_uncertainty_zv_is_suggested():
+    ranking = shaping.recommend(identify.Mode(WN, 0.0, 1.0), DT, band=0.0)
+    assert ranking.best.name == "zv"
+    assert ranking.best.residual < 1e-3  # the split delay of the runtime shaper
+    assert ranking.best.duration == pytest.approx(math.pi / WN, rel=1e-9)
+
+
+def test_ranking_rule_and_reported_residuals():
+    zeta = 0.02
+    ranking = shaping.recommend([identify.Mode(WN, zeta, 1.0)], DT, band=0.1)
+    assert sorted(r.name for r in ranking) == sorted(rec.KINDS)
+    for r in ranking:
+        assert r.duration == r.shaper.duration
+        # reported on a 201-point grid, checked on a 10x finer one
+        assert r.residual == pytest.approx(worst(r.shaper, WN, zeta, 0.1), rel=1e-3, abs=1e-5)
+        assert r.spectrum_residual is None
+    good = [r for r in ranking if r.residual <= ranking.target * (1 + 1e-6)]
+    rest = ranking[len(good):]
+    assert ranking[:len(good)] == good and good
+    assert [r.duration for r in good] == sorted(r.duration for r in good)
+    assert [r.residual for r in rest] == sorted(r.residual for r in rest)
+    assert all(r.residual > ranking.target for r in rest)
+    assert ranking.best is ranking[0] and ranking.best.residual <= 0.05
+    assert ranking.table().splitlines()[-1].startswith(f"suggested shaper: {ranking.best.name} ")
+
+
+@pytest.mark.parametrize("kind", rec.KINDS)
+def test_tuning_the_design_frequency_never_loses(kind):
+    zeta = 0.05
+    ranking = shaping.recommend(identify.Mode(WN, zeta, 1.0), DT, band=0.15)
+    tuned = next(r for r in ranking if r.name == kind)
+    nominal = getattr(shaping, kind)(WN, zeta, *((0.05,) if kind.startswith("ei") else ()))
+    assert tuned.residual <= worst(nominal, WN, zeta, 0.15) + 1e-9
+
+
+def test_max_duration_leaves_out_longer_designs():
+    full = shaping.recommend(identify.Mode(WN, 0.01, 1.0), DT)
+    limit = sorted(r.duration for r in full)[2] * (1 + 1e-9)
+    short = shaping.recommend(identify.Mode(WN, 0.01, 1.0), DT, max_duration=limit)
+    assert len(short) == 3 and all(r.duration <= limit for r in short)
+    with pytest.raises(ValueError, match=r"^max_duration: no design is as short as"):
+        shaping.recommend(identify.Mode(WN, 0.01, 1.0), DT, max_duration=1e-3)
+
+
+def test_two_modes_every_combination_and_both_bands_met():
+    modes = [identify.Mode(WN, 0.02, 1.0), identify.Mode(2.7 * WN, 0.01, 0.3)]
+    ranking = shaping.recommend(modes, DT, band=0.1)
+    assert len(ranking) == len(rec.KINDS) ** 2
+    assert all(r.name.count("*") == 1 for r in ranking)
+    best = ranking.best
+    assert best.residual <= 0.05
+    for m in modes:
+        assert worst(best.shaper, m.wn, m.zeta, 0.1) <= 0.05 * (1 + 1e-3)
+    assert ranking.modes == [(m.wn, m.zeta) for m in modes]
+
+
+def test_from_a_spectrum():
+    f = np.linspace(0.0, 40.0, 1601)
+    r = f / 5.0
+    p = 1e-3 + (2 * 0.02) ** 2 / ((1 - r * r) ** 2 + (2 * 0.02 * r) ** 2)
+    ranking = shaping.recommend((f, p), DT)
+    assert ranking.modes[0][0] == pytest.approx(WN, rel=1e-4)
+    zeta = ranking.modes[0][1]
+    excess = np.clip(p[1:] - np.median(p[1:]), 0.0, None)
+    for e in ranking:
+        v = shaping.residual_vibration(rec.realised(e.shaper, DT), 2 * np.pi * f[1:], zeta)
+        assert e.spectrum_residual == pytest.approx(math.sqrt(np.sum(excess * v**2) / np.sum(excess)), rel=1e-12)
+    # what is left is mostly the resonance's tail below 3 Hz, which no shaper (unit DC gain) removes
+    assert ranking.best.spectrum_residual < 0.15
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    (dict(modes=[]), ValueError, r"^modes: at least one mode"),
+    (dict(modes="zv"), TypeError, r"^modes: expected a Mode"),
+    (dict(modes=[identify.Mode(WN, 1.0, 1.0)]), ValueError, r"^modes: mode 0: zeta"),
+    (dict(modes=[identify.Mode(-WN, 0.0, 1.0)]), ValueError, r"^modes: mode 0: wn"),
+    (dict(dt=0.0), ValueError, r"^dt: "),
+    (dict(dt=0.2), ValueError, r"^dt: the mode at 5 Hz \(\+10 %\) lies above the Nyquist frequency"),
+    (dict(band=-0.1), ValueError, r"^band: must lie in \[0, 0.5\)"),
+    (dict(band=0.5), ValueError, r"^band: "),
+    (dict(band=math.nan), ValueError, r"^band: must be finite"),
+    (dict(band="wide"), TypeError, r"^band: "),
+    (dict(target=0.0), ValueError, r"^target: "),
+    (dict(target=1.0), ValueError, r"^target: "),
+    (dict(max_duration=-1.0), ValueError, r"^max_duration: "),
+    (dict(modes=(np.linspace(0, 1, 5), np.ones(5))), ValueError, r"^psd: "),
+])
+def test_bad_arguments_are_refused(kwargs, exc, match):
+    args = dict(modes=identify.Mode(WN, 0.0, 1.0), dt=DT)
+    args.update(kwargs)
+    with pytest.raises(exc, match=match):
+        shaping.recommend(args.pop("modes"), **args)
