@@ -161,3 +161,16 @@ def test_bad_spectra_are_refused(f, p, match):
 def test_more_peaks_asked_than_present_is_refused():
     with pytest.raises(ValueError, match=r"^n_modes: asked for 3 modes, the spectrum shows 2"):
         identify.modes_from_psd(F, spectrum(F, PEAKS), n_modes=3)
+
+
+def test_slow_mode_in_a_finely_sampled_record():
+    # 10 kHz for 6 s: a 4 Hz mode spans 2500 samples a period, far more than a Hankel matrix's rows; the coarse
+    # (block-mean) pass finds it, the fine one the 48 Hz mode
+    dt = 1e-4
+    t = np.arange(60_000) * dt
+    modes = [(25.0, 0.02, 0.6, 0.0), (300.0, 0.01, 0.4, 0.0)]
+    y = 1.0 - decay(t, modes) + 0.01 * _testing.rng().standard_normal(t.size)
+    found = identify.modes(y, dt)
+    assert len(found) == 2
+    for m, (wn, zeta, amp, _) in zip(found, modes):
+        assert abs(m.wn - wn) / wn < 1e-3 and abs(m.zeta - zeta) < 0.1 * zeta

@@ -45,6 +45,8 @@ DETECTION = 50.0
 #: Largest Hankel matrix (rows x columns) used for the starting values.
 _HANKEL_ROWS = 120
 _HANKEL_COLS = 4000
+#: Samples used by the nonlinear refinement (a longer record is subsampled for it).
+_FIT_SAMPLES = 8000
 #: Least prominent spectral peak (natural log of the height ratio to its surroundings) taken as a mode.
 PEAK_PROMINENCE = math.log(4.0)
 #: Smallest spectral peak, above the median level, as a fraction of the tallest one.
@@ -154,6 +156,42 @@ def _era_poles(y: np.ndarray, order: int | None) -> np.ndarray:
     return linalg.eigvals(a)
 
 
+def _candidates(yn: np.ndarray, dt: float, order: int | None):
+    """Starting (wn, zeta) of the oscillatory poles and the rates of the real ones, from ERA passes.
+
+    A Hankel matrix of at most _HANKEL_ROWS rows spans only rows * dt: slow modes of a finely sampled record
+    need a coarser look. Pass p uses block means over ``stride`` samples (a block mean of ``z^k`` is ``z^k``
+    times a constant, so the poles stay ``z^stride`` exactly) and keeps the poles it resolves well,
+    ``wn dt stride <= pi / 2`` (pass 1: up to Nyquist). A mode seen by several passes is taken from the
+    coarsest.
+    """
+    strides = [1]
+    while yn.size // (strides[-1] * 8) >= 3 * _HANKEL_ROWS:
+        strides.append(strides[-1] * 8)
+    wn_all, zeta_all, rates = [], [], np.zeros(0)
+    for stride in reversed(strides):
+        m = yn.size // stride
+        blocks = yn[: m * stride].reshape(m, stride).mean(axis=1)
+        z = _era_poles(blocks, order)
+        step = dt * stride
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = np.log(z.astype(complex)) / step
+        s = s[np.isfinite(s)]
+        osc = s[(s.imag > 0.0) & (np.abs(s) > 0.0)]
+        top = math.pi if stride == 1 else math.pi / 2
+        for p in osc:
+            wn = abs(p)
+            if wn * step <= top and all(abs(wn - w) > 0.02 * w for w in wn_all):
+                wn_all.append(wn)
+                zeta_all.append(float(np.clip(-p.real / wn, 1e-4, 0.95)))
+        if stride == 1:
+            # slow real poles (a step's approach to its final value, drift), kept so that they do not bias
+            # the modes
+            real = s[(np.abs(s.imag) < 1e-9) & (s.real < 0.0)]
+            rates = np.sort(-real.real)[:2]
+    return np.array(wn_all), np.array(zeta_all), rates
+
+
 def _basis(params: np.ndarray, n_osc: int, n_real: int, t: np.ndarray) -> np.ndarray:
     """Columns: 1, then per oscillatory mode e cos, e sin, then per real pole exp(-rate t)."""
     cols = [np.ones_like(t)]
@@ -170,7 +208,7 @@ def _basis(params: np.ndarray, n_osc: int, n_real: int, t: np.ndarray) -> np.nda
 def _linear_fit(params, n_osc, n_real, t, y):
     """Variable projection: the amplitudes are linear, solved for every set of poles."""
     basis = _basis(params, n_osc, n_real, t)
-    coef = np.linalg.lstsq(basis, y, rcond=None)[0]
+    coef = linalg.lstsq(basis, y, lapack_driver="gelsy", check_finite=False)[0]
     return coef, basis @ coef
 
 
@@ -216,17 +254,8 @@ def modes(y, dt: float, n_modes: int | None = None) -> Modes:
     centre = float(np.mean(y))
     scale = float(np.std(y))
     yn = (y - centre) / scale
-    z = _era_poles(yn, None if want is None else 2 * want + 1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.log(z.astype(complex)) / dt
-    s = s[np.isfinite(s)]
-    osc = s[(s.imag > 0.0) & (np.abs(s) > 0.0)]
-    wn0 = np.abs(osc)
-    zeta0 = np.clip(-osc.real / wn0, 1e-4, 0.95)
-    # slow real poles (a step's approach to its final value, drift), kept so that they do not bias the modes
-    real = s[(np.abs(s.imag) < 1e-9) & (s.real < 0.0)]
-    rates = np.sort(-real.real)[:2]
-    # lightly damped candidates only, at most 12, the ones best resolved first
+    wn0, zeta0, rates = _candidates(yn, dt, None if want is None else 2 * want + 1)
+    # lightly damped candidates only, at most 12, the least damped first
     keep = np.argsort(zeta0)[: min(12, wn0.size)]
     keep = keep[zeta0[keep] <= 2 * ZETA_MAX]
     params = np.concatenate((np.column_stack((wn0[keep], zeta0[keep])).ravel(), rates))
@@ -239,8 +268,14 @@ def modes(y, dt: float, n_modes: int | None = None) -> Modes:
     params = np.concatenate((params[:2 * n_osc].reshape(-1, 2)[strong].ravel(), rates))
     n_osc = strong.size
 
+    # the nonlinear refinement on every k-th sample of a long record (samples of exponentials are exponentials;
+    # k keeps the fastest candidate below half the reduced Nyquist frequency); the amplitudes use every sample
+    fastest = float(np.max(params[: 2 * n_osc: 2])) if n_osc else 0.0
+    k = max(1, min(n // _FIT_SAMPLES, int(math.pi / 2 / max(fastest * dt, 1e-300))))
+    tk, yk = t[::k], yn[::k]
+
     def residuals(p):
-        return _linear_fit(p, n_osc, n_real, t, yn)[1] - yn
+        return _linear_fit(p, n_osc, n_real, tk, yk)[1] - yk
 
     nyq = math.pi / dt
     lo = np.concatenate((np.tile([1e-9, 0.0], n_osc), np.zeros(n_real)))
