@@ -113,20 +113,24 @@ def _worst(s: shaping.Shaper, grid: np.ndarray, zeta: float) -> float:
 
 
 def _tuned(unit: shaping.Shaper, kind: str, wn: float, zeta: float, band: float) -> shaping.Shaper:
-    """The design frequency in wn (1 +/- band) that minimises the worst residual over the band."""
+    """The design frequency in wn (1 +/- band) that minimises the worst residual over the band (a 41-point
+    grid, then a bounded scalar search next to its best point); among near-equal ones the nearest to wn."""
     grid = wn * np.linspace(1.0 - band, 1.0 + band, BAND_POINTS)
 
     def cost(scale: float) -> float:
         return _worst(_scaled(unit, scale * wn, kind), grid, zeta)
 
-    scales = np.linspace(1.0 - band, 1.0 + band, 41)
-    costs = [cost(q) for q in scales]
-    i = int(np.argmin(costs))
-    lo, hi = scales[max(i - 1, 0)], scales[min(i + 1, scales.size - 1)]
-    best = scales[i]
-    if hi > lo:
-        sol = optimize.minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6})
-        if sol.fun < costs[i]:
+    scales = np.linspace(1.0 - band, 1.0 + band, 41)  # includes 1 (the nominal design)
+    costs = np.array([cost(q) for q in scales])
+    # where the worst case is flat (an EI's humps), stay nearest the nominal design: shift it only for a gain
+    near = np.flatnonzero(costs <= costs.min() * (1.0 + 1e-3) + 1e-9)
+    i = int(near[np.argmin(np.abs(scales[near] - 1.0))])
+    best = float(scales[i])
+    if band > 0.0:
+        step = scales[1] - scales[0]
+        sol = optimize.minimize_scalar(cost, bounds=(max(best - step, scales[0]), min(best + step, scales[-1])),
+                                       method="bounded", options={"xatol": 1e-6})
+        if sol.fun < costs[i] * (1.0 - 1e-3):
             best = float(sol.x)
     return _scaled(unit, best * wn, kind)
 
