@@ -174,3 +174,18 @@ def test_slow_mode_in_a_finely_sampled_record():
     assert len(found) == 2
     for m, (wn, zeta, amp, _) in zip(found, modes):
         assert abs(m.wn - wn) / wn < 1e-3 and abs(m.zeta - zeta) < 0.1 * zeta
+
+
+def test_psd_helper_is_welch_and_refuses_bad_segments():
+    from scipy import signal as sg
+
+    y = decay(T, TWO)
+    f, p = identify.psd(y, DT, nperseg=512)
+    f2, p2 = sg.welch(y, fs=1 / DT, nperseg=512, detrend="constant")
+    assert np.array_equal(f, f2) and np.array_equal(p, p2)
+    with pytest.raises(ValueError, match=r"^nperseg: must be >= 8"):
+        identify.psd(y, DT, nperseg=4)
+    with pytest.raises(TypeError, match=r"^nperseg: "):
+        identify.psd(y, DT, nperseg=100.5)
+    with pytest.raises(ValueError, match=r"^y: is constant"):
+        identify.psd(np.zeros(100), DT)

@@ -121,3 +121,14 @@ def test_bad_arguments_are_refused(kwargs, exc, match):
     args.update(kwargs)
     with pytest.raises(exc, match=match):
         shaping.recommend(args.pop("modes"), **args)
+
+
+def test_suggestion_does_not_flip_with_small_damping_changes():
+    # an EI's worst case over the band is flat in its design frequency: the nominal-nearest choice keeps the
+    # ranking's head from depending on which point of the plateau an optimiser lands on
+    base = [(2 * math.pi * 4.0, 0.02), (2 * math.pi * 11.0, 0.01)]
+    names = set()
+    for factor in (0.99, 1.0, 1.01):
+        ranking = shaping.recommend([identify.Mode(w, z * factor, 1.0) for w, z in base], DT)
+        names.add(ranking.best.name)
+    assert len(names) == 1, names
