@@ -132,3 +132,15 @@ def test_suggestion_does_not_flip_with_small_damping_changes():
         ranking = shaping.recommend([identify.Mode(w, z * factor, 1.0) for w, z in base], DT)
         names.add(ranking.best.name)
     assert len(names) == 1, names
+
+
+def test_designs_the_runtime_cannot_hold_are_left_out():
+    # 0.08 Hz at 10 kHz: ZV needs 62 832 samples of delay, MZV 94 248 (the runtime holds 65 535)
+    ranking = shaping.recommend(identify.Mode(0.5, 0.0, 1.0), 1e-4, band=0.0)
+    assert [r.name for r in ranking] == ["zv"]
+    with pytest.raises(ValueError, match=r"^dt: no design fits flexctl.ImpulseShaper at dt = 1e-05 s"):
+        shaping.recommend(identify.Mode(0.5, 0.0, 1.0), 1e-5)
+    # four modes, one design each: EI3^4 has 625 impulses, more than 128
+    four = [identify.Mode(WN * k, 0.01, 1.0) for k in (1.0, 2.3, 3.7, 5.1)]
+    names = [r.name for r in shaping.recommend(four, DT)]
+    assert "ei3*ei3*ei3*ei3" not in names and "zv*zv*zv*zv" in names

@@ -182,7 +182,8 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
     band : float
         Relative frequency uncertainty in [0, 0.5): the residual is the worst over ``wn (1 +/- band)``.
     max_duration : float, optional
-        Leave out designs whose delay exceeds this, s.
+        Leave out designs whose delay exceeds this, s. Designs that :class:`flexctl.ImpulseShaper` cannot hold
+        at ``dt`` (more impulses or more samples of delay than its capacity) are left out too.
     target : float
         Residual deemed good enough, in (0, 1) (also the EI designs' ``vtol``): those at or below it are
         ranked shortest first, ahead of the rest.
@@ -227,12 +228,17 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
     else:
         combos = ([k] * len(mode_list) for k in KINDS if all(k in per for per in factors))
     entries = []
+    too_big = 0
     for combo in combos:
         parts = [factors[i][k] for i, k in enumerate(combo)]
         s = parts[0] if len(parts) == 1 else shaping.convolve(*parts)
         if max_duration is not None and s.duration > max_duration:
             continue
-        run = realised(s, dt)
+        try:
+            run = realised(s, dt)
+        except ValueError:
+            too_big += 1  # more impulses or a longer delay than flexctl.ImpulseShaper holds at this dt
+            continue
         residual = max(_worst(run, grid, zeta) for grid, zeta in grids)
         spectral = None
         if spectrum is not None:
@@ -243,6 +249,9 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
             curve = np.max([shaping.residual_vibration(run, 2 * np.pi * f[pos], z) for _, z in mode_list], axis=0)
             spectral = float(np.sqrt(np.sum(excess * curve**2) / np.sum(excess)))
         entries.append(Recommendation("*".join(combo), s, residual, s.duration, spectral))
+    if not entries and too_big:
+        raise ValueError(f"dt: no design fits flexctl.ImpulseShaper at dt = {dt!r} s (at most 128 impulses and "
+                         "65535 samples of delay): use a longer sample period")
     if not entries:
         raise ValueError(f"max_duration: no design is as short as {max_duration} s")
     good = sorted((e for e in entries if e.residual <= target * (1.0 + 1e-6)), key=lambda e: (e.duration, e.residual))
