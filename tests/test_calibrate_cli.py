@@ -11,7 +11,7 @@ import pytest
 
 import _demo_cache
 from flexctl import __main__ as cli
-from flexctl import identify
+from flexctl import _testing, identify
 from flexctl.demos import calibrate as demo
 
 DT = 1e-3
@@ -27,7 +27,7 @@ def step(t):
     return y
 
 
-Y = step(T) + 0.01 * np.random.default_rng(7).standard_normal(T.size)
+Y = step(T) + 0.01 * _testing.rng().standard_normal(T.size)
 
 
 def run(capsys, *args):
@@ -89,7 +89,7 @@ def test_plot_is_written(capsys, two_columns, tmp_path):
 def test_psd_mode_reads_a_broadband_record(capsys, tmp_path):
     from scipy import signal
 
-    gen = np.random.default_rng(3)
+    gen = _testing.rng(_testing.SEED + 1)
     u = gen.standard_normal(200_000)
     y = 0.01 * gen.standard_normal(u.size)
     for f, z, _ in TRUE:
