@@ -189,3 +189,17 @@ def test_psd_helper_is_welch_and_refuses_bad_segments():
         identify.psd(y, DT, nperseg=100.5)
     with pytest.raises(ValueError, match=r"^y: is constant"):
         identify.psd(np.zeros(100), DT)
+
+
+@pytest.mark.parametrize("case", range(5))
+def test_random_noise_free_single_modes_are_recovered(case):
+    gen = _testing.rng(_testing.SEED + case)
+    wn, zeta = gen.uniform(8.0, 400.0), 10 ** gen.uniform(-3, -1)
+    amp, phase, offset = gen.uniform(0.1, 10.0), gen.uniform(-3.0, 3.0), gen.uniform(-5.0, 5.0)
+    found = identify.modes(decay(T, [(wn, zeta, amp, phase)], offset), DT)
+    assert len(found) == 1
+    m = found[0]
+    assert m.wn == pytest.approx(wn, rel=1e-7)
+    assert m.zeta == pytest.approx(zeta, rel=1e-5)
+    assert m.amplitude == pytest.approx(amp, rel=1e-6)
+    assert math.remainder(m.phase - phase, 2 * math.pi) == pytest.approx(0.0, abs=1e-6)
