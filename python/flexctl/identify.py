@@ -3,15 +3,18 @@
 Time series (:func:`modes`)
     The record is modelled as an offset plus damped sinusoids and slow exponentials,
     ``y_k = c + sum_i exp(-zeta_i wn_i t_k) (a_i cos(wd_i t_k) + b_i sin(wd_i t_k)) + ...``, ``t_k = k dt``.
-    Starting values come from the eigensystem realisation algorithm of Juang & Pappa, "An eigensystem
+    Starting values come from the eigensystem realisation algorithm (ERA) of Juang & Pappa, "An eigensystem
     realization algorithm for modal parameter identification and model reduction", J. Guidance, Control, and
     Dynamics 8(5), 1985: the record's Hankel matrix ``H_jk = y_(j+k)`` is truncated to its significant singular
     vectors ``U``, whose shift invariance ``U_(1:) = U_(:-1) A`` gives the discrete poles ``z = eig(A)``
     (eq. 29-34 of that paper, here with the output record itself as the "Markov parameters", as for a free
     response); ``s = log(z) / dt``. The rank is the number of singular values above the noise threshold of
     Gavish & Donoho, "The optimal hard threshold for singular values is 4/sqrt(3)", IEEE Trans. Inf. Theory
-    60(8), 2014 (eq. 4-5, unknown noise level). Every parameter is then refined by nonlinear least squares
-    (scipy.optimize.least_squares) on the whole record, and a mode is kept when its energy in the record is
+    60(8), 2014 (eq. 4-5, unknown noise level). A finely sampled record is also looked at through block means
+    of 8, 64, ... samples (a block mean of ``z^k`` is ``z^k`` times a constant: the poles become ``z^stride``), so
+    that slow modes span the Hankel matrix's rows. The frequencies and dampings are then refined by nonlinear
+    least squares (scipy.optimize.least_squares, the amplitudes solved linearly for each trial: variable
+    projection; a long record is subsampled for this step), and a mode is kept when its energy in the record is
     well above the noise's (``sum_k m_k^2 >= DETECTION * sigma^2``, a matched-filter test).
 
 Spectrum (:func:`modes_from_psd`)
@@ -255,8 +258,8 @@ def modes(y, dt: float, n_modes: int | None = None) -> Modes:
     scale = float(np.std(y))
     yn = (y - centre) / scale
     wn0, zeta0, rates = _candidates(yn, dt, None if want is None else 2 * want + 1)
-    # lightly damped candidates only, at most 12, the least damped first
-    keep = np.argsort(zeta0)[: min(12, wn0.size)]
+    # lightly damped candidates only (at most 16, the least damped), then those carrying energy
+    keep = np.argsort(zeta0)[: min(16, wn0.size)]
     keep = keep[zeta0[keep] <= 2 * ZETA_MAX]
     params = np.concatenate((np.column_stack((wn0[keep], zeta0[keep])).ravel(), rates))
     n_osc, n_real = keep.size, rates.size
