@@ -183,3 +183,11 @@ def test_calibrate_demo_closes_the_loop():
     for s in m["simulated"]:
         assert s["unshaped"] == pytest.approx(2 * sum(c for _, _, c in demo.TRUE_MODES), rel=0.05)
         assert s["shaped"] <= 0.05 * s["unshaped"]
+
+
+def test_max_duration_limits_the_table(capsys, two_columns):
+    code, out, err = run(capsys, two_columns, "--json", "--max-duration", 0.25)
+    assert code == 0, err
+    assert all(r["duration"] <= 0.25 for r in json.loads(out)["ranking"])
+    code, out, err = run(capsys, two_columns, "--max-duration", 0.01)
+    assert code == 2 and "max_duration: no design is as short as 0.01 s" in err
