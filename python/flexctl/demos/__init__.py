@@ -14,6 +14,7 @@ _MODULES = {
     "learning-robot": "flexctl.demos.learning_robot",
     "stm-scan": "flexctl.demos.stm_scan",
     "stm-closed-loop": "flexctl.demos.stm_closed_loop",
+    "calibrate": "flexctl.demos.calibrate",
 }
 
 
