@@ -11,16 +11,21 @@ from __future__ import annotations
 
 import atexit
 import concurrent.futures
+import os
 import shutil
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-import pytest
-from hypothesis import settings
+# One BLAS thread (before numpy loads): the suite runs beside the background C++ builds, where OpenBLAS's own
+# threads only contend for the cores (a 120 x 120 eigh ran 100 times slower with two busy threads).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from flexctl import _devtools
+import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+
+from flexctl import _devtools  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
