@@ -37,3 +37,11 @@ foreach(_i RANGE ${_last})
   target_compile_options(size_${_probe} PRIVATE ${FLEXCTL_EXAMPLE_FLAGS})
   flexctl_cm4f_image(size_${_probe} nosys)
 endforeach()
+
+# Instructions per step of every controller under QEMU -icount (bench/m4.py runs it).
+add_executable(m4_bench ${CMAKE_CURRENT_LIST_DIR}/m4_bench.cpp)
+target_link_libraries(m4_bench PRIVATE flexctl::flexctl)
+target_include_directories(m4_bench PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../tests/support)
+target_compile_definitions(m4_bench PRIVATE ${FLEXCTL_EXAMPLE_DEFINES})
+target_compile_options(m4_bench PRIVATE ${FLEXCTL_EXAMPLE_FLAGS})
+flexctl_cm4f_image(m4_bench rdimon)

@@ -503,5 +503,6 @@ void bind_time_optimal_trajectory(py::module_& m);
 void bind_repetitive_learning_smc(py::module_& m);
 void bind_mirror_descent_ism(py::module_& m);
 void bind_preisach(py::module_& m);  // Preisach and Cnia
+void bind_bench_floor(py::module_& m);  // bench/run.py's floor_ns (bench_floor.cpp)
 
 }  // namespace flexctl_py

@@ -17,4 +17,5 @@ Every controller has a ``Config`` (fields read/write), ``validate(config) -> Res
   flexctl_py::bind_time_optimal_trajectory(m);
   flexctl_py::bind_preisach(m);
   flexctl_py::bind_repetitive_learning_smc(m);
+  flexctl_py::bind_bench_floor(m);
 }
