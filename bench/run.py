@@ -1,25 +1,39 @@
-"""Control-step latency of every controller: native C++, flexctl._core (single call and batch) and
-the plain-Python reference, plus peers (scipy.signal.lfilter for the shaper, ruckig for the trajectory).
+"""Every flexctl controller against its arithmetic, its peers and a Cortex-M4F, in one run.
 
-    python bench/run.py [--json FILE] [--quick]
+    python bench/run.py [--json FILE] [--quick] [--plot DIR] [--build DIR] [--results FILE]
 
-Rows are named after the class in snake_case plus the shape: impulse_shaper_zvd (ZVD, split delays,
-5 taps), impulse_shaper_5split (five impulses at fractional delays, 10 taps), smcpe_1x4, smcpe_3x2,
-mirror_descent_ism_3 (l1 loss, exact Sign, N = 3), time_optimal_trajectory, repetitive_learning_smc_3x100 (3 axes,
-N = 100 hats, span 1 s at dt = 1 ms, alpha = 5, T = 10 s: 199 grid points in the trapezoid's support), preisach_gG_mM (apply() on a G x G
-table along nested reversals, memory up to M) and cnia_gG_mM (one CNIA inversion at rel_eps 0.2 %, memory up to
-M). The native numbers come from bench/bench.cpp (built here with the cmake of this environment). With valgrind
-installed, callgrind gives exact, repeatable counts per step(): `instructions` (Ir), `mispredicts` (conditional +
-indirect branch mispredictions, Bcm + Bim, of callgrind's branch simulator, --branch-sim=yes) and, for the
-shapers, `batch_instructions` (Ir per sample inside run()). Inputs come from flexctl._testing's seeded
-randomizer (the C++ side from
-cpp/tests/support/random.hpp). The ruckig peer is optional (pip install ruckig): without it a note is
-printed and the peer is left out.
+Per row (the class in snake_case plus its shape): native C++ step() ns (median, p99, worst round of
+bench/bench.cpp), callgrind instructions and mispredicted branches per step, `ops` (the equations'
+arithmetic, counted by hand below, next to each count) and instructions / ops, flexctl._core single
+call and batch ns/step, `floor_ns` (a bare _core call of the same argument kind,
+python/bindings/bench_floor.cpp), the numpy reference's ns/step, and the Cortex-M4F instructions per
+step under QEMU (bench/m4.py, cpp/firmware/m4_bench.cpp) with the size-probe bytes. Then the peers
+(bench/peers.py, each with a sanity check), the scaling tables (bench/scaling.py; PNGs with --plot) and
+the issue's targets, met or missed. Writes bench/RESULTS.md (or --results FILE). Inputs come from the
+one seeded generator (flexctl._testing; the C++ side cpp/tests/support/random.hpp). A null value means
+its tool is missing: valgrind (instructions, mispredicts, batch_instructions), arm-none-eabi-g++ and
+qemu-system-arm (m4_*), ruckig and python-control (their peer rows: pip install flexctl[bench]).
+
+Row names: impulse_shaper_zvd (ZVD, split delays, 5 taps), impulse_shaper_5split (five impulses at
+fractional delays, 10 taps), smcpe_1x4, smcpe_3x2, mirror_descent_ism_3 (l1 loss, exact Sign, N = 3),
+time_optimal_trajectory, repetitive_learning_smc_3x100 (3 axes, N = 100 hats, span 1 s at dt = 1 ms,
+alpha = 5, T = 10 s: 199 grid points in the trapezoid's support), preisach_gG_mM (apply() on a G x G
+table along nested reversals, memory up to M) and cnia_gG_mM (one CNIA inversion at rel_eps 0.2 %).
 """
+
+# Adding a controller (e.g. state_feedback_4, command_table_5) takes three cases of the same name:
+#   1. bench/bench.cpp: a configured global, a noinline step_NAME(int i) wrapper and a kEntries row;
+#   2. here: a NAME_entry() returning {"name", "python_ns", "batch_ns", "reference_ns"} appended in main(),
+#      its hand-counted ops in native_ops() (with the count's derivation in a comment) and its argument
+#      kind in FLOOR_KIND;
+#   3. cpp/firmware/m4_bench.cpp: the same configuration in float, an M4_CASE wrapper and a kCases row
+#      (and, for its M4 size, a probe in cpp/firmware/size_probe.cpp + sizes.py, mapped in bench/m4.py).
+# tests/test_bench.py then checks that the new row has every field.
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
 import platform
@@ -32,7 +46,6 @@ import timeit
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
 
 from flexctl import _core, _devtools, reference
 
@@ -42,9 +55,10 @@ except ImportError:  # pragma: no cover
     from flexctl import testing
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # m4, peers, scaling
 
 
-def native(build: Path, rounds: int) -> dict:
+def native(build: Path, rounds: int, samples: int = 16384) -> dict:
     _devtools.cmake_build(ROOT / "bench", build)
     exe = build / "bench_flexctl"
     out = subprocess.run([str(exe), str(rounds)], check=True, stdout=subprocess.PIPE, text=True).stdout
@@ -52,12 +66,12 @@ def native(build: Path, rounds: int) -> dict:
     for name, row in rows.items():
         row["instructions"] = row["mispredicts"] = row["batch_instructions"] = None
         if shutil.which("valgrind"):
-            counts = callgrind(exe, name, "step")
+            counts = callgrind(exe, name, "step", samples)
             if counts:
                 row["instructions"] = counts["Ir"]
                 row["mispredicts"] = counts["Bcm"] + counts["Bim"]
             if name.startswith("impulse_shaper"):
-                batch = callgrind(exe, name, "batch")
+                batch = callgrind(exe, name, "batch", samples)
                 row["batch_instructions"] = batch["Ir"] if batch else None
     return rows
 
@@ -106,13 +120,7 @@ def shaper_entry(gen, name: str, quick: bool) -> tuple[dict, dict]:
     batch = per_call_ns(lambda: core.run(x), 1) / x.size
     single = per_call_ns(lambda: core.step(0.3), 20_000)
     ref_ns = per_call_ns(lambda: ref.step(0.3), 2_000)
-    # Peer: the same taps as a dense FIR through scipy.signal.lfilter
-    d, w = core.taps
-    b = np.zeros(d[-1] + 1)
-    b[d] = w
-    peer = per_call_ns(lambda: signal.lfilter(b, [1.0], x), 1) / x.size
-    return ({"name": name, "python_ns": single, "batch_ns": batch, "reference_ns": ref_ns},
-            {"name": "scipy.signal.lfilter", "ours": name, "peer_ns": peer, "ours_ns": batch})
+    return ({"name": name, "python_ns": single, "batch_ns": batch, "reference_ns": ref_ns}, None)
 
 
 def smcpe_entry(gen, name: str, m: int, n: int, quick: bool) -> dict:
@@ -227,72 +235,331 @@ def repetitive_learning_entry(gen, quick: bool) -> dict:
 TRAJ = dict(distance=1.0, inertia=2.0, u_max=1.0, gamma=20.0)
 
 
-def ruckig_peer(quick: bool) -> dict | None:
-    """ruckig's offline calculate() of the same 1-DoF rest-to-rest move (acceleration-limited: jerk and velocity
-    unbounded) against constructing flexctl._core.TimeOptimalTrajectory (which plans it) and against configure()
-    of an existing one (ruckig too plans into objects it already has), ns per plan."""
-    try:
-        from ruckig import InputParameter, Result, Ruckig, Trajectory
-    except ImportError:
-        print("note: ruckig is not installed (pip install ruckig): its peer row is left out")
-        return None
-    a = TRAJ["u_max"] / (TRAJ["gamma"] * TRAJ["inertia"])
-    inp = InputParameter(1)
-    inp.current_position, inp.target_position = [0.0], [TRAJ["distance"]]
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1e300], [a], [float("inf")]
-    otg, traj = Ruckig(1), Trajectory(1)
-    if otg.calculate(inp, traj) not in (Result.Working, Result.Finished):
-        print("note: ruckig rejected the move: its peer row is left out")
-        return None
-    number = 2_000 if quick else 20_000
-    peer = per_call_ns(lambda: otg.calculate(inp, traj), number)
-    # the same Python-side work as ruckig's call: a pre-bound callable and its arguments
-    make, d, i, u, g = _core.TimeOptimalTrajectory, TRAJ["distance"], TRAJ["inertia"], TRAJ["u_max"], TRAJ["gamma"]
-    ours = per_call_ns(lambda: make(d, i, u, g, 1e-3), number)
-    core = _core.TimeOptimalTrajectory(TRAJ["distance"], TRAJ["inertia"], TRAJ["u_max"], gamma=TRAJ["gamma"], dt=1e-3)
-    # ruckig plans into existing objects; the same for ours is configure() of an existing instance
-    cfg = core.config
-    ours_configure = per_call_ns(lambda: core.configure(cfg), number)
-    return {"name": "ruckig", "ours": "time_optimal_trajectory", "peer_ns": peer, "ours_ns": ours,
-            "ours_configure_ns": ours_configure, "unit": "ns per plan", "peer_duration": traj.duration,
-            "ours_duration": core.duration}
+# -- ops: the arithmetic each step's equations need, counted by hand from the headers -------------------
+# One op = one floating-point +, -, *, / or sqrt, or one compare / min / max / |x| / sign of a clamp,
+# saturation or threshold that the equation itself contains. Not counted: loads/stores, integer index
+# arithmetic, the fault tests (isfinite, storable bounds) and loop control.
+def smcpe_ops(m: int, n: int) -> int:
+    """Smcpe M x N (Jalili & Olgac 1998, eq. 10-15) per coordinate: e^(k) = x^(k) - x_d^(k), N sub;
+    s = sum_{k<N} C_k e^(k) (C_{N-1} = 1), N-1 mul + N-1 add; xi = sum_{k<N-1} C_k e^(k+1), N-1 mul +
+    N-2 add (0 for N = 1); sat(s / eps), 1 mul (1/eps kept) + 2 clamps; w = -P s - k sat + x_d^(N) - xi,
+    2 mul + 3 add; xhat^(N) = (x^(N-1) - x^(N-1)_prev) / dt, 1 sub + 1 mul; d = w - xhat, 1 sub;
+    u = u_prev + (B^-1 d), 1 add, clamp 2: 5N + 9 (15 for N = 1); plus B^-1 d, M^2 mul + M (M - 1) add.
+    smcpe_1x4: 29 + 1 = 30; smcpe_3x2: 3 * 19 + 15 = 72."""
+    per = 5 * n + 9 if n >= 2 else 15
+    return m * per + m * m + m * (m - 1)
+
+
+def shaper_ops(taps: int) -> int:
+    """ImpulseShaper (Singer & Seering 1990 convolution): y = sum_j w_j x[n - d_j], T mul + T - 1 add,
+    then the clamp to [y_min, y_max], 2: 2T + 1. ZVD with split delays 5 taps: 11; 5split 10 taps: 21."""
+    return 2 * taps + 1
+
+
+# time_optimal_trajectory (bang-bang, eq. 23-25): t = k dt 1 mul; phase test 1; tau = t - t_ph 1;
+# x = x_ph + tau (v_ph + tau a / 2) 2 mul + 2 add; v = v_ph + a tau 1 mul + 1 add; the sign of D on x, v,
+# a 3 mul: 12.
+TRAJECTORY_OPS = 12
+# mirror_descent_ism_3 (Nazin, Alazki & Poznyak 2023, eq. 11, 17, 20-23), N = 3: d1, d2 2N sub; t = k dt,
+# t + theta, 1 / (t + theta) 3; a = sign(d1) with threshold 2N (|d1|, compare); w = eta - zeta N;
+# ||w|| 2N - 1 + sqrt + compare with r, 2N + 1; P(w) = (r / ||w||) w 1 div + N mul; H(w) a =
+# (r / ||w||)(a - w (w.a) / ||w||^2): 2N - 1 + 1 div + 3N; s = (t + theta) d2 + d1 - P N mul + 2N add;
+# Sign(s) as multiply-and-clamp 3N; k_t = c0 + c1 ||x1|| + c2 ||x2|| + rho: 2 (2N - 1 + sqrt) + 2 mul +
+# 2 add; u = (x2_ref' - k_t Sign) - (2 d2 + H a) / (t + theta) 6N; clamp 2N; zeta += dt a 2N. N = 3: 108.
+MIRROR_DESCENT_OPS = 108
+# preisach_gG_mM (Mayergoyz 1991, the Everett representation with the cumulative acc[] of the header):
+# one bilinear Everett evaluation: both coordinates (x - u_min) / h, floor, min(., G - 2), fraction, 2 x 5;
+# (1 - fa), (1 - fb) 2; the 4 weights 4 mul; 4 mul + 3 add: 23. Along a branch: the direction test 1,
+# P = acc +- E 1, y = 2 P - E_T 2, one E: 27. A reversal (1 step in 6 on these histories) adds one E and
+# its acc entry, 24: 27 + 24 / 6 = 31, independent of G and of the memory (the O(1) update of the header).
+PREISACH_OPS = 31
+# repetitive_learning_smc_3x100 (eq. 36, 40-46), S = 199 support points, 3 axes, alpha = 5, 20 grid
+# points per hat interval: kernel weights K_j = max(0, 1 - m d dt) 3S (shared by the axes); trapezoid
+# w_hat = h sum K_j I_j 2S per axis; s = e' + Lambda e + Gamma z, z += e dt and its clamp 8 per axis;
+# u = w_hat - Q s / (|s| + delta) - K s, clamp 9 per axis; every alpha steps two coefficients
+# C_n -= K_L Phi_n s alpha dt (4 each) and the 3 x 20 cached grid points I_j = (1 - f) C_n0 + f C_n0+1
+# (3 each): 188 per axis / 5. Total 9S + 3 (17 + 37.6) = 1954.8.
+def repetitive_learning_ops(support: int, axes: int = 3, alpha: int = 5, per_hat: int = 20) -> float:
+    return 3 * support + axes * (2 * support + 17 + (8 + 3 * 3 * per_hat) / alpha)
+
+
+# cnia_gG_mM (Xu & Meckl, eq. 2; Illinois regula falsi): the tolerance test 2; per trial one Preisach
+# trial() (27 ops, PREISACH_OPS without the reversal share) plus the secant c = b - fb (b - a) / (fb - fa)
+# 5, its bracket tests 2, the residual and its test 2 and the Illinois halving 1: 37; then the commit,
+# one apply() 31. The trial count is the measured mean (flexctl._core.Cnia.iterations over the same history).
+def cnia_ops(mean_trials: float) -> float:
+    return 2 + 37 * mean_trials + PREISACH_OPS
+
+
+def native_ops(row: str, extra: dict) -> float | None:
+    if row == "impulse_shaper_zvd":
+        return shaper_ops(5)
+    if row == "impulse_shaper_5split":
+        return shaper_ops(10)
+    if row.startswith("smcpe_"):
+        m, n = (int(v) for v in row.split("_")[1].split("x"))
+        return smcpe_ops(m, n)
+    if row == "time_optimal_trajectory":
+        return TRAJECTORY_OPS
+    if row == "mirror_descent_ism_3":
+        return MIRROR_DESCENT_OPS
+    if row.startswith("preisach_"):
+        return PREISACH_OPS
+    if row.startswith("cnia_"):
+        return cnia_ops(extra["cnia_trials"][row]) if row in extra.get("cnia_trials", {}) else None
+    if row == "repetitive_learning_smc_3x100":
+        return repetitive_learning_ops(199)
+    return None
+
+
+# The argument kind of each row's single _core call (for floor_ns): "scalar" (one float), "arrays"
+# (float64 arrays; the floor takes two) or "none" (step() without arguments, compared with the scalar floor).
+FLOOR_KIND = {"impulse_shaper": "scalar", "smcpe": "arrays", "mirror_descent_ism": "arrays",
+              "time_optimal_trajectory": "scalar", "repetitive_learning_smc": "arrays", "preisach": "scalar",
+              "cnia": "scalar"}
+
+
+def floors(quick: bool) -> dict:
+    """ns of the bare _core calls of bench_floor.cpp (None with a _core built without them)."""
+    if not hasattr(_core, "_bench_floor_scalar"):
+        print("note: this _core has no _bench_floor_* functions (rebuild it): floor_ns is left null")
+        return {"scalar": None, "arrays": None}
+    a, b = np.zeros((1, 4)), np.zeros((1, 5))
+    f, g = _core._bench_floor_scalar, _core._bench_floor_arrays
+    number = 20_000
+    return {"scalar": per_call_ns(lambda: f(0.3), number), "arrays": per_call_ns(lambda: g(a, b), number)}
+
+
+def cnia_trials(quick: bool) -> dict:
+    """Mean number of model evaluations per Cnia step on each cnia row's history (for its ops)."""
+    out = {}
+    for name, g, depth in CNIA_ROWS:
+        n = 2_000 if quick else 10_000
+        model = _core.Preisach(preisach_table(g), -1.0, 2.0)
+        f = model.run(nested_inputs(n, depth))
+        model.reset()
+        inv = _core.Cnia(model, rel_eps=0.002)
+        total = 0
+        for v in f:
+            inv.step(float(v))
+            total += inv.iterations
+        out[name] = total / n
+    return out
+
+
+PREISACH_ROWS = (("preisach_g32_m4", 32, 4), ("preisach_g32_m16", 32, 16), ("preisach_g128_m32", 128, 32))
+CNIA_ROWS = (("cnia_g32_m16", 32, 16), ("cnia_g128_m32", 128, 32))
+
+
+def targets(results: list[dict], peers: list[dict]) -> list[dict]:
+    """The issue's targets, each {"target", "value", "met"} (met None when the value is missing)."""
+    by = {r["name"]: r for r in results}
+    out = []
+
+    def add(what, value, limit, fmt="{:.1f}"):
+        met = None if value is None or limit is None else value <= limit
+        out.append({"target": what, "value": None if value is None else fmt.format(value),
+                    "limit": None if limit is None else fmt.format(limit), "met": met})
+
+    add("smcpe_1x4 instructions <= 100", by["smcpe_1x4"]["instructions"], 100)
+    add("smcpe_3x2 instructions <= 200", by["smcpe_3x2"]["instructions"], 200)
+    add("mirror_descent_ism_3 instructions <= 200", by["mirror_descent_ism_3"]["instructions"], 200)
+    for name, _, _ in CNIA_ROWS:
+        add(f"{name} native ns <= 300", by[name]["native_ns"], 300)
+    add("repetitive_learning_smc_3x100 native ns <= 1000", by["repetitive_learning_smc_3x100"]["native_ns"], 1000)
+    for r in results:
+        if r.get("python_ns") is not None and r.get("floor_ns"):
+            add(f"{r['name']} single call <= 3 x floor_ns ({r['floor_kind']})", r["python_ns"] / r["floor_ns"], 3.0,
+                "{:.2f}")
+        if r.get("batch_ns") is not None and r.get("native_ns"):
+            add(f"{r['name']} batch <= 1.5 x native", r["batch_ns"] / r["native_ns"], 1.5, "{:.2f}")
+    for p in peers:
+        ratio = p["peer_ns"] / p["ours_ns"]
+        out.append({"target": f"peer {p['name']} vs {p['ours']}: peer / ours >= 1", "value": f"{ratio:.2f}",
+                    "limit": "1.00", "met": ratio >= 1.0})
+    return out
+
+
+def toolchain() -> dict:
+    def version(cmd):
+        exe = shutil.which(cmd)
+        if not exe:
+            return None
+        return subprocess.run([exe, "--version"], stdout=subprocess.PIPE, text=True).stdout.splitlines()[0]
+
+    return {"host_cxx": version("c++"), "host_flags": "-O3 -g -fno-exceptions -fno-rtti (CMAKE_BUILD_TYPE Release)",
+            "target_cxx": version("arm-none-eabi-g++"),
+            "target_flags": "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -fno-exceptions -fno-rtti",
+            "qemu": version("qemu-system-arm"), "valgrind": version("valgrind")}
+
+
+def fmt(v, p=1) -> str:
+    return "-" if v is None else (f"{v:.{p}f}" if isinstance(v, float) else str(v))
+
+
+def markdown_table(header: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(fmt(v) for v in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+MAIN_COLUMNS = [("name", "row"), ("native_ns", "native ns"), ("native_p99_ns", "p99 ns"),
+                ("native_worst_ns", "worst ns"), ("instructions", "instr"), ("ops", "ops"),
+                ("instructions_per_op", "instr/op"), ("mispredicts", "mispred"), ("batch_instructions", "batch instr"),
+                ("python_ns", "_core 1x ns"), ("floor_ns", "floor ns"), ("batch_ns", "batch ns"),
+                ("reference_ns", "ref ns"), ("m4_instructions", "M4 instr"), ("m4_text", "M4 .text B"),
+                ("sizeof", "sizeof")]
+
+
+def write_results(path: Path, report: dict, plots: list[str], argv: list[str]) -> None:
+    m, tc = report["machine"], report["toolchain"]
+    parts = [
+        "# flexctl benchmark results",
+        "",
+        f"Written by `python bench/run.py {' '.join(argv)}` on {report['date']} (UTC); every figure below "
+        "comes from that one run. Re-run it to refresh this file.",
+        "",
+        f"- machine: {m['platform']}, {m['processor']}, {m['cpus']} CPUs (shared: timings are noisy); "
+        f"Python {m['python']}, numpy {m['numpy']}",
+        f"- host compiler: {tc['host_cxx']}; flags {tc['host_flags']}",
+        f"- target compiler: {tc['target_cxx'] or 'missing'}; flags {tc['target_flags']}",
+        f"- QEMU: {tc['qemu'] or 'missing'}; valgrind: {tc['valgrind'] or 'missing'}",
+        "",
+        "Columns: native ns = bench/bench.cpp step() median over rounds of 256 steps (p99 and worst round); instr =",
+        "callgrind instructions per step (the noinline wrapper: input fetch + step); ops = the arithmetic of the",
+        "equations counted by hand (bench/run.py, next to each count); mispred = callgrind's simulated branch",
+        "mispredictions per step; batch instr = callgrind instructions per sample of the C++ run() (shapers);",
+        "_core 1x ns = one flexctl._core call from Python (timeit, lambda included), floor ns = the bare `_core`",
+        "call of the same argument kind (python/bindings/bench_floor.cpp), batch ns = `_core` run() per step,",
+        "ref ns = the numpy reference; M4 instr = instructions per step on the Cortex-M4F (float) under QEMU,",
+        "M4 .text B = the size probe's code beyond the baseline (cpp/firmware/sizes.py). A `-` is a value whose",
+        "tool is missing: valgrind (instr, mispred, batch instr), arm-none-eabi-g++ and qemu-system-arm (M4).",
+        "",
+        "## Every controller",
+        "",
+        markdown_table([c[1] for c in MAIN_COLUMNS], [[r.get(k) for k, _ in MAIN_COLUMNS] for r in report["results"]]),
+        "",
+        "## Cortex-M4F (QEMU mps2-an386)",
+        "",
+        "QEMU does not model cycles (no pipeline, flash wait states or FPU latencies): these are executed",
+        "instructions per step, not time. Method: `-icount shift=0` (the virtual clock advances 1 ns per",
+        "instruction), SysTick on the processor clock counts it; the image calibrates ticks per instruction on a",
+        "loop of known length and subtracts an empty wrapper of the same shape (cpp/firmware/m4_bench.cpp).",
+        "",
+        markdown_table(["row", "M4 instructions", ".text B", ".data B", ".bss B", "probe"],
+                       [[r["name"], r.get("m4_instructions"), r.get("m4_text"), r.get("m4_data"), r.get("m4_bss"),
+                         r.get("m4_probe")] for r in report["results"]]),
+        "",
+        "## Peers (same run, same machine; each with its sanity check)",
+        "",
+        markdown_table(["peer", "ours", "unit", "peer ns", "ours ns", "peer / ours", "check"],
+                       [[p["name"], p["ours"], p["unit"], p["peer_ns"], p["ours_ns"], p["peer_ns"] / p["ours_ns"],
+                         p["check"]] for p in report["peers"]]),
+        "",
+        "## Scaling",
+        "",
+    ]
+    for t in report["scaling"]:
+        parts += [f"### {t['title']}", "", markdown_table([t["x"], *t["columns"]], t["rows"]), ""]
+    parts += ["## Targets of the issue", "",
+              markdown_table(["target", "value", "limit", "met"],
+                             [[t["target"], t["value"], t["limit"],
+                               "-" if t["met"] is None else ("yes" if t["met"] else "**no**")] for t in report["targets"]]),
+              ""]
+    if plots:
+        parts += ["## Plots", "", *[f"- {p}" for p in plots], ""]
+    path.write_text("\n".join(parts))
+
+
+def plot(tables: list[dict], out: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    names = []
+    for t in tables:
+        fig, ax = plt.subplots(figsize=(6, 3.6))
+        xs = [str(r[0]) for r in t["rows"]]
+        for j, col in enumerate(t["columns"]):
+            if "ns" in col:
+                ax.plot(xs, [r[j + 1] for r in t["rows"]], marker="o", label=col)
+        ax.set_xlabel(t["x"])
+        ax.set_ylabel("ns")
+        ax.set_title(t["title"], fontsize=9)
+        if t["title"].startswith("run() length"):
+            ax.set_yscale("log")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        name = re.sub(r"[^a-z0-9]+", "_", t["title"].lower()).strip("_")[:60] + ".png"
+        fig.savefig(out / name, dpi=100)
+        plt.close(fig)
+        names.append(str(out / name))
+    return names
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", metavar="FILE", help="write the results as JSON")
-    ap.add_argument("--quick", action="store_true", help="fewer rounds (smoke run)")
+    ap.add_argument("--quick", action="store_true", help="fewer rounds and samples (smoke run); every row kept")
+    ap.add_argument("--plot", metavar="DIR", help="write the scaling tables as PNG plots into DIR")
     ap.add_argument("--build", metavar="DIR", help="build directory (default: a temporary one)")
+    ap.add_argument("--results", metavar="FILE", default=str(ROOT / "bench" / "RESULTS.md"),
+                    help="the Markdown results file (default bench/RESULTS.md)")
     args = ap.parse_args(argv)
+
+    import m4
+    import peers as peer_mod
+    import scaling
 
     gen = testing.rng()
     build = Path(args.build) if args.build else Path(tempfile.mkdtemp(prefix="flexctl-bench-"))
-    nat = native(build, 200 if args.quick else 2000)
-    rows, peers = [], []
+    nat = native(build, 200 if args.quick else 2000, 4096 if args.quick else 16384)
+    target = m4.measure(build / "cm4f")
+    rows = []
     for name in SHAPERS:
-        entry, peer = shaper_entry(gen, name, args.quick)
+        entry, _ = shaper_entry(gen, name, args.quick)
         rows.append(entry)
-        if name == "impulse_shaper_zvd":
-            peers.append(peer)  # scipy.signal.lfilter stays the first peer
     rows.append(smcpe_entry(gen, "smcpe_1x4", 1, 4, args.quick))
     rows.append(smcpe_entry(gen, "smcpe_3x2", 3, 2, args.quick))
     rows.append(mirror_descent_entry(gen, args.quick))
     rows.append(trajectory_entry(args.quick))
     rows.append(repetitive_learning_entry(gen, args.quick))
-    for name, g, depth in (("preisach_g32_m4", 32, 4), ("preisach_g32_m16", 32, 16), ("preisach_g128_m32", 128, 32)):
+    for name, g, depth in PREISACH_ROWS:
         rows.append(preisach_entry(name, g, depth, args.quick))
-    for name, g, depth in (("cnia_g32_m16", 32, 16), ("cnia_g128_m32", 128, 32)):
+    for name, g, depth in CNIA_ROWS:
         rows.append(cnia_entry(name, g, depth, args.quick))
-    rk = ruckig_peer(args.quick)
-    if rk is not None:
-        peers.append(rk)
+    floor = floors(args.quick)
+    extra = {"cnia_trials": cnia_trials(args.quick)}
+
+    x = testing.random_signal(gen, 20_000 if args.quick else 200_000)
+    peers = peer_mod.shaper(per_call_ns, "impulse_shaper_zvd", *SHAPERS["impulse_shaper_zvd"], x)
+    peers += peer_mod.ruckig(per_call_ns, TRAJ, args.quick)
+    peers += peer_mod.two_mass(per_call_ns, args.quick)
+    peers += peer_mod.preisach(per_call_ns, preisach_table(32), "preisach_g32 (grid-node inputs)", args.quick)
+
+    tables = [scaling.smcpe(per_call_ns, gen, smcpe_ops, args.quick),
+              scaling.shaper(per_call_ns, gen, shaper_ops, args.quick),
+              *scaling.hysteresis(per_call_ns, preisach_table, nested_inputs, args.quick),
+              *scaling.repetitive_learning(per_call_ns, gen, RLSMC, args.quick),
+              scaling.run_length(per_call_ns, gen, args.quick)]
 
     def row(name: str, nr: dict, r: dict | None) -> dict:
         r = r or {}
-        return {"name": name, "native_ns": nr.get("native_ns"), "native_worst_ns": nr.get("native_worst_ns"),
-                "instructions": nr.get("instructions"), "mispredicts": nr.get("mispredicts"),
-                "batch_instructions": nr.get("batch_instructions"), "python_ns": r.get("python_ns"),
-                "batch_ns": r.get("batch_ns"), "reference_ns": r.get("reference_ns"), "sizeof": nr.get("sizeof")}
+        ops = native_ops(name, extra)
+        instr = nr.get("instructions")
+        kind = next((v for k, v in FLOOR_KIND.items() if name.startswith(k)), None)
+        size = target["sizes"].get(name) or {}
+        return {"name": name, "native_ns": nr.get("native_ns"), "native_p99_ns": nr.get("p99_ns"),
+                "native_worst_ns": nr.get("native_worst_ns"), "instructions": instr, "ops": ops,
+                "instructions_per_op": instr / ops if instr is not None and ops else None,
+                "mispredicts": nr.get("mispredicts"), "batch_instructions": nr.get("batch_instructions"),
+                "python_ns": r.get("python_ns"), "floor_ns": floor.get(kind), "floor_kind": kind,
+                "batch_ns": r.get("batch_ns"), "reference_ns": r.get("reference_ns"), "sizeof": nr.get("sizeof"),
+                "m4_instructions": target["instructions"].get(name), "m4_text": size.get("text"),
+                "m4_data": size.get("data"), "m4_bss": size.get("bss"), "m4_probe": size.get("controller")}
 
     results = [row(r["name"], nat.get(r["name"], {}), r) for r in rows]
     for name, nr in nat.items():  # native-only entries (no binding/reference row above)
@@ -300,22 +567,29 @@ def main(argv: list[str] | None = None) -> int:
             results.append(row(name, nr, None))
     machine = {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
                "python": platform.python_version(), "numpy": np.__version__, "cpus": os.cpu_count()}
-    report = {"machine": machine, "results": results, "peers": peers}
+    report = {"machine": machine, "toolchain": toolchain(),
+              "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M"),
+              "floor_ns": floor, "results": results, "peers": peers, "scaling": tables,
+              "m4_missing": target.get("missing", [])}
+    report["targets"] = targets(results, peers)
 
-    fmt = lambda v, p=1: "-" if v is None else f"{v:.{p}f}"  # noqa: E731
-    print(f"{'controller':30s} {'native ns':>10s} {'worst ns':>9s} {'instr':>7s} {'mispred':>8s} {'batch instr':>11s} "
-          f"{'_core 1x ns':>11s} {'batch ns':>9s} {'ref ns':>9s} {'sizeof':>7s}")
+    print(" ".join(f"{h:>11s}" if i else f"{h:30s}" for i, (_, h) in enumerate(MAIN_COLUMNS)))
     for r in results:
-        print(f"{r['name']:30s} {fmt(r['native_ns']):>10s} {fmt(r['native_worst_ns']):>9s} "
-              f"{fmt(r['instructions'], 1):>7s} {fmt(r['mispredicts'], 4):>8s} {fmt(r['batch_instructions'], 1):>11s} "
-              f"{fmt(r['python_ns']):>11s} {fmt(r['batch_ns']):>9s} {fmt(r['reference_ns']):>9s} {r['sizeof'] or '-':>7}")
+        print(" ".join(f"{fmt(r[k]):>11s}" if i else f"{r[k]:30s}" for i, (k, _) in enumerate(MAIN_COLUMNS)))
+    print(f"floor_ns: scalar {fmt(floor['scalar'])}, two arrays {fmt(floor['arrays'])}")
     for p in peers:
-        unit = p.get("unit", "ns/sample")
-        extra = (f" (durations {p['peer_duration']:.6g} s vs {p['ours_duration']:.6g} s)"
-                 if "peer_duration" in p else "")
-        if "ours_configure_ns" in p:
-            extra = f"; configure() of an existing instance {p['ours_configure_ns']:.1f} {unit}" + extra
-        print(f"peer {p['name']} vs {p['ours']}: {p['peer_ns']:.1f} {unit} vs ours {p['ours_ns']:.1f} {unit}{extra}")
+        print(f"peer {p['name']} vs {p['ours']}: {p['peer_ns']:.1f} vs ours {p['ours_ns']:.1f} {p['unit']} "
+              f"(x{p['peer_ns'] / p['ours_ns']:.2f}; {p['check']})")
+    for t in tables:
+        print(f"\n{t['title']}\n  {t['x']}: " + ", ".join(t["columns"]))
+        for r in t["rows"]:
+            print("  " + "  ".join(fmt(v) for v in r))
+    print()
+    for t in report["targets"]:
+        print(f"target {t['target']}: {t['value']} ({'-' if t['met'] is None else 'met' if t['met'] else 'MISSED'})")
+    plots = plot(tables, Path(args.plot)) if args.plot else []
+    report["plots"] = plots
+    write_results(Path(args.results), report, plots, argv)
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=2))
     return 0
