@@ -3,8 +3,11 @@
 // worst round, sizeof the instance). `bench_flexctl --callgrind NAME N` runs
 // N steps of NAME only, through a noinline step_NAME() for callgrind's
 // --toggle-collect (exact instructions per step); `bench_flexctl --callgrind-batch
-// NAME N` runs N samples through run() in blocks of kBatch, inside a noinline
-// batch_NAME() (instructions per sample of the batch path; shapers only).
+// NAME N` runs N samples in blocks of kBatch inside a noinline batch_NAME()
+// (instructions per sample of the batch path: run() for the shapers, an inlined
+// loop of step() for the others). `bench_flexctl --callgrind-all N` runs every
+// case both ways (one callgrind process, its per-function inclusive costs read
+// by bench/run.py). The ops of every case are counted in bench/run.py.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -213,28 +216,28 @@ extern "C" __attribute__((noinline)) double batch_impulse_shaper_5split(int i) {
   g_shaper5.run(g_x + (i & (kInputs - kBatch)), g_y, kBatch);
   return g_y[kBatch - 1];
 }
-extern "C" __attribute__((noinline)) double step_smcpe_1x4(int i) {
+inline double body_smcpe_1x4(int i) {
   const int j = i & (kInputs / 8 - 1);
   return g_smcpe14.step(g_x14[j], g_xd14[j])(0);
 }
-extern "C" __attribute__((noinline)) double step_smcpe_3x2(int i) {
+inline double body_smcpe_3x2(int i) {
   const int j = i & (kInputs / 8 - 1);
   return g_smcpe32.step(g_x32[j], g_xd32[j])(0);
 }
 
-extern "C" __attribute__((noinline)) double step_mirror_descent_ism_3(int i) {
+inline double body_mirror_descent_ism_3(int i) {
   const Md3::Vector* in = g_md_in[i & (kInputs / 8 - 1)];
   return g_md3.step(in[0], in[1], in[2], in[3], in[4])(0);
 }
 
 // Steps through the whole period (every phase, learning steps included), learning all along.
-extern "C" __attribute__((noinline)) double step_repetitive_learning_smc_3x100(int i) {
+inline double body_repetitive_learning_smc_3x100(int i) {
   const int j = i & (kInputs / 8 - 1);
   return g_rlsmc.step(g_e3[j], g_ed3[j])(0);
 }
 
 // Restarts every 2^14 steps so that both phases and the rest after the end are sampled.
-extern "C" __attribute__((noinline)) double step_time_optimal_trajectory(int i) {
+inline double body_time_optimal_trajectory(int i) {
   if ((i & 16383) == 0) g_traj.reset();
   g_traj_out = g_traj.step();
   return 0.0;
@@ -242,19 +245,40 @@ extern "C" __attribute__((noinline)) double step_time_optimal_trajectory(int i) 
 
 // Preisach apply() along the nested histories; CNIA step() (trials, then the commit) on the outputs of
 // such a history (memory up to 16 / 32 extrema, the capacity of 64 never full: no merge).
-extern "C" __attribute__((noinline)) double step_preisach_g32_m4(int i) { return g_p32_m4.apply(g_h4[i & (kHistory - 1)]); }
-extern "C" __attribute__((noinline)) double step_preisach_g32_m16(int i) {
+inline double body_preisach_g32_m4(int i) { return g_p32_m4.apply(g_h4[i & (kHistory - 1)]); }
+inline double body_preisach_g32_m16(int i) {
   return g_p32_m16.apply(g_h16[i & (kHistory - 1)]);
 }
-extern "C" __attribute__((noinline)) double step_preisach_g128_m32(int i) {
+inline double body_preisach_g128_m32(int i) {
   return g_p128_m32.apply(g_h32[i & (kHistory - 1)]);
 }
-extern "C" __attribute__((noinline)) double step_cnia_g32_m16(int i) {
+inline double body_cnia_g32_m16(int i) {
   return g_cnia32.step(g_c32_m16, g_f32_m16[i & (kHistory - 1)]);
 }
-extern "C" __attribute__((noinline)) double step_cnia_g128_m32(int i) {
+inline double body_cnia_g128_m32(int i) {
   return g_cnia128.step(g_c128_m32, g_f128_m32[i & (kHistory - 1)]);
 }
+
+// The step wrappers of the cases above (one step, out of line, for --toggle-collect) and their batch:
+// kBatch steps with the body inlined into one loop (what _core's run() does for these controllers), for
+// callgrind's batch_instructions.
+#define BENCH_STEP_AND_BATCH(name)                                                   \
+  extern "C" __attribute__((noinline)) double step_##name(int i) { return body_##name(i); } \
+  extern "C" __attribute__((noinline)) double batch_##name(int i) {                  \
+    double sum = 0.0;                                                                \
+    for (int k = 0; k < kBatch; ++k) sum += body_##name(i + k);                      \
+    return sum;                                                                      \
+  }
+BENCH_STEP_AND_BATCH(smcpe_1x4)
+BENCH_STEP_AND_BATCH(smcpe_3x2)
+BENCH_STEP_AND_BATCH(mirror_descent_ism_3)
+BENCH_STEP_AND_BATCH(repetitive_learning_smc_3x100)
+BENCH_STEP_AND_BATCH(time_optimal_trajectory)
+BENCH_STEP_AND_BATCH(preisach_g32_m4)
+BENCH_STEP_AND_BATCH(preisach_g32_m16)
+BENCH_STEP_AND_BATCH(preisach_g128_m32)
+BENCH_STEP_AND_BATCH(cnia_g32_m16)
+BENCH_STEP_AND_BATCH(cnia_g128_m32)
 
 namespace {
 
@@ -268,16 +292,16 @@ struct Entry {
 const Entry kEntries[] = {
     {"impulse_shaper_zvd", step_impulse_shaper_zvd, sizeof(Shaper), batch_impulse_shaper_zvd},
     {"impulse_shaper_5split", step_impulse_shaper_5split, sizeof(Shaper), batch_impulse_shaper_5split},
-    {"smcpe_1x4", step_smcpe_1x4, sizeof(Smcpe14), nullptr},
-    {"smcpe_3x2", step_smcpe_3x2, sizeof(Smcpe32), nullptr},
-    {"mirror_descent_ism_3", step_mirror_descent_ism_3, sizeof(Md3), nullptr},
-    {"time_optimal_trajectory", step_time_optimal_trajectory, sizeof(Trajectory), nullptr},
-    {"preisach_g32_m4", step_preisach_g32_m4, sizeof(Preisach32), nullptr},
-    {"preisach_g32_m16", step_preisach_g32_m16, sizeof(Preisach32), nullptr},
-    {"preisach_g128_m32", step_preisach_g128_m32, sizeof(Preisach128), nullptr},
-    {"cnia_g32_m16", step_cnia_g32_m16, sizeof(Cnia), nullptr},
-    {"cnia_g128_m32", step_cnia_g128_m32, sizeof(Cnia), nullptr},
-    {"repetitive_learning_smc_3x100", step_repetitive_learning_smc_3x100, sizeof(Rlsmc3), nullptr},
+    {"smcpe_1x4", step_smcpe_1x4, sizeof(Smcpe14), batch_smcpe_1x4},
+    {"smcpe_3x2", step_smcpe_3x2, sizeof(Smcpe32), batch_smcpe_3x2},
+    {"mirror_descent_ism_3", step_mirror_descent_ism_3, sizeof(Md3), batch_mirror_descent_ism_3},
+    {"time_optimal_trajectory", step_time_optimal_trajectory, sizeof(Trajectory), batch_time_optimal_trajectory},
+    {"preisach_g32_m4", step_preisach_g32_m4, sizeof(Preisach32), batch_preisach_g32_m4},
+    {"preisach_g32_m16", step_preisach_g32_m16, sizeof(Preisach32), batch_preisach_g32_m16},
+    {"preisach_g128_m32", step_preisach_g128_m32, sizeof(Preisach128), batch_preisach_g128_m32},
+    {"cnia_g32_m16", step_cnia_g32_m16, sizeof(Cnia), batch_cnia_g32_m16},
+    {"cnia_g128_m32", step_cnia_g128_m32, sizeof(Cnia), batch_cnia_g128_m32},
+    {"repetitive_learning_smc_3x100", step_repetitive_learning_smc_3x100, sizeof(Rlsmc3), batch_repetitive_learning_smc_3x100},
 };
 
 void time_entry(const Entry& e, int rounds, int per_round) {
@@ -302,6 +326,16 @@ void time_entry(const Entry& e, int rounds, int per_round) {
 int main(int argc, char** argv) {
   flexctl_test::Rng rng(20261212);
   setup(rng);
+  if (argc >= 3 && std::strcmp(argv[1], "--callgrind-all") == 0) {  // every step_ and batch_ in one process
+    const int n = std::atoi(argv[2]);
+    double sink = 0.0;
+    for (const Entry& e : kEntries) {
+      for (int i = 0; i < n; ++i) sink += e.step(i);
+      for (int i = 0; e.batch != nullptr && i < n; i += kBatch) sink += e.batch(i);
+    }
+    g_sink = sink;
+    return 0;
+  }
   const bool cg = argc >= 4 && std::strcmp(argv[1], "--callgrind") == 0;
   const bool cg_batch = argc >= 4 && std::strcmp(argv[1], "--callgrind-batch") == 0;
   if (cg || cg_batch) {

@@ -63,39 +63,41 @@ def native(build: Path, rounds: int, samples: int = 16384) -> dict:
     exe = build / "bench_flexctl"
     out = subprocess.run([str(exe), str(rounds)], check=True, stdout=subprocess.PIPE, text=True).stdout
     rows = {r["name"]: r for r in (json.loads(line) for line in out.splitlines() if line.startswith("{"))}
+    counts = callgrind(exe, samples) if shutil.which("valgrind") else {}
     for name, row in rows.items():
-        row["instructions"] = row["mispredicts"] = row["batch_instructions"] = None
-        if shutil.which("valgrind"):
-            counts = callgrind(exe, name, "step", samples)
-            if counts:
-                row["instructions"] = counts["Ir"]
-                row["mispredicts"] = counts["Bcm"] + counts["Bim"]
-            if name.startswith("impulse_shaper"):
-                batch = callgrind(exe, name, "batch", samples)
-                row["batch_instructions"] = batch["Ir"] if batch else None
+        step, batch = counts.get(f"step_{name}"), counts.get(f"batch_{name}")
+        row["instructions"] = step["Ir"] if step else None
+        row["mispredicts"] = step["Bcm"] + step["Bim"] if step else None
+        row["batch_instructions"] = batch["Ir"] if batch else None  # run() (shapers) or an inlined step() loop
     return rows
 
 
-def callgrind(exe: Path, name: str, kind: str = "step", samples: int = 16384) -> dict | None:
-    """Events per sample of step_NAME (one step() and the input fetch: the whole noinline wrapper) or,
-    kind "batch", of batch_NAME (run() over 1024 samples per call): Ir, Bc, Bcm, Bi, Bim."""
-    flag = "--callgrind" if kind == "step" else "--callgrind-batch"
+def callgrind(exe: Path, samples: int) -> dict:
+    """Events per sample (Ir, Bc, Bcm, Bi, Bim) of every step_NAME (one step() and the input fetch: the whole
+    noinline wrapper) and batch_NAME (kBatch samples per call) of bench.cpp, from one callgrind process
+    (`--callgrind-all`: each case `samples` times both ways) and callgrind_annotate's inclusive costs."""
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "cg.out"
         proc = subprocess.run(["valgrind", "--tool=callgrind", "--branch-sim=yes", f"--callgrind-out-file={out}",
-                               f"--toggle-collect={kind}_{name}", str(exe), flag, name, str(samples)],
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        ev = re.search(r"Events\s*:\s*([A-Za-z ]+)", proc.stderr)
-        got = re.search(r"Collected\s*:\s*([\d ]+)", proc.stderr)
-        if proc.returncode != 0 or not ev or not got:
-            return None
-        names = ev.group(1).split()
-        values = [int(v) for v in got.group(1).split()]
-        values += [0] * (len(names) - len(values))  # callgrind omits trailing zero counts
-        counts = {k: v / samples for k, v in zip(names, values)}
-        for k in ("Ir", "Bc", "Bcm", "Bi", "Bim"):
-            counts.setdefault(k, 0.0)
-        return counts
+                               "--toggle-collect=step_*", "--toggle-collect=batch_*", str(exe), "--callgrind-all",
+                               str(samples)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        if proc.returncode != 0 or not out.exists():
+            return {}
+        text = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(out)],
+                              stdout=subprocess.PIPE, text=True).stdout
+    names = re.search(r"Events shown:\s*([A-Za-z ]+)", text).group(1).split()
+    counts = {}
+    for line in text.splitlines():
+        # inlined code is listed per source file; the function's own line carries its whole inclusive cost
+        m = re.match(r"\s*([\d,. ()%]+?)\s+\S*:((?:step|batch)_\w+)(?: \[|$)", line)
+        if not m:
+            continue
+        values = [0.0 if v == "." else float(v.replace(",", "")) for v in re.sub(r"\([^)]*\)", "", m.group(1)).split()]
+        values += [0.0] * (len(names) - len(values))
+        got = {k: v / samples for k, v in zip(names, values)}
+        if got["Ir"] > counts.get(m.group(2), {"Ir": -1.0})["Ir"]:
+            counts[m.group(2)] = got
+    return counts
 
 
 def per_call_ns(fn, number: int) -> float:
@@ -322,11 +324,10 @@ FLOOR_KIND = {"impulse_shaper": "scalar", "smcpe": "arrays", "mirror_descent_ism
 def floors(quick: bool) -> dict:
     """ns of the bare _core calls of bench_floor.cpp (None with a _core built without them)."""
     if not hasattr(_core, "_bench_floor_scalar"):
-        print("note: this _core has no _bench_floor_* functions (rebuild it): floor_ns is left null")
         return {"scalar": None, "arrays": None}
     a, b = np.zeros((1, 4)), np.zeros((1, 5))
     f, g = _core._bench_floor_scalar, _core._bench_floor_arrays
-    number = 20_000
+    number = 5_000 if quick else 20_000
     return {"scalar": per_call_ns(lambda: f(0.3), number), "arrays": per_call_ns(lambda: g(a, b), number)}
 
 
@@ -428,7 +429,8 @@ def write_results(path: Path, report: dict, plots: list[str], argv: list[str]) -
         "Columns: native ns = bench/bench.cpp step() median over rounds of 256 steps (p99 and worst round); instr =",
         "callgrind instructions per step (the noinline wrapper: input fetch + step); ops = the arithmetic of the",
         "equations counted by hand (bench/run.py, next to each count); mispred = callgrind's simulated branch",
-        "mispredictions per step; batch instr = callgrind instructions per sample of the C++ run() (shapers);",
+        "mispredictions per step; batch instr = callgrind instructions per sample of the C++ batch path (run() for",
+        "the shapers, kBatch steps inlined into one loop for the others);",
         "_core 1x ns = one flexctl._core call from Python (timeit, lambda included), floor ns = the bare `_core`",
         "call of the same argument kind (python/bindings/bench_floor.cpp), batch ns = `_core` run() per step,",
         "ref ns = the numpy reference; M4 instr = instructions per step on the Cortex-M4F (float) under QEMU,",
@@ -519,19 +521,28 @@ def main(argv: list[str] | None = None) -> int:
     nat = native(build, 200 if args.quick else 2000, 4096 if args.quick else 16384)
     target = m4.measure(build / "cm4f")
     rows = []
-    for name in SHAPERS:
-        entry, _ = shaper_entry(gen, name, args.quick)
+
+    def add(make, *a):
+        """One row, with the floor of its argument kind measured just before and just after it (the
+        smaller kept): on a shared machine the load drifts, and the ratio should compare like with like."""
+        before = floors(args.quick)
+        entry = make(*a)
+        after = floors(args.quick)
+        entry["floor"] = {k: None if before[k] is None else min(before[k], after[k]) for k in before}
         rows.append(entry)
-    rows.append(smcpe_entry(gen, "smcpe_1x4", 1, 4, args.quick))
-    rows.append(smcpe_entry(gen, "smcpe_3x2", 3, 2, args.quick))
-    rows.append(mirror_descent_entry(gen, args.quick))
-    rows.append(trajectory_entry(args.quick))
-    rows.append(repetitive_learning_entry(gen, args.quick))
+
+    for name in SHAPERS:
+        add(lambda n: shaper_entry(gen, n, args.quick)[0], name)
+    add(smcpe_entry, gen, "smcpe_1x4", 1, 4, args.quick)
+    add(smcpe_entry, gen, "smcpe_3x2", 3, 2, args.quick)
+    add(mirror_descent_entry, gen, args.quick)
+    add(trajectory_entry, args.quick)
+    add(repetitive_learning_entry, gen, args.quick)
     for name, g, depth in PREISACH_ROWS:
-        rows.append(preisach_entry(name, g, depth, args.quick))
+        add(preisach_entry, name, g, depth, args.quick)
     for name, g, depth in CNIA_ROWS:
-        rows.append(cnia_entry(name, g, depth, args.quick))
-    floor = floors(args.quick)
+        add(cnia_entry, name, g, depth, args.quick)
+    floor = {k: min((r["floor"][k] for r in rows if r["floor"][k] is not None), default=None) for k in ("scalar", "arrays")}
     extra = {"cnia_trials": cnia_trials(args.quick)}
 
     x = testing.random_signal(gen, 20_000 if args.quick else 200_000)
@@ -556,7 +567,7 @@ def main(argv: list[str] | None = None) -> int:
                 "native_worst_ns": nr.get("native_worst_ns"), "instructions": instr, "ops": ops,
                 "instructions_per_op": instr / ops if instr is not None and ops else None,
                 "mispredicts": nr.get("mispredicts"), "batch_instructions": nr.get("batch_instructions"),
-                "python_ns": r.get("python_ns"), "floor_ns": floor.get(kind), "floor_kind": kind,
+                "python_ns": r.get("python_ns"), "floor_ns": (r.get("floor") or floor).get(kind), "floor_kind": kind,
                 "batch_ns": r.get("batch_ns"), "reference_ns": r.get("reference_ns"), "sizeof": nr.get("sizeof"),
                 "m4_instructions": target["instructions"].get(name), "m4_text": size.get("text"),
                 "m4_data": size.get("data"), "m4_bss": size.get("bss"), "m4_probe": size.get("controller")}
@@ -576,7 +587,10 @@ def main(argv: list[str] | None = None) -> int:
     print(" ".join(f"{h:>11s}" if i else f"{h:30s}" for i, (_, h) in enumerate(MAIN_COLUMNS)))
     for r in results:
         print(" ".join(f"{fmt(r[k]):>11s}" if i else f"{r[k]:30s}" for i, (k, _) in enumerate(MAIN_COLUMNS)))
-    print(f"floor_ns: scalar {fmt(floor['scalar'])}, two arrays {fmt(floor['arrays'])}")
+    if floor["scalar"] is None:
+        print("note: this _core has no _bench_floor_* functions (rebuild it): floor_ns is left null")
+    print(f"floor_ns (the lowest of the run; each row has its own): scalar {fmt(floor['scalar'])}, "
+          f"two arrays {fmt(floor['arrays'])}")
     for p in peers:
         print(f"peer {p['name']} vs {p['ours']}: {p['peer_ns']:.1f} vs ours {p['ours_ns']:.1f} {p['unit']} "
               f"(x{p['peer_ns'] / p['ours_ns']:.2f}; {p['check']})")

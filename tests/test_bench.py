@@ -1,25 +1,98 @@
-"""bench/run.py runs and writes the agreed JSON schema (speed itself is never asserted here)."""
+"""bench/run.py --quick runs once and writes every controller row with every field, the peers, the scaling
+tables, the targets and RESULTS.md (speed itself is never asserted here: no timing assertions)."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
+import shutil
 import subprocess
 import sys
 
+import pytest
 
-def test_bench_quick_writes_schema(root, tmp_path, bench_build):
-    out = tmp_path / "bench.json"
+ROWS = {"impulse_shaper_zvd", "impulse_shaper_5split", "smcpe_1x4", "smcpe_3x2", "mirror_descent_ism_3",
+        "time_optimal_trajectory", "repetitive_learning_smc_3x100", "preisach_g32_m4", "preisach_g32_m16",
+        "preisach_g128_m32", "cnia_g32_m16", "cnia_g128_m32"}
+#: field -> the tools without which it may be null (README "Benchmarks" names them)
+FIELDS = {"native_ns": (), "native_p99_ns": (), "native_worst_ns": (), "ops": (), "python_ns": (), "floor_ns": (),
+          "batch_ns": (), "reference_ns": (), "sizeof": (), "instructions_per_op": ("valgrind",),
+          "instructions": ("valgrind",), "mispredicts": ("valgrind",), "batch_instructions": ("valgrind",),
+          "m4_instructions": ("arm-none-eabi-g++", "qemu-system-arm"), "m4_text": ("arm-none-eabi-g++", "qemu-system-arm"),
+          "m4_data": ("arm-none-eabi-g++", "qemu-system-arm"), "m4_bss": ("arm-none-eabi-g++", "qemu-system-arm")}
+
+
+def _have(tool: str) -> bool:
+    return shutil.which(tool) is not None
+
+
+@pytest.fixture(scope="module")
+def quick(root, tmp_path_factory, bench_build):
+    d = tmp_path_factory.mktemp("bench")
+    out, results = d / "bench.json", d / "RESULTS.md"
     proc = subprocess.run([sys.executable, str(root / "bench" / "run.py"), "--quick", "--json", str(out),
-                           "--build", str(bench_build)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                          text=True, timeout=900)
+                           "--build", str(bench_build), "--results", str(results), "--plot", str(d / "plots")],
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout[-4000:]
-    data = json.loads(out.read_text())
-    assert set(data) == {"machine", "results", "peers"}
-    names = {r["name"] for r in data["results"]}
-    assert {"impulse_shaper_zvd", "impulse_shaper_5split", "smcpe_1x4", "smcpe_3x2", "mirror_descent_ism_3",
-            "time_optimal_trajectory", "repetitive_learning_smc_3x100"} <= names
-    for r in data["results"]:
-        assert {"name", "native_ns", "native_worst_ns", "instructions", "python_ns", "batch_ns",
-                "reference_ns", "mispredicts"} <= set(r)
-        assert r["native_ns"] > 0 and r["native_worst_ns"] >= r["native_ns"]
-    assert data["peers"][0]["name"] == "scipy.signal.lfilter" and data["peers"][0]["peer_ns"] > 0
+    return json.loads(out.read_text()), results.read_text(), d
+
+
+def test_every_row_has_every_field(quick):
+    data, _, _ = quick
+    assert {"machine", "toolchain", "date", "results", "peers", "scaling", "targets", "floor_ns"} <= set(data)
+    by = {r["name"]: r for r in data["results"]}
+    assert ROWS <= set(by)
+    for name in ROWS:
+        r = by[name]
+        for field, tools in FIELDS.items():
+            assert field in r, (name, field)
+            if r[field] is None:
+                assert tools and not all(_have(t) for t in tools), f"{name}.{field} is null with every tool present"
+        assert r["native_ns"] > 0 and r["native_worst_ns"] >= r["native_p99_ns"] >= r["native_ns"]
+        assert r["ops"] > 0 and r["floor_ns"] > 0 and r["python_ns"] > 0
+        if r["instructions"] is not None:  # the ratio is the two columns', not a separate estimate
+            assert r["instructions_per_op"] == pytest.approx(r["instructions"] / r["ops"])
+
+
+def test_ops_are_the_hand_counts(root):
+    """The counts the comments derive (a change of a formula shows here)."""
+    sys.path.insert(0, str(root / "bench"))
+    spec = importlib.util.spec_from_file_location("bench_run", root / "bench" / "run.py")
+    run = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(run)
+    assert run.smcpe_ops(1, 4) == 30 and run.smcpe_ops(3, 2) == 72 and run.smcpe_ops(1, 1) == 16
+    assert run.shaper_ops(5) == 11 and run.shaper_ops(10) == 21
+    assert run.repetitive_learning_ops(199) == pytest.approx(1954.8)
+    assert run.cnia_ops(0.0) == 2 + run.PREISACH_OPS
+
+
+def test_peers_and_their_checks(quick):
+    data, _, _ = quick
+    names = [p["name"] for p in data["peers"]]
+    assert names[0] == "scipy.signal.lfilter"
+    expected = {"scipy.signal.lfilter", "numpy shifted slices", "scipy.signal.dlsim", "numpy relay grid"}
+    if importlib.util.find_spec("ruckig"):
+        expected |= {"ruckig calculate()", "ruckig update()"}
+    if importlib.util.find_spec("control"):
+        expected.add("control.forced_response")
+    assert expected <= set(names)
+    for p in data["peers"]:
+        assert {"name", "ours", "peer_ns", "ours_ns", "unit", "check"} <= set(p)
+        assert p["peer_ns"] > 0 and p["ours_ns"] > 0
+        if p["name"].startswith("ruckig"):
+            assert p["peer_duration"] == pytest.approx(p["ours_duration"], rel=1e-9)
+
+
+def test_scaling_targets_results_and_plots(quick):
+    data, results, d = quick
+    titles = " ".join(t["title"] for t in data["scaling"])
+    for what in ("Smcpe", "ImpulseShaper", "memory", "grid", "shapes N", "kernel span", "run() length"):
+        assert what in titles
+    smcpe = next(t for t in data["scaling"] if t["title"].startswith("Smcpe"))
+    assert [r[0] for r in smcpe["rows"]] == [f"{m}x{n}" for m in (1, 2, 3) for n in (1, 2, 3, 4)]
+    assert all(t["met"] in (True, False, None) for t in data["targets"]) and len(data["targets"]) > 10
+    for row in ROWS:
+        assert f"| {row} |" in results
+    assert "QEMU does not model cycles" in results
+    assert len(data["plots"]) == len(data["scaling"]) and all((d / "plots").joinpath(p.split("/")[-1]).is_file()
+                                                               for p in data["plots"])
