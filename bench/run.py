@@ -100,9 +100,13 @@ def callgrind(exe: Path, samples: int) -> dict:
     return counts
 
 
+REPEAT = 5  # timeit repeats (main() raises it for the full run: the best of more repeats is steadier
+#            on a shared machine)
+
+
 def per_call_ns(fn, number: int) -> float:
-    """Best of 5 repeats of `number` calls, ns per call."""
-    return min(timeit.repeat(fn, number=number, repeat=5)) / number * 1e9
+    """Best of REPEAT repeats of `number` calls, ns per call."""
+    return min(timeit.repeat(fn, number=number, repeat=REPEAT)) / number * 1e9
 
 
 # Shaper designs, the same as bench.cpp's: ZVD for a 2 Hz mode at 1 kHz with split delays (5 taps) and
@@ -469,7 +473,7 @@ def write_results(path: Path, report: dict, plots: list[str], argv: list[str]) -
                                "-" if t["met"] is None else ("yes" if t["met"] else "**no**")] for t in report["targets"]]),
               ""]
     if plots:
-        parts += ["## Plots", "", *[f"- {p}" for p in plots], ""]
+        parts += ["## Plots (--plot)", "", *[f"- [{Path(p).name}]({os.path.relpath(p, path.parent)})" for p in plots], ""]
     path.write_text("\n".join(parts))
 
 
@@ -516,6 +520,8 @@ def main(argv: list[str] | None = None) -> int:
     import peers as peer_mod
     import scaling
 
+    global REPEAT
+    REPEAT = 5 if args.quick else 11
     gen = testing.rng()
     build = Path(args.build) if args.build else Path(tempfile.mkdtemp(prefix="flexctl-bench-"))
     nat = native(build, 200 if args.quick else 2000, 4096 if args.quick else 16384)

@@ -79,7 +79,7 @@ def repetitive_learning(per_call_ns, gen, base: dict, quick: bool) -> list[dict]
         rows = []
         for v in values:
             core = _core.RepetitiveLearningSmc(**{**base, key: v})
-            label = v if key == "n_shapes" else 2.0 / v
+            label = v if key == "n_shapes" else f"{2.0 / v:g}"
             rows.append([label, core.support_points, _ns(per_call_ns, lambda: core.run(E, EDOT), t)])
         out.append({"title": f"RepetitiveLearningSmc (3 axes): {title}", "x": key if key == "n_shapes" else "span s",
                     "columns": ["support points", "batch ns/step"], "rows": rows})
