@@ -366,6 +366,14 @@ def targets(results: list[dict], peers: list[dict]) -> list[dict]:
         out.append({"target": what, "value": None if value is None else fmt.format(value),
                     "limit": None if limit is None else fmt.format(limit), "met": met})
 
+    # the contract issue's targets, still in force
+    add("impulse_shaper_zvd instructions <= 80", by["impulse_shaper_zvd"]["instructions"], 80)
+    add("impulse_shaper_5split instructions <= 100", by["impulse_shaper_5split"]["instructions"], 100)
+    add("impulse_shaper_5split batch instructions <= 48 per sample", by["impulse_shaper_5split"]["batch_instructions"], 48)
+    add("time_optimal_trajectory instructions <= 50", by["time_optimal_trajectory"]["instructions"], 50)
+    for name in ("smcpe_1x4", "smcpe_3x2"):
+        add(f"{name} mispredicts <= 0.05", by[name]["mispredicts"], 0.05, "{:.4f}")
+    # this issue's
     add("smcpe_1x4 instructions <= 100", by["smcpe_1x4"]["instructions"], 100)
     add("smcpe_3x2 instructions <= 200", by["smcpe_3x2"]["instructions"], 200)
     add("mirror_descent_ism_3 instructions <= 200", by["mirror_descent_ism_3"]["instructions"], 200)
