@@ -158,7 +158,9 @@ bool setup() {
   tc.inertia = 2.0f;
   tc.u_max = 1.0f;
   tc.gamma = 20.0f;
-  tc.dt = 1e-3f;
+  // bench.cpp samples 16384 steps at 1 ms: 77 % of them on the 12.65 s move, the rest after its end. The
+  // 64 + kSteps steps here get the same mix at dt = 7.9 ms (1601 steps of move, 511 of rest).
+  tc.dt = 7.9e-3f;
   ok = ok && g_traj.configure(tc).ok();
   for (int k = 0; k < kHistory; ++k) {
     g_h4[k] = nested_input(k, 4);
