@@ -203,7 +203,9 @@ void setup(flexctl_test::Rng& rng) {
 }  // namespace
 
 // One step each, kept out of line so callgrind can toggle on exactly it.
+// ops 11: 5 taps, 5 mul + 4 add, clamp 2 (bench/run.py shaper_ops)
 extern "C" __attribute__((noinline)) double step_impulse_shaper_zvd(int i) { return g_shaper.step(g_x[i & (kInputs - 1)]); }
+// ops 21: 10 taps, 10 mul + 9 add, clamp 2 (bench/run.py shaper_ops)
 extern "C" __attribute__((noinline)) double step_impulse_shaper_5split(int i) {
   return g_shaper5.step(g_x[i & (kInputs - 1)]);
 }
@@ -216,27 +218,32 @@ extern "C" __attribute__((noinline)) double batch_impulse_shaper_5split(int i) {
   g_shaper5.run(g_x + (i & (kInputs - kBatch)), g_y, kBatch);
   return g_y[kBatch - 1];
 }
+// ops 30: e 4, s 3 mul + 3 add, xi 3 mul + 2 add, sat 3, w 5, xhat 2, d 1, u 1 + clamp 2, B^-1 d 1 (smcpe_ops)
 inline double body_smcpe_1x4(int i) {
   const int j = i & (kInputs / 8 - 1);
   return g_smcpe14.step(g_x14[j], g_xd14[j])(0);
 }
+// ops 72: 3 x 19 per coordinate + B^-1 d 9 mul + 6 add (bench/run.py smcpe_ops)
 inline double body_smcpe_3x2(int i) {
   const int j = i & (kInputs / 8 - 1);
   return g_smcpe32.step(g_x32[j], g_xd32[j])(0);
 }
 
+// ops 108 (bench/run.py MIRROR_DESCENT_OPS: errors, a, P(w), H(w) a, s, Sign, k_t, u, zeta)
 inline double body_mirror_descent_ism_3(int i) {
   const Md3::Vector* in = g_md_in[i & (kInputs / 8 - 1)];
   return g_md3.step(in[0], in[1], in[2], in[3], in[4])(0);
 }
 
 // Steps through the whole period (every phase, learning steps included), learning all along.
+// ops 1954.8: kernel 3S + trapezoid 3 x 2S (S = 199) + law and learning (repetitive_learning_ops)
 inline double body_repetitive_learning_smc_3x100(int i) {
   const int j = i & (kInputs / 8 - 1);
   return g_rlsmc.step(g_e3[j], g_ed3[j])(0);
 }
 
 // Restarts every 2^14 steps so that both phases and the rest after the end are sampled.
+// ops 12: t = k dt, phase test, tau, x 4, v 2, sign 3 (bench/run.py TRAJECTORY_OPS)
 inline double body_time_optimal_trajectory(int i) {
   if ((i & 16383) == 0) g_traj.reset();
   g_traj_out = g_traj.step();
@@ -245,6 +252,7 @@ inline double body_time_optimal_trajectory(int i) {
 
 // Preisach apply() along the nested histories; CNIA step() (trials, then the commit) on the outputs of
 // such a history (memory up to 16 / 32 extrema, the capacity of 64 never full: no merge).
+// ops 31 for every Preisach row: one bilinear Everett value (23) + 4, a reversal 1 step in 6 (PREISACH_OPS)
 inline double body_preisach_g32_m4(int i) { return g_p32_m4.apply(g_h4[i & (kHistory - 1)]); }
 inline double body_preisach_g32_m16(int i) {
   return g_p32_m16.apply(g_h16[i & (kHistory - 1)]);
@@ -252,6 +260,7 @@ inline double body_preisach_g32_m16(int i) {
 inline double body_preisach_g128_m32(int i) {
   return g_p128_m32.apply(g_h32[i & (kHistory - 1)]);
 }
+// ops 2 + 37 per trial (the measured mean) + one apply() 31 (bench/run.py cnia_ops)
 inline double body_cnia_g32_m16(int i) {
   return g_cnia32.step(g_c32_m16, g_f32_m16[i & (kHistory - 1)]);
 }
