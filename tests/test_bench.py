@@ -96,3 +96,19 @@ def test_scaling_targets_results_and_plots(quick):
     assert "QEMU does not model cycles" in results
     assert len(data["plots"]) == len(data["scaling"]) and all((d / "plots").joinpath(p.split("/")[-1]).is_file()
                                                                for p in data["plots"])
+
+
+def test_m4_parse_subtracts_the_empty_wrapper_and_calibrates(root):
+    """Instructions per step = (ticks - empty ticks) / steps / (ticks per instruction of the calibration loop)."""
+    sys.path.insert(0, str(root / "bench"))
+    import m4
+
+    text = ("calib ticks=52428 instructions=2097152\ncase name=empty steps=2048 ticks=614\n"
+            "case name=smcpe_1x4 steps=2048 ticks=7373\ncase name=other steps=1024 ticks=1331\nresult=PASS\n")
+    got = m4.parse(text)
+    per_tick = 2097152 / 52428
+    assert set(got) == {"smcpe_1x4", "other"}
+    assert got["smcpe_1x4"] == pytest.approx((7373 - 614) / 2048 * per_tick)
+    assert got["other"] == pytest.approx((1331 - 614 / 2) / 1024 * per_tick)
+    with pytest.raises(RuntimeError):
+        m4.parse(text.replace("result=PASS", "result=FAIL"))
