@@ -98,7 +98,8 @@ def ruckig(per_call_ns, traj: dict, quick: bool) -> list[dict]:
     online_duration = out.trajectory.duration
     assert abs(online_duration - core.duration) <= 1e-9 * core.duration, (online_duration, core.duration)
     peer_cycles()
-    assert abs(out.new_position[0] - core.sample(cycles).ravel()[0]) <= 1e-9 * d, "ruckig and ours differ along the move"
+    ours_position = core.sample(cycles).ravel()[0]
+    assert abs(out.new_position[0] - ours_position) <= 1e-9 * d, "ruckig and ours differ along the move"
     rows.append(_row("ruckig update()", "time_optimal_trajectory", per_call_ns(peer_cycles, 1) / cycles,
                      per_call_ns(ours_cycles, 1) / cycles, "ns per cycle",
                      f"durations equal ({online_duration:.9g} s), positions after {cycles} cycles equal to 1e-9",

@@ -369,7 +369,8 @@ def targets(results: list[dict], peers: list[dict]) -> list[dict]:
     # the contract issue's targets, still in force
     add("impulse_shaper_zvd instructions <= 80", by["impulse_shaper_zvd"]["instructions"], 80)
     add("impulse_shaper_5split instructions <= 100", by["impulse_shaper_5split"]["instructions"], 100)
-    add("impulse_shaper_5split batch instructions <= 48 per sample", by["impulse_shaper_5split"]["batch_instructions"], 48)
+    add("impulse_shaper_5split batch instructions <= 48 per sample",
+        by["impulse_shaper_5split"]["batch_instructions"], 48)
     add("time_optimal_trajectory instructions <= 50", by["time_optimal_trajectory"]["instructions"], 50)
     for name in ("smcpe_1x4", "smcpe_3x2"):
         add(f"{name} mispredicts <= 0.05", by[name]["mispredicts"], 0.05, "{:.4f}")
@@ -429,7 +430,9 @@ def write_results(path: Path, report: dict, plots: list[str], argv: list[str]) -
     parts = [
         "# flexctl benchmark results",
         "",
-        f"Written by `python bench/run.py {' '.join(argv)}` on {report['date']} (UTC); every figure below "
+        f"Written by `python bench/run.py{' --quick' if '--quick' in argv else ''}"
+        f"{' --plot DIR' if any(a.startswith('--plot') for a in argv) else ''}` on {report['date']} (UTC); "
+        "every figure below "
         "comes from that one run. Re-run it to refresh this file.",
         "",
         f"- machine: {m['platform']}, {m['processor']}, {m['cpus']} CPUs (shared: timings are noisy); "
@@ -451,7 +454,9 @@ def write_results(path: Path, report: dict, plots: list[str], argv: list[str]) -
         "",
         "## Every controller",
         "",
-        markdown_table([c[1] for c in MAIN_COLUMNS], [[r.get(k) for k, _ in MAIN_COLUMNS] for r in report["results"]]),
+        markdown_table([c[1] for c in MAIN_COLUMNS],
+                       [[fmt(r.get(k), 4) if k == "mispredicts" else r.get(k) for k, _ in MAIN_COLUMNS]
+                        for r in report["results"]]),
         "",
         "## Cortex-M4F (QEMU mps2-an386)",
         "",
@@ -478,10 +483,12 @@ def write_results(path: Path, report: dict, plots: list[str], argv: list[str]) -
     parts += ["## Targets of the issue", "",
               markdown_table(["target", "value", "limit", "met"],
                              [[t["target"], t["value"], t["limit"],
-                               "-" if t["met"] is None else ("yes" if t["met"] else "**no**")] for t in report["targets"]]),
+                               "-" if t["met"] is None else ("yes" if t["met"] else "**no**")]
+                              for t in report["targets"]]),
               ""]
     if plots:
-        parts += ["## Plots (--plot)", "", *[f"- [{Path(p).name}]({os.path.relpath(p, path.parent)})" for p in plots], ""]
+        links = [f"- [{Path(p).name}]({os.path.relpath(p, path.parent)})" for p in plots]
+        parts += ["## Plots (--plot)", "", *links, ""]
     path.write_text("\n".join(parts))
 
 
@@ -556,7 +563,8 @@ def main(argv: list[str] | None = None) -> int:
         add(preisach_entry, name, g, depth, args.quick)
     for name, g, depth in CNIA_ROWS:
         add(cnia_entry, name, g, depth, args.quick)
-    floor = {k: min((r["floor"][k] for r in rows if r["floor"][k] is not None), default=None) for k in ("scalar", "arrays")}
+    floor = {k: min((r["floor"][k] for r in rows if r["floor"][k] is not None), default=None)
+             for k in ("scalar", "arrays")}
     extra = {"cnia_trials": cnia_trials(args.quick)}
 
     x = testing.random_signal(gen, 20_000 if args.quick else 200_000)
@@ -600,7 +608,8 @@ def main(argv: list[str] | None = None) -> int:
 
     print(" ".join(f"{h:>11s}" if i else f"{h:30s}" for i, (_, h) in enumerate(MAIN_COLUMNS)))
     for r in results:
-        print(" ".join(f"{fmt(r[k]):>11s}" if i else f"{r[k]:30s}" for i, (k, _) in enumerate(MAIN_COLUMNS)))
+        print(" ".join(f"{fmt(r[k], 4 if k == 'mispredicts' else 1):>11s}" if i else f"{r[k]:30s}"
+                       for i, (k, _) in enumerate(MAIN_COLUMNS)))
     if floor["scalar"] is None:
         print("note: this _core has no _bench_floor_* functions (rebuild it): floor_ns is left null")
     print(f"floor_ns (the lowest of the run; each row has its own): scalar {fmt(floor['scalar'])}, "

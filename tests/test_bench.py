@@ -18,8 +18,7 @@ ROWS = {"impulse_shaper_zvd", "impulse_shaper_5split", "smcpe_1x4", "smcpe_3x2",
 FIELDS = {"native_ns": (), "native_p99_ns": (), "native_worst_ns": (), "ops": (), "python_ns": (), "floor_ns": (),
           "batch_ns": (), "reference_ns": (), "sizeof": (), "instructions_per_op": ("valgrind",),
           "instructions": ("valgrind",), "mispredicts": ("valgrind",), "batch_instructions": ("valgrind",),
-          "m4_instructions": ("arm-none-eabi-g++", "qemu-system-arm"), "m4_text": ("arm-none-eabi-g++", "qemu-system-arm"),
-          "m4_data": ("arm-none-eabi-g++", "qemu-system-arm"), "m4_bss": ("arm-none-eabi-g++", "qemu-system-arm")}
+          **{f: ("arm-none-eabi-g++", "qemu-system-arm") for f in ("m4_instructions", "m4_text", "m4_data", "m4_bss")}}
 
 
 def _have(tool: str) -> bool:

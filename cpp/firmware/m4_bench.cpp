@@ -169,7 +169,10 @@ bool setup() {
   }
   ok = ok && setup_preisach(g_p32_m4, 32, 4) && setup_preisach(g_p32_m16, 32, 16) &&
        setup_preisach(g_p128_m32, 128, 32) && setup_preisach(g_c32_m16, 32, 64) && setup_preisach(g_c128_m32, 128, 64);
-  for (int k = 0; k < kHistory; ++k) g_f32_m16[k] = g_c32_m16.apply(g_h16[k]), g_f128_m32[k] = g_c128_m32.apply(g_h32[k]);
+  for (int k = 0; k < kHistory; ++k) {
+    g_f32_m16[k] = g_c32_m16.apply(g_h16[k]);
+    g_f128_m32[k] = g_c128_m32.apply(g_h32[k]);
+  }
   g_c32_m16.reset();
   g_c128_m32.reset();
   Cnia::Config cc;
