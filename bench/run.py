@@ -117,7 +117,7 @@ SHAPERS = {
 }
 
 
-def shaper_entry(gen, name: str, quick: bool) -> tuple[dict, dict]:
+def shaper_entry(gen, name: str, quick: bool) -> dict:
     dt = 1e-3
     amplitudes, times = SHAPERS[name]
     x = testing.random_signal(gen, 20_000 if quick else 200_000)
@@ -126,7 +126,7 @@ def shaper_entry(gen, name: str, quick: bool) -> tuple[dict, dict]:
     batch = per_call_ns(lambda: core.run(x), 1) / x.size
     single = per_call_ns(lambda: core.step(0.3), 20_000)
     ref_ns = per_call_ns(lambda: ref.step(0.3), 2_000)
-    return ({"name": name, "python_ns": single, "batch_ns": batch, "reference_ns": ref_ns}, None)
+    return {"name": name, "python_ns": single, "batch_ns": batch, "reference_ns": ref_ns}
 
 
 def smcpe_entry(gen, name: str, m: int, n: int, quick: bool) -> dict:
@@ -553,7 +553,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(entry)
 
     for name in SHAPERS:
-        add(lambda n: shaper_entry(gen, n, args.quick)[0], name)
+        add(shaper_entry, gen, name, args.quick)
     add(smcpe_entry, gen, "smcpe_1x4", 1, 4, args.quick)
     add(smcpe_entry, gen, "smcpe_3x2", 3, 2, args.quick)
     add(mirror_descent_entry, gen, args.quick)
