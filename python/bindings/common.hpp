@@ -505,5 +505,6 @@ void bind_mirror_descent_ism(py::module_& m);
 void bind_preisach(py::module_& m);  // Preisach and Cnia
 void bind_state_feedback(py::module_& m);
 void bind_command_table(py::module_& m);
+void bind_bench_floor(py::module_& m);  // bench/run.py's floor_ns (bench_floor.cpp)
 
 }  // namespace flexctl_py

@@ -19,4 +19,5 @@ Every controller has a ``Config`` (fields read/write), ``validate(config) -> Res
   flexctl_py::bind_repetitive_learning_smc(m);
   flexctl_py::bind_state_feedback(m);
   flexctl_py::bind_command_table(m);
+  flexctl_py::bind_bench_floor(m);
 }
