@@ -24,6 +24,10 @@ BLOCKS = {
     "rlsmc": "repetitive_learning_smc_3x20",
     "preisach": "preisach",
     "cnia": "cnia",
+    "state_feedback": "state_feedback_3x2x2",
+    "state_feedback_clamped": "state_feedback_4",  # nu = ny = 1 given as vectors, u clamped to [-2, 2]
+    "table": "command_table_5",  # end = hold: the last 100 steps hold row 299
+    "table_repeat": "command_table_1_repeat",
 }
 STEPS = 400
 SCALARS = ("double", "float")

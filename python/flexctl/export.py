@@ -21,7 +21,9 @@ doubles of the Python one (``scalar="double"``: the C++ controller then computes
 ``name``: ``Scalar``, ``Controller`` (the core class with the compile-time sizes this configuration needs)
 and ``config()`` (also ``constexpr kConfig`` when the Config is a literal type, i.e. holds no Eigen
 matrix); an impulse shaper adds the FIR taps ``_core`` realised (``kTapCount``, ``kTapDelays``,
-``kTapWeights``), a ``Cnia`` adds its Preisach model (``Model``, ``model_config()``).
+``kTapWeights``), a ``Cnia`` adds its Preisach model (``Model``, ``model_config()``). A ``CommandTable``
+is exported with ``MaxRows`` = its rows ``T`` (and ``Width`` = its columns), a ``StateFeedback`` with the
+``NX, NU, NY`` of its matrices.
 
 A controller is one entry of :data:`ENTRIES`: its header, its C++ type from the bound object, and how the
 few fields that are not plain numbers or arrays map to C++ (enums, ``None``, template parameters).
@@ -172,6 +174,19 @@ def _everett(table, p):
     return out
 
 
+def _table_type(t, scalar):
+    cfg = t.config
+    return f"flexctl::CommandTable<{scalar}, {int(cfg.rows)}, {int(cfg.width)}>"
+
+
+def _table(table, t):
+    # C++ stores row i at table[i] (std::array rows of Width); MaxRows is exported as T, so every row is used.
+    # Config{} zero-initialises the table: +0.0 need not be written (-0.0 is, to keep the bits)
+    a = np.asarray(table, dtype=np.float64).reshape(int(t.config.rows), -1)
+    return [(f"table[{i}][{j}]", float(a[i, j])) for i in range(a.shape[0]) for j in range(a.shape[1])
+            if a[i, j] != 0.0 or math.copysign(1.0, a[i, j]) < 0]
+
+
 ENTRIES: dict[str, Entry] = {
     "ImpulseShaper": Entry(
         "flexctl/impulse_shaper.hpp", _shaper_type, literal_config=True,
@@ -193,6 +208,12 @@ ENTRIES: dict[str, Entry] = {
                       special={"everett": _everett}),
     "Cnia": Entry("flexctl/cnia_inverse.hpp", lambda c, s: f"flexctl::CniaInverse<{s}>", literal_config=True,
                   model="model"),
+    "StateFeedback": Entry(
+        "flexctl/state_feedback.hpp",
+        lambda c, s: f"flexctl::StateFeedback<{s}, {c.nx}, {c.nu}, {c.ny}>", template_fields=("nx", "nu", "ny")),
+    "CommandTable": Entry(
+        "flexctl/command_table.hpp", _table_type, literal_config=True, template_fields=("width",),
+        enums={"end": {"hold": "flexctl::End::Hold", "repeat": "flexctl::End::Repeat"}}, special={"table": _table}),
 }
 
 
@@ -281,7 +302,8 @@ def cpp(controller, name: str, scalar: str = "double") -> str:
     ----------
     controller : flexctl._core controller
         A configured instance of one of the classes in :data:`ENTRIES` (``ImpulseShaper``, ``Smcpe``,
-        ``TimeOptimalTrajectory``, ``MirrorDescentIsm``, ``RepetitiveLearningSmc``, ``Preisach``, ``Cnia``).
+        ``TimeOptimalTrajectory``, ``MirrorDescentIsm``, ``RepetitiveLearningSmc``, ``Preisach``, ``Cnia``,
+        ``StateFeedback``, ``CommandTable``).
     name : str
         A C++ identifier: the namespace of the definitions (and, by convention, the header's file name).
     scalar : {"double", "float"}

@@ -17,6 +17,10 @@
 #include "x_rlsmc.hpp"
 #include "x_shaper.hpp"
 #include "x_smcpe.hpp"
+#include "x_state_feedback.hpp"
+#include "x_state_feedback_clamped.hpp"
+#include "x_table.hpp"
+#include "x_table_repeat.hpp"
 #include "x_trajectory.hpp"
 
 namespace {
@@ -141,6 +145,44 @@ int cnia(long steps) {
   return 0;
 }
 
+template <class C>  // observer form: y, x_ref, u_ff per step
+int run_observer(C& c, const typename C::Config& cfg, long steps) {
+  if (!configure(c, cfg)) return 2;
+  static typename C::Output y;
+  static typename C::State x_ref;
+  static typename C::Input u_ff;
+  for (long k = 0; k < steps; ++k) {
+    if (!read_matrix(y) || !read_matrix(x_ref) || !read_matrix(u_ff)) return 3;
+    put_all(c.step(y, x_ref, u_ff));
+  }
+  return 0;
+}
+int state_feedback(long steps) {
+  static x_state_feedback::Controller c;
+  return run_observer(c, x_state_feedback::config(), steps);
+}
+int state_feedback_clamped(long steps) {
+  static x_state_feedback_clamped::Controller c;
+  return run_observer(c, x_state_feedback_clamped::config(), steps);
+}
+
+template <class C>
+int play(C& c, const typename C::Config& cfg, long steps) {
+  if (!configure(c, cfg)) return 2;
+  for (long k = 0; k < steps; ++k) put_all(c.step());
+  return 0;
+}
+int table(long steps) {
+  static x_table::Controller c;
+  static_assert(x_table::kConfig.rows == 300 && x_table::Controller::width() == 5, "MaxRows x Width = the table");
+  return play(c, x_table::kConfig, steps);
+}
+int table_repeat(long steps) {
+  static x_table_repeat::Controller c;
+  static_assert(x_table_repeat::kConfig.end == flexctl::End::Repeat, "the enum is exported");
+  return play(c, x_table_repeat::kConfig, steps);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -152,7 +194,9 @@ int main(int argc, char** argv) {
   };
   static constexpr Block kBlocks[] = {{"shaper", shaper},   {"smcpe", smcpe},       {"trajectory", trajectory},
                                       {"mirror", mirror},   {"rlsmc", rlsmc},       {"preisach", preisach},
-                                      {"cnia", cnia}};
+                                      {"cnia", cnia},       {"state_feedback", state_feedback},
+                                      {"state_feedback_clamped", state_feedback_clamped},
+                                      {"table", table},     {"table_repeat", table_repeat}};
   for (const Block& b : kBlocks)
     if (std::strcmp(argv[1], b.name) == 0) {
       const int rc = b.run(steps);
