@@ -51,6 +51,12 @@ SHOWS = {
     "05_repetitive_learning": lambda v: v["max_error"][-1] < 0.1 * v["max_error"][0],
     "06_preisach": lambda v: v["y"][0] == 0.5 and v["y"][-1] == -0.5 and v["memory"][-1] == 0,
     "07_cnia": lambda v: 0 < v["max_error"][0] <= v["tolerance"][0],
+    # the actuator saturates, yet the observer fed the clamped u converges and the mass is regulated to rest
+    "08_state_feedback": lambda v: v["peak_u"] == [20.0] and v["estimate_error"][0] == 1.0
+    and v["final_estimate_error"][0] < 1e-12 and abs(v["final_x"][0]) < 1e-9,
+    # hold: the 11 rows once, then the last row (done); repeat: row k mod 8
+    "09_command_table": lambda v: v["x"][-4:] == [1.0] * 4 and v["done"] == [0] * 10 + [1] * 4
+    and all(np.diff(v["x"]) >= 0) and v["y"][8:] == v["y"][:12] and max(v["y"]) == 1.0,
 }
 
 
