@@ -58,6 +58,11 @@ def test_exported_headers_state_what_the_build_compiled(package_build):
     assert "flexctl::Smcpe<Scalar, 2, 3>" in text and "using Scalar = double;" in text
     text = (package_build / "gen" / "float" / "x_shaper.hpp").read_text()
     assert "using Scalar = float;" in text and "inline constexpr Controller::Config kConfig" in text
+    text = (package_build / "gen" / "double" / "x_state_feedback.hpp").read_text()
+    assert "flexctl::StateFeedback<Scalar, 3, 2, 2>" in text and "inline Controller::Config config()" in text
+    assert "kConfig" not in text  # Eigen members: not a literal type
+    text = (package_build / "gen" / "float" / "x_table_repeat.hpp").read_text()
+    assert "flexctl::CommandTable<Scalar, 37, 1>" in text and "c.end = flexctl::End::Repeat;" in text
 
 
 # -- the source itself (no compiler) ------------------------------------------------------------------------------
@@ -110,6 +115,17 @@ def test_bad_arguments_name_themselves():
         export.cpp(s, "ok", scalar="half")
     with pytest.raises(TypeError, match="^controller: "):
         export.cpp(shaping.zv(5.0, 0.1), "ok")
+
+
+def test_command_table_rows_are_arrays_of_rows():
+    t = _core.CommandTable([[1.0, 0.0], [-0.0, 0.25], [0.5, -2.0]], dt=1e-3)
+    text = export.cpp(t, "t")
+    assert "using Controller = flexctl::CommandTable<Scalar, 3, 2>;" in text
+    assert "c.table[1][1] = 0x1.0p-2;" in text and "c.table[2][1] = -0x1.0p+1;" in text
+    # Config{} is zeros: +0.0 is not written, -0.0 is (its bits are the Python value's)
+    assert "c.table[0][1]" not in text and "c.table[1][0] = -0x0.0p+0;" in text
+    assert "c.rows = 3;" in text and "c.end = flexctl::End::Hold;" in text and "width" not in text
+    assert "inline constexpr Controller::Config kConfig = config();" in text
 
 
 def test_python_none_and_enums_map_to_cpp():

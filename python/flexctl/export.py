@@ -71,7 +71,7 @@ class Entry:
         field -> the C++ value that Python's ``None`` stands for.
     special : dict
         field -> ``f(value, controller) -> list of (member expression, value)`` for a field whose C++
-        layout differs from its Python shape (the Preisach table).
+        layout differs from its Python shape (the Preisach table, the command table).
     extra : callable or None
         ``extra(controller, scalar) -> str``: more declarations after ``config()`` (the shaper's taps).
     model : str or None
