@@ -59,6 +59,7 @@ import math
 import numpy as np
 
 from .. import _core, shaping, sim
+from .. import plot as fplot
 from ..plants import HubBeam
 from ..trajectory import TimeOptimalTrajectory
 
@@ -197,33 +198,24 @@ def report(metrics: dict) -> str:
 
 
 def plot(metrics: dict, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     p = plant()
-    fig, axes = plt.subplots(2, 4, figsize=(16, 7), sharex=True)
+    fig, axes = fplot.figure(2, 4, size=(16, 7), sharex=True, title="hub-beam SMCPE: top, TO-SMCPE vs gamma "
+                             "(Jalili & Olgac Fig. 4); bottom, TO vs SI (Fig. 5)")
     runs = [(f"TO gamma={g:g}", ("TO-SMCPE", g, None)) for g in GAMMAS]
     runs_si = [(f"TO gamma={GAMMA_VS_SI:g}", ("TO-SMCPE", GAMMA_VS_SI, None)),
                ("SI linear modes", ("SI-SMCPE", None, "linear-modes")),
                ("SI clamped-free", ("SI-SMCPE", None, "clamped-free"))]
+    titles = ("desired theta_dm [rad]", "hub angle [rad]", "torque [N m]", "tip deflection [m]")
     for row, group in enumerate((runs, runs_si)):
+        panels = ({}, {}, {}, {})
         for label, key in group:
             t, states, torques, _ = simulate(*key)
             xd, _ = _reference(key[0], key[1], key[2], t.size - 1, DT)
-            axes[row, 0].plot(t[:-1], xd[:, 0], label=label)
-            axes[row, 1].plot(t, p.hub_angle(states), label=label)
-            axes[row, 2].plot(t[:-1], torques, lw=0.8, label=label)
-            axes[row, 3].plot(t, p.tip_deflection(states), lw=0.8, label=label)
-        titles = ("desired theta_dm [rad]", "hub angle [rad]", "torque [N m]", "tip deflection [m]")
-        for ax, title in zip(axes[row], titles):
-            ax.set(title=title)
-            ax.grid(True)
-        axes[row, 0].legend(fontsize=8)
-    for ax in axes[1]:
-        ax.set(xlabel="t [s]")
-    fig.suptitle("hub-beam SMCPE: top, TO-SMCPE vs gamma (Jalili & Olgac Fig. 4); bottom, TO vs SI (Fig. 5)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+            panels[0][label] = (t[:-1], xd[:, 0])
+            panels[1][label] = (t, p.hub_angle(states))
+            panels[2][label] = (t[:-1], torques)
+            panels[3][label] = (t, p.tip_deflection(states))
+        for col, (traces, title) in enumerate(zip(panels, titles)):
+            fplot.responses(None, traces, lw=1.0 if col < 2 else 0.8, title=title, legend=col == 0,
+                            xlabel="t [s]" if row == 1 else None, ax=axes[row, col])
+    fplot.save(fig, path)

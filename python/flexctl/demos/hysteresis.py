@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _testing
+from .. import plot as fplot
 from .. import hysteresis as hy
 
 NAME = "hysteresis"
@@ -93,25 +94,13 @@ def report(metrics: dict) -> str:
 
 
 def plot(metrics: dict, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     _, fitted, _ = identified()
     f_d, y_raw, u, y, _, _ = simulate(fitted)
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 5))
-    ax1.plot(f_d, y_raw, lw=0.8, label=f"without compensation (width {metrics['hysteresis_width']:.2f} V)")
-    ax1.plot(f_d, y, lw=0.8, label=f"with CNIA (width {metrics['compensated_width']:.3f} V)")
-    ax1.set(xlabel="desired output f_d [V]", ylabel="hysteresis output u_c [V]",
-            title="linearisation of the hysteresis (Xu & Meckl Fig. 2)")
-    k = np.arange(f_d.size)
-    ax2.plot(k, f_d, lw=0.8, label="f_d")
-    ax2.plot(k, u, lw=0.8, label="u = Gamma^-1(f_d)")
-    ax2.set(xlabel="sample", ylabel="V", title="the decaying triangle and the CNIA input")
-    for ax in (ax1, ax2):
-        ax.grid(True)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    fig, (ax1, ax2) = fplot.figure(1, 2, size=(12, 5))
+    fplot.hysteresis_loop(f_d, {f"without compensation (width {metrics['hysteresis_width']:.2f} V)": y_raw,
+                                f"with CNIA (width {metrics['compensated_width']:.3f} V)": y},
+                          xlabel="desired output f_d [V]", ylabel="hysteresis output u_c [V]",
+                          title="linearisation of the hysteresis (Xu & Meckl Fig. 2)", ax=ax1)
+    fplot.responses(np.arange(f_d.size), {"f_d": f_d, "u = Gamma^-1(f_d)": u}, lw=0.8, xlabel="sample",
+                    ylabel="V", title="the decaying triangle and the CNIA input", ax=ax2)
+    fplot.save(fig, path)

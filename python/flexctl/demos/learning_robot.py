@@ -75,6 +75,7 @@ import math
 import numpy as np
 
 from .. import _core
+from .. import plot as fplot
 from .. import reference as _reference
 from ..plants import RThetaZRobot
 
@@ -326,43 +327,31 @@ def report(metrics: dict) -> str:
 
 
 def plot(metrics: dict, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     sim = simulate(metrics["params"]["periods"])
     steps = round(PERIOD / DT)
-    fig, axes = plt.subplots(2, 3, figsize=(15, 7))
+    t = np.arange(steps) * DT
+    fig, axes = fplot.figure(2, 3, size=(15, 7), title="sliding-mode repetitive learning control, R-theta-Z "
+                             "robot (ASME JDSMC 122, 2000, Fig. 8-14)")
     for row, name in enumerate(PATHS):
-        periods = [r["period"] for r in metrics[name]]
-        ax = axes[row, 0]
-        ax.semilogy(periods, [1e3 * r["rms_learning"] for r in metrics[name]], "o-", label="learning rms")
-        ax.semilogy(periods, [1e3 * r["rms_smc"] for r in metrics[name]], "s-", label="SMC rms")
-        ax.semilogy(periods, [1e3 * r["rms"] for r in metrics["fast"][name]], "^-", label="fast K_L rms")
-        ax.semilogy(periods, [1e3 * r["max_learning"] for r in metrics[name]], "o--", label="learning max")
-        ax.set(title=f"{name}: error per period [mm]", xlabel="period")
-        ax.grid(True, which="both")
-        ax.legend(fontsize=8)
-        t = np.arange(steps) * DT
-        ax = axes[row, 1]
-        for var in VARIANTS:
-            e = _per_period(sim[(name, var)]["error"], steps)
-            ax.plot(t, 1e3 * e[-1], lw=0.8, label=f"{var}, last period")
-        ax.plot(t, 1e3 * _per_period(sim[(name, "learning")]["error"], steps)[0], lw=0.8, label="first period")
-        ax.set(title=f"{name}: |p - p_d| [mm]", xlabel="t in period [s]")
-        ax.grid(True)
-        ax.legend(fontsize=8)
-        ax = axes[row, 2]
+        mm = {"learning rms": [1e3 * r["rms_learning"] for r in metrics[name]],
+              "SMC rms": [1e3 * r["rms_smc"] for r in metrics[name]],
+              "fast K_L rms": [1e3 * r["rms"] for r in metrics["fast"][name]],
+              "learning max": [1e3 * r["max_learning"] for r in metrics[name]]}
+        fplot.learning_error(mm, periods=[r["period"] for r in metrics[name]], ylabel=None,
+                             styles={"SMC rms": {"fmt": "s-"}, "fast K_L rms": {"fmt": "^-"},
+                                     "learning max": {"fmt": "o--"}},
+                             title=f"{name}: error per period [mm]", ax=axes[row, 0])
+        last = {f"{var}, last period": 1e3 * _per_period(sim[(name, var)]["error"], steps)[-1] for var in VARIANTS}
+        last["first period"] = 1e3 * _per_period(sim[(name, "learning")]["error"], steps)[0]
+        fplot.responses(t, last, lw=0.8, xlabel="t in period [s]", title=f"{name}: |p - p_d| [mm]",
+                        ax=axes[row, 1])
         w_d = reference(name)[4]
         w = _per_period(sim[(name, "fast")]["feedforward"], steps)[-1]
-        for a, label in enumerate(("theta [N m]", "R [N]", "Z [N]")):
-            line, = ax.plot(t, w_d[:, a], lw=0.8, label=f"w_d {label}")
-            ax.plot(t, w[:, a], "--", lw=0.8, color=line.get_color(), label=f"w_hat fast {label}")
-        ax.set(title=f"{name}: learned feedforward vs inverse dynamics", xlabel="t in period [s]")
-        ax.grid(True)
-        ax.legend(fontsize=7)
-    fig.suptitle("sliding-mode repetitive learning control, R-theta-Z robot (ASME JDSMC 122, 2000, Fig. 8-14)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+        axis = ("theta [N m]", "R [N]", "Z [N]")
+        traces = {f"{kind} {label}": x[:, a] for a, label in enumerate(axis) for kind, x in
+                  (("w_d", w_d), ("w_hat fast", w))}
+        styles = {f"{kind} {label}": {"color": f"C{a}", "ls": ls} for a, label in enumerate(axis) for kind, ls in
+                  (("w_d", "-"), ("w_hat fast", "--"))}
+        fplot.responses(t, traces, styles=styles, lw=0.8, xlabel="t in period [s]",
+                        title=f"{name}: learned feedforward vs inverse dynamics", ax=axes[row, 2])
+    fplot.save(fig, path)

@@ -79,6 +79,7 @@ import math
 import numpy as np
 
 from .. import _core, reference, sim
+from .. import plot as fplot
 from ..plants import PmdcArm
 
 NAME = "mirror-descent-arm"
@@ -252,23 +253,13 @@ def report(metrics: dict) -> str:
 
 
 def plot(metrics: dict, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    t = np.asarray(metrics["t"])
-    fig, ax = plt.subplots(1, 1, figsize=(8, 5))
-    ax.semilogy(t, metrics["F"], label="F(d1(t)) = sum |d1_i|")
-    ax.semilogy(t, np.asarray(metrics["bound"]) + metrics["allowance"], "--", label="Theorem 2 bound + allowance")
-    ax.semilogy(t, np.asarray(metrics["strong_bound"]) + metrics["allowance"], ":",
-                label="(theta F(0) + |eta|^2/2)/(t + theta) + allowance")
-    ax.semilogy(t, metrics["bound"], "--", color="C1", lw=0.7, label="Theorem 2 bound (eq. 24)")
-    ax.semilogy(t, metrics["strong_bound"], ":", color="C2", lw=0.7, label="O(1/t) bound")
-    ax.set(xlabel="t [s]", ylabel="F [m]",
-           title="mirror-descent ISM, PMDC arm (Nazin, Alazki & Poznyak 2023, sec. 6)")
-    ax.grid(True, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    bound, strong = np.asarray(metrics["bound"]), np.asarray(metrics["strong_bound"])
+    allowance = metrics["allowance"]
+    strong_label = "(theta F(0) + |eta|^2/2)/(t + theta) + allowance"
+    traces = {"F(d1(t)) = sum |d1_i|": metrics["F"], "Theorem 2 bound + allowance": bound + allowance,
+              strong_label: strong + allowance, "Theorem 2 bound (eq. 24)": bound, "O(1/t) bound": strong}
+    styles = {"Theorem 2 bound + allowance": {"ls": "--"}, strong_label: {"ls": ":"},
+              "Theorem 2 bound (eq. 24)": {"ls": "--", "color": "C1", "lw": 0.7},
+              "O(1/t) bound": {"ls": ":", "color": "C2", "lw": 0.7}}
+    fplot.responses(metrics["t"], traces, styles=styles, logy=True, ylabel="F [m]",
+                    title="mirror-descent ISM, PMDC arm (Nazin, Alazki & Poznyak 2023, sec. 6)", path=path)

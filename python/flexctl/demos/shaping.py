@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core, shaping, sim
+from .. import plot as fplot
 from ..plants import TwoMass
 
 NAME = "shaping"
@@ -68,23 +69,11 @@ def report(metrics: dict) -> str:
 
 
 def plot(metrics: dict, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     wn = metrics["wn"]
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7))
-    for name, shaper in designs(wn).items():
-        t, states, _ = simulate(shaper, 1.0, t_end=15.0)
-        ax1.plot(t, TwoMass.deflection(states), label=name)
-        r = np.linspace(0.5, 1.5, 501)
-        ax2.plot(r, shaping.residual_vibration(shaper, r * wn, 0.0), label=name)
-    ax1.set(xlabel="t [s]", ylabel="x1 - x2 [m]", title="unit step, nominal stiffness")
-    ax2.set(xlabel="wn / wn0", ylabel="residual vibration", ylim=(0, 1.05))
-    for ax in (ax1, ax2):
-        ax.grid(True)
-        ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    fig, (ax1, ax2) = fplot.figure(2, 1, size=(8, 7))
+    steps = {name: simulate(shaper, 1.0, t_end=15.0) for name, shaper in designs(wn).items()}
+    fplot.responses(None, {name: (t, TwoMass.deflection(states)) for name, (t, states, _) in steps.items()},
+                    ax=ax1, ylabel="x1 - x2 [m]", title="unit step, nominal stiffness")
+    fplot.residual_vibration(designs(wn), wn, ax=ax2,
+                             title="residual vibration vs true frequency; shaded: 5 % insensitivity band")
+    fplot.save(fig, path)

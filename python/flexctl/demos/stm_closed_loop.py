@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import stm
+from .. import plot as fplot
 
 NAME = "stm-closed-loop"
 SUMMARY = "Fig. 8 closed loop on the PZT: shaped feedforward, pole placement + observer, CNIA (_core)"
@@ -48,25 +49,15 @@ def report(metrics: dict) -> str:
 
 
 def plot(metrics: dict, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     r = simulate()
     t = 1e3 * r["dt"] * np.arange(r["y"].size)
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
-    ax1.plot(t, r["y_d"], lw=0.8, label="design output y_d")
-    ax1.plot(t, r["y"], lw=0.8, label="closed loop y (+10 % frequencies, 10 % cancellation error)")
-    ax1.set(ylabel="y [um]", title="STM closed loop (Xu & Meckl Fig. 8 / Fig. 9)")
+    fig, (ax1, ax2) = fplot.figure(2, 1, size=(10, 7), sharex=True)
+    fplot.responses(t, {"design output y_d": r["y_d"],
+                        "closed loop y (+10 % frequencies, 10 % cancellation error)": r["y"]},
+                    lw=0.8, xlabel=None, ylabel="y [um]", title="STM closed loop (Xu & Meckl Fig. 8 / Fig. 9)",
+                    ax=ax1)
     err = r["y"] - r["y_d"]
-    ax2.plot(t, err, lw=0.8, label="tracking error")
-    ax2.plot(t[r["scan"]], err[r["scan"]], lw=1.5,
-             label=f"active scan region (max {metrics['scan_error_um']:.3f} um)")
-    ax2.set(xlabel="time [ms]", ylabel="y - y_d [um]")
-    for ax in (ax1, ax2):
-        ax.grid(True)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    scan = f"active scan region (max {metrics['scan_error_um']:.3f} um)"
+    fplot.responses(None, {"tracking error": (t, err), scan: (t[r["scan"]], err[r["scan"]])},
+                    styles={scan: {"lw": 1.5}}, lw=0.8, xlabel="time [ms]", ylabel="y - y_d [um]", ax=ax2)
+    fplot.save(fig, path)

@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import stm
+from .. import plot as fplot
 
 NAME = "stm-scan"
 SUMMARY = "robust time-optimal STM scan profiles on the PZT (Table II) and the time-energy family (Fig. 7)"
@@ -75,32 +76,24 @@ def report(metrics: dict) -> str:
 
 
 def plot(metrics: dict, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(2, 2, figsize=(12, 8))
+    fig, axes = fplot.figure(2, 2, size=(12, 8))
     ps = profiles()
     t = lambda n: 1e3 * stm.DT * np.arange(n)  # noqa: E731
-    for name, p in ps.items():
-        axes[0, 0].step(t(p.n), p.u, where="post", lw=0.8, label=name)
-        y = stm.simulate(p.u, 1.0, tail=40)
-        axes[0, 1].plot(t(y.size), y, lw=0.8, label=name)
-    axes[0, 0].set(xlabel="time [ms]", ylabel="input u [V]", title="time-optimal scan inputs (|u| <= 50 V)")
-    axes[0, 1].set(xlabel="time [ms]", ylabel="y [um]", title="nominal outputs (scan at 1e3 um/s over 5 um)")
-    p = ps["1st-order"]
-    for s in (0.9, 1.0, 1.1):
-        y = stm.simulate(p.u, s, tail=40)
-        axes[1, 0].plot(t(y.size), y, lw=0.8, label=f"frequencies x {s:.1f}")
-    axes[1, 0].set(xlabel="time [ms]", ylabel="y [um]", title="1st-order robust profile, perturbed plants")
-    for k, q in energy_profiles().items():
-        y = stm.simulate(q.u, 1.0, tail=20)
-        axes[1, 1].plot(t(y.size), y, lw=0.8, label=f"k_r = {k}")
-    axes[1, 1].set(xlabel="time [ms]", ylabel="y [um]", title="time-energy-optimal returns (Fig. 7)")
-    for ax in axes.flat:
-        ax.grid(True)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+
+    def outputs(runs: dict, tail: int) -> dict:
+        """label -> (input, frequency scale) to label -> (t, simulated output)."""
+        ys = {label: stm.simulate(u, s, tail=tail) for label, (u, s) in runs.items()}
+        return {label: (t(y.size), y) for label, y in ys.items()}
+
+    ms = "time [ms]"
+    fplot.responses(None, {name: (t(p.n), p.u) for name, p in ps.items()}, step=True, lw=0.8, xlabel=ms,
+                    ylabel="input u [V]", title="time-optimal scan inputs (|u| <= 50 V)", ax=axes[0, 0])
+    fplot.responses(None, outputs({name: (p.u, 1.0) for name, p in ps.items()}, 40), lw=0.8, xlabel=ms,
+                    ylabel="y [um]", title="nominal outputs (scan at 1e3 um/s over 5 um)", ax=axes[0, 1])
+    robust = {f"frequencies x {s:.1f}": (ps["1st-order"].u, s) for s in (0.9, 1.0, 1.1)}
+    fplot.responses(None, outputs(robust, 40), lw=0.8, xlabel=ms, ylabel="y [um]",
+                    title="1st-order robust profile, perturbed plants", ax=axes[1, 0])
+    returns = {f"k_r = {k}": (q.u, 1.0) for k, q in energy_profiles().items()}
+    fplot.responses(None, outputs(returns, 20), lw=0.8, xlabel=ms, ylabel="y [um]",
+                    title="time-energy-optimal returns (Fig. 7)", ax=axes[1, 1])
+    fplot.save(fig, path)

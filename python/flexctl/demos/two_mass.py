@@ -79,6 +79,7 @@ import math
 import numpy as np
 
 from .. import _core, _validate, shaping, sim, sweep
+from .. import plot as fplot
 from ..plants import TwoMass
 from ..trajectory import TimeOptimalTrajectory
 
@@ -412,25 +413,15 @@ def report(metrics: dict) -> str:
 
 
 def plot(metrics: dict, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(2, len(K_VALUES), figsize=(4 * len(K_VALUES), 7), sharex=True)
+    fig, axes = fplot.figure(2, len(K_VALUES), size=(4 * len(K_VALUES), 7), sharex=True,
+                             title="two-mass SMCPE, nominal k = 1 (Jalili & Olgac 1998, Fig. 9)")
     styles = {("TO-SMCPE", "jerk-limited"): "C0", ("TO-SMCPE", "bang-bang"): "C2", ("SI-SMCPE", "zv^4"): "C1"}
     for col, k in enumerate(K_VALUES):
-        for (m, p), color in styles.items():
-            t, states, u, _ = simulate(m, k, p)
-            axes[0, col].plot(t, states[:, 1], color=color, label=f"{m} {p}")
-            axes[1, col].plot(t[:-1], u, color=color, lw=0.8)
-        axes[0, col].axhline(1.0, color="k", lw=0.5, ls=":")
-        axes[0, col].set(title=f"k = {k}", ylabel="x2 [m]")
-        axes[1, col].set(xlabel="t [s]", ylabel="u [N]")
-        for ax in axes[:, col]:
-            ax.grid(True)
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle("two-mass SMCPE, nominal k = 1 (Jalili & Olgac 1998, Fig. 9)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+        runs = {f"{m} {p}": simulate(m, k, p) for m, p in styles}
+        colors = {f"{m} {p}": {"color": c} for (m, p), c in styles.items()}
+        fplot.responses(None, {name: (t, states[:, 1]) for name, (t, states, _, _) in runs.items()},
+                        styles=colors, target=1.0, xlabel=None, ylabel="x2 [m]", title=f"k = {k}",
+                        legend=col == 0, ax=axes[0, col])
+        fplot.responses(None, {name: (t[:-1], u) for name, (t, _, u, _) in runs.items()}, styles=colors,
+                        lw=0.8, ylabel="u [N]", legend=False, ax=axes[1, col])
+    fplot.save(fig, path)
