@@ -32,12 +32,15 @@ def _plot_target(path: str) -> Path:
     """The file ``--plot path`` will write, or _UsageError (one line) if it cannot be written."""
     if not path.strip():
         raise _UsageError("--plot: expected a file name, got an empty string")
+    from . import plot
+
     try:
-        import matplotlib
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
+        matplotlib = plot.matplotlib()
     except ImportError:
-        raise _UsageError("--plot needs matplotlib: pip install 'flexctl[plot]'") from None
+        raise _UsageError(f"--plot needs matplotlib: {plot.INSTALL_HINT}") from None
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     supported = FigureCanvasAgg(Figure()).get_supported_filetypes()
     target = Path(path)
     if target.is_dir():

@@ -34,6 +34,9 @@ __all__ = [
     "residual_vibration",
     "hysteresis_loop",
     "learning_error",
+    "spectrum",
+    "mode_list",
+    "shade_modes",
 ]
 
 #: How to get matplotlib, as the command line says it.
@@ -398,6 +401,67 @@ def learning_error(errors, *, periods=None, labels=None, styles=None, kind: str 
         ax.set_yscale("log")
     _finish(ax, legend, "both" if logy else "major", xlabel=xlabel, ylabel=ylabel, title=title)
     return _done(fig, ax, path)
+
+
+def spectrum(f_hz, psd, *, modes=None, band: float | None = None, label: str | None = "measured",
+             xlabel: str | None = "f [Hz]", title: str | None = None, legend: bool = True, ax=None, path=None):
+    """A measured spectrum (log scale) with lightly damped modes marked and, optionally, each mode's
+    frequency-uncertainty band shaded.
+
+    Parameters
+    ----------
+    f_hz : array_like
+        Frequencies, Hz, 1-D, finite; the bin at 0 Hz is left out of the log plot.
+    psd : array_like
+        The spectrum at ``f_hz`` (same length), >= 0.
+    modes : sequence, optional
+        Modes to mark: objects with ``.wn`` and ``.zeta`` (:func:`flexctl.identify.modes`) or ``(wn, zeta)``
+        pairs, wn in rad/s.
+    band : float, optional
+        Shade ``wn (1 -+ band)`` around each mode, 0 < band < 1 (the uncertainty a shaper must cover).
+    label, xlabel, title : str, optional
+    legend : bool, optional
+    ax : Axes, optional
+    path : str or os.PathLike, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    f = v.vector(f_hz, "f_hz")
+    p = v.vector(psd, "psd", f.size)
+    if np.any(p < 0.0):
+        raise ValueError("psd: must be >= 0")
+    found = mode_list(modes)
+    band = None if band is None else v.open_unit(band, "band")
+    fig, ax = _axes(ax)
+    ax.semilogy(f[f > 0], p[f > 0], color="k", lw=1, label=label)
+    shade_modes(ax, found, band, label=None)
+    for i, (wn, zeta) in enumerate(found):
+        ax.axvline(wn / (2 * np.pi), color="r", ls="--", lw=1,
+                   label=f"mode {i + 1}: {wn / (2 * np.pi):.3g} Hz, zeta {zeta:.3g}")
+    _finish(ax, legend, "major", xlabel=xlabel, ylabel="PSD", title=title)
+    return _done(fig, ax, path)
+
+
+def mode_list(modes) -> list[tuple[float, float]]:
+    """``[(wn, zeta)]`` of objects with ``.wn``/``.zeta`` or of pairs (``None``: none); ValueError/TypeError
+    naming ``modes``."""
+    out = []
+    for m in [] if modes is None else modes:
+        wn, zeta = (m.wn, m.zeta) if hasattr(m, "wn") else m
+        out.append((v.positive(wn, "modes"), v.damping(zeta, "modes")))
+    return out
+
+
+def shade_modes(ax, modes, band: float | None, label: str | None = None) -> None:
+    """Shade ``wn (1 -+ band)`` (in Hz) around each ``(wn, zeta)`` of ``modes`` on ``ax``; ``label`` on the
+    first band only."""
+    if band is None:
+        return
+    for i, (wn, _) in enumerate(modes):
+        ax.axvspan(wn * (1 - band) / (2 * np.pi), wn * (1 + band) / (2 * np.pi), color="C0",
+                   alpha=_BAND_ALPHA, lw=0, label=label if i == 0 else None)
 
 
 # ---------------------------------------------------------------------------------------------------- helpers

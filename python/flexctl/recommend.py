@@ -262,44 +262,32 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
 def plot(ranking: Ranking, path: str, y=None, dt: float | None = None, spectrum=None, show: int = 6) -> None:
     """Save a figure: the spectrum with the modes marked, and the residual curves of the ``show`` best entries
     over frequency with each mode's band shaded, the suggested shaper drawn bold. The spectrum is ``spectrum``
-    (``(f_hz, psd)``) or, from a record ``y`` sampled every ``dt``, its Hann-windowed periodogram. Needs
-    matplotlib."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    (``(f_hz, psd)``) or, from a record ``y`` sampled every ``dt``, its Hann-windowed periodogram. Drawn
+    through :mod:`flexctl.plot` (needs matplotlib)."""
     from . import identify
+    from . import plot as fplot
 
     if spectrum is None and y is not None:
         spectrum = identify.psd(y, dt, nperseg=np.size(y))  # one Hann-windowed segment: the finest resolution
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    fig, (ax1, ax2) = fplot.figure(2, 1, size=(8, 7), sharex=True)
     f_top = max(wn for wn, _ in ranking.modes) * (1.0 + ranking.band) * 2.0 / (2 * np.pi)
     f = np.linspace(f_top / 2000, f_top, 2000)
     if spectrum is not None:
-        fs, ps = spectrum
-        ax1.semilogy(fs[fs > 0], ps[fs > 0], color="k", lw=1, label="measured")
-    for i, (wn, zeta) in enumerate(ranking.modes):
-        for ax in (ax1, ax2):
-            ax.axvspan(wn * (1 - ranking.band) / (2 * np.pi), wn * (1 + ranking.band) / (2 * np.pi),
-                       color="C0", alpha=0.12, label=f"+/-{100 * ranking.band:g} % bands" if i == 0 and ax is ax2 else None)
-        ax1.axvline(wn / (2 * np.pi), color="r", ls="--", lw=1,
-                    label=f"mode {i + 1}: {wn / (2 * np.pi):.3g} Hz, zeta {zeta:.3g}")
+        fplot.spectrum(*spectrum, modes=ranking.modes, band=ranking.band, xlabel=None,
+                       title="spectrum and identified modes", ax=ax1)
+    else:
+        fplot.shade_modes(ax1, ranking.modes, ranking.band)
+    fplot.shade_modes(ax2, ranking.modes, ranking.band, label=f"+/-{100 * ranking.band:g} % bands")
     for j, r in enumerate(ranking[:show]):
         run = realised(r.shaper, ranking.dt)
         curve = np.max([shaping.residual_vibration(run, 2 * np.pi * f, z) for _, z in ranking.modes], axis=0)
         ax2.plot(f, curve, lw=2.5 if j == 0 else 1,
                  label=f"{r.name} ({100 * r.residual:.1f} %, {1e3 * r.duration:.0f} ms)" + (" <- suggested" if j == 0 else ""))
     ax2.axhline(ranking.target, color="gray", ls=":", lw=1)
-    ax1.set(ylabel="PSD", title="spectrum and identified modes", xlim=(0, f_top))
-    ax2.set(xlabel="f [Hz]", ylabel="residual vibration", ylim=(0, 1.05),
-            title=f"suggested shaper: {ranking.best.name}")
-    for ax in (ax1, ax2):
-        ax.grid(True)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    ax1.set(xlim=(0, f_top))
+    fplot.style(ax2, xlabel="f [Hz]", ylabel="residual vibration", ylim=(0, 1.05),
+                title=f"suggested shaper: {ranking.best.name}")
+    fplot.save(fig, path)
 
 
 # Imported last: flexctl.shaping re-exports recommend() from its last line, so either module may be imported

@@ -423,5 +423,5 @@ def plot(metrics: dict, path: str) -> None:
                         styles=colors, target=1.0, xlabel=None, ylabel="x2 [m]", title=f"k = {k}",
                         legend=col == 0, ax=axes[0, col])
         fplot.responses(None, {name: (t[:-1], u) for name, (t, _, u, _) in runs.items()}, styles=colors,
-                        lw=0.8, ylabel="u [N]", legend=False, ax=axes[1, col])
+                        limits=(-U_MAX, U_MAX), lw=0.8, ylabel="u [N]", legend=False, ax=axes[1, col])
     fplot.save(fig, path)
