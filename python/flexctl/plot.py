@@ -2,7 +2,8 @@
 their insensitivity band, hysteresis (Preisach) loops and learning error per period (extra ``flexctl[plot]``).
 
 Each domain function draws into ``ax`` (a matplotlib ``Axes``) when given, else into a new figure, saves the
-figure to ``path`` when given, and returns the ``Axes``, so panels compose::
+figure to ``path`` (str or os.PathLike) when given, draws a legend of the labelled artists unless
+``legend=False``, and returns the ``Axes``, so panels compose::
 
     fig, (a, b) = flexctl.plot.figure(2, 1)
     flexctl.plot.responses(t, {"x2": x2}, ax=a, target=1.0)
@@ -177,17 +178,15 @@ def responses(t, traces, *, labels=None, styles=None, limits=None, target=None, 
     logy : bool, optional
         Logarithmic y axis.
     xlabel, ylabel, title : str, optional
-    legend : bool, optional
     lw : float, optional
         Default line width.
-    ax : Axes, optional
-        Draw here instead of a new figure.
-    path : str or os.PathLike, optional
-        Save the figure there.
+    legend, ax, path : optional
+        As in the module docstring.
 
     Returns
     -------
     matplotlib.axes.Axes
+        The axes, one line per trace.
     """
     shared = None if t is None else v.vector(t, "t")
     drawn = _traces(traces, labels, "traces")
@@ -256,9 +255,8 @@ def residual_vibration(shapers, wn, zeta: float = 0.0, *, level: float = 0.05, s
     band : bool, optional
         Shade the insensitivity bands.
     title : str, optional
-    legend : bool, optional
-    ax : Axes, optional
-    path : str or os.PathLike, optional
+    legend, ax, path : optional
+        As in the module docstring.
 
     Returns
     -------
@@ -312,14 +310,14 @@ def hysteresis_loop(u, outputs, *, labels=None, xlabel: str | None = "input u",
     xlabel, ylabel, title : str, optional
     diagonal : bool, optional
         Draw ``y = u``, the loop of a perfectly linearised actuator.
-    legend : bool, optional
     lw : float, optional
-    ax : Axes, optional
-    path : str or os.PathLike, optional
+    legend, ax, path : optional
+        As in the module docstring.
 
     Returns
     -------
     matplotlib.axes.Axes
+        The axes, one loop per output, its first sample dotted.
     """
     x = v.vector(u, "u")
     if hasattr(outputs, "run") and callable(outputs.run):
@@ -362,13 +360,13 @@ def learning_error(errors, *, periods=None, labels=None, styles=None, kind: str 
     logy : bool, optional
         Logarithmic y axis (errors that converge geometrically are straight lines).
     xlabel, ylabel, title : str, optional
-    legend : bool, optional
-    ax : Axes, optional
-    path : str or os.PathLike, optional
+    legend, ax, path : optional
+        As in the module docstring.
 
     Returns
     -------
     matplotlib.axes.Axes
+        The axes, one line (or group of bars) per series.
     """
     if kind not in ("line", "bar"):
         raise ValueError(f"kind: expected 'line' or 'bar', got {kind!r}")
@@ -420,13 +418,13 @@ def spectrum(f_hz, psd, *, modes=None, band: float | None = None, label: str | N
     band : float, optional
         Shade ``wn (1 -+ band)`` around each mode, 0 < band < 1 (the uncertainty a shaper must cover).
     label, xlabel, title : str, optional
-    legend : bool, optional
-    ax : Axes, optional
-    path : str or os.PathLike, optional
+    legend, ax, path : optional
+        As in the module docstring.
 
     Returns
     -------
     matplotlib.axes.Axes
+        The axes, each mode a dashed red line.
     """
     f = v.vector(f_hz, "f_hz")
     p = v.vector(psd, "psd", f.size)
