@@ -34,6 +34,22 @@ def test_list_json_maps_names_to_summaries():
     assert all(listed[n] == demos.load(n).SUMMARY for n in listed)
 
 
+def test_list_imports_no_demo(tmp_path):
+    """--list reads each SUMMARY from the source: importing the nine demos (scipy.signal, scipy.stats, the
+    plants) took seconds for a listing."""
+    import subprocess
+    import sys
+
+    code = ("import sys, contextlib, io\nfrom flexctl.__main__ import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n    main(['demo', '--list'])\n"
+            "print(sorted(m for m in sys.modules if m.startswith('flexctl.demos.')))")
+    out = subprocess.run([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    assert [demos.summary(n) for n in demos.names()] == [demos.load(n).SUMMARY for n in demos.names()]
+    with pytest.raises(ValueError, match="unknown demo"):
+        demos.summary("nonsense")
+
+
 def test_unknown_demo_is_an_error():
     out = cli("demo", "nonsense")
     assert out.returncode == 2 and "unknown demo" in out.stderr

@@ -140,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "calibrate":
         return _calibrate(args)
     if args.list:
-        summaries = {name: demos.load(name).SUMMARY for name in demos.names()}
+        summaries = {name: demos.summary(name) for name in demos.names()}
         width = max(map(len, summaries))
         if args.json:
             print(json.dumps(summaries))

@@ -3,7 +3,9 @@
 
 from __future__ import annotations
 
+import ast
 import importlib
+import importlib.util
 
 _MODULES = {
     "shaping": "flexctl.demos.shaping",
@@ -26,3 +28,16 @@ def load(name: str):
     if name not in _MODULES:
         raise ValueError(f"demo: unknown demo {name!r}; available: {', '.join(_MODULES)}")
     return importlib.import_module(_MODULES[name])
+
+
+def summary(name: str) -> str:
+    """The demo's one-line ``SUMMARY``, read from its source without importing it (``demo --list`` stays
+    instant: importing every demo loads scipy.signal, scipy.stats and the plants)."""
+    if name not in _MODULES:
+        raise ValueError(f"demo: unknown demo {name!r}; available: {', '.join(_MODULES)}")
+    spec = importlib.util.find_spec(_MODULES[name])
+    tree = ast.parse(spec.loader.get_source(spec.name))
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "SUMMARY" for t in node.targets):
+            return ast.literal_eval(node.value)
+    return load(name).SUMMARY  # a computed summary: import the module after all
