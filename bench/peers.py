@@ -20,6 +20,18 @@ def _row(name: str, ours: str, peer_ns: float, ours_ns: float, unit: str, check:
     return {"name": name, "ours": ours, "peer_ns": peer_ns, "ours_ns": ours_ns, "unit": unit, "check": check, **extra}
 
 
+ROUNDS = 3  # alternating rounds of paired()
+
+
+def paired(per_call_ns, peer, ours, number: int, per: float) -> tuple[float, float]:
+    """(peer, ours) ns per `per` units: ROUNDS rounds that alternate the two sides (each round a best of
+    repeats of `number` calls), each side its best round. Timed one after the other, a burst of the shared
+    cores' load during one side's repeats moved a ratio across 1 (ruckig update() 0.93 in one run, 1.9-3.5
+    in others); alternated, both sides see the same load."""
+    got = [(per_call_ns(peer, number), per_call_ns(ours, number)) for _ in range(ROUNDS)]
+    return min(g[0] for g in got) / per, min(g[1] for g in got) / per
+
+
 def shaper(per_call_ns, name: str, amplitudes, times, x: np.ndarray) -> list[dict]:
     """scipy.signal.lfilter (the taps as a dense FIR) and numpy shifted slices vs ImpulseShaper.run."""
     core = _core.ImpulseShaper(amplitudes, times, 1e-3)
@@ -29,7 +41,6 @@ def shaper(per_call_ns, name: str, amplitudes, times, x: np.ndarray) -> list[dic
         core.reset()
         core.run(x)
 
-    ours_ns = per_call_ns(ours, 1) / x.size
     d, w = core.taps
     b = np.zeros(d[-1] + 1)
     b[d] = w
@@ -43,9 +54,9 @@ def shaper(per_call_ns, name: str, amplitudes, times, x: np.ndarray) -> list[dic
     for got, what in ((signal.lfilter(b, [1.0], x), "lfilter"), (slices(), "slices")):
         assert np.allclose(got, ours_y, rtol=0, atol=1e-12 * np.abs(x).max()), f"{what} != ImpulseShaper.run"
     check = "outputs equal to 1e-12 of max|x|"
-    return [_row("scipy.signal.lfilter", name, per_call_ns(lambda: signal.lfilter(b, [1.0], x), 1) / x.size,
-                 ours_ns, "ns/sample", check),
-            _row("numpy shifted slices", name, per_call_ns(slices, 1) / x.size, ours_ns, "ns/sample", check)]
+    return [_row("scipy.signal.lfilter", name, *paired(per_call_ns, lambda: signal.lfilter(b, [1.0], x), ours, 1,
+                                                       x.size), "ns/sample", check),
+            _row("numpy shifted slices", name, *paired(per_call_ns, slices, ours, 1, x.size), "ns/sample", check)]
 
 
 def ruckig(per_call_ns, traj: dict, quick: bool) -> list[dict]:
@@ -72,8 +83,9 @@ def ruckig(per_call_ns, traj: dict, quick: bool) -> list[dict]:
     assert abs(plan.duration - core.duration) <= 1e-9 * core.duration, (plan.duration, core.duration)
     number = 2_000 if quick else 20_000
     make = _core.TimeOptimalTrajectory
-    rows = [_row("ruckig calculate()", "time_optimal_trajectory", per_call_ns(lambda: otg.calculate(inp, plan), number),
-                 per_call_ns(lambda: make(d, i, u, g, dt), number), "ns per plan",
+    rows = [_row("ruckig calculate()", "time_optimal_trajectory",
+                 *paired(per_call_ns, lambda: otg.calculate(inp, plan), lambda: make(d, i, u, g, dt), number, 1),
+                 "ns per plan",
                  f"durations equal: {plan.duration:.9g} s vs {core.duration:.9g} s",
                  peer_duration=plan.duration, ours_duration=core.duration)]
     # online: one update() per cycle, its output fed back (what a ruckig control loop does)
@@ -100,8 +112,8 @@ def ruckig(per_call_ns, traj: dict, quick: bool) -> list[dict]:
     peer_cycles()
     ours_position = core.sample(cycles).ravel()[0]
     assert abs(out.new_position[0] - ours_position) <= 1e-9 * d, "ruckig and ours differ along the move"
-    rows.append(_row("ruckig update()", "time_optimal_trajectory", per_call_ns(peer_cycles, 1) / cycles,
-                     per_call_ns(ours_cycles, 1) / cycles, "ns per cycle",
+    rows.append(_row("ruckig update()", "time_optimal_trajectory", *paired(per_call_ns, peer_cycles, ours_cycles, 1,
+                                                                         cycles), "ns per cycle",
                      f"durations equal ({online_duration:.9g} s), positions after {cycles} cycles equal to 1e-9",
                      peer_duration=online_duration, ours_duration=core.duration))
     return rows
@@ -118,10 +130,11 @@ def two_mass(per_call_ns, quick: bool) -> list[dict]:
     c, dmat = np.eye(4), np.zeros((4, 1))
     _, _, xs = signal.dlsim((ad, bd, c, dmat, dt), u[:, None])
     assert np.allclose(xs, ours[:-1], rtol=0, atol=1e-9), "dlsim != flexctl.sim.run_linear"
-    ours_ns = per_call_ns(lambda: run_linear(plant, u, dt), 1) / n
+    ours_run = lambda: run_linear(plant, u, dt)  # noqa: E731
     check = "states equal to 1e-9"
-    rows = [_row("scipy.signal.dlsim", "flexctl.sim.run_linear", per_call_ns(
-        lambda: signal.dlsim((ad, bd, c, dmat, dt), u[:, None]), 1) / n, ours_ns, "ns/sample", check)]
+    rows = [_row("scipy.signal.dlsim", "flexctl.sim.run_linear",
+                 *paired(per_call_ns, lambda: signal.dlsim((ad, bd, c, dmat, dt), u[:, None]), ours_run, 1, n),
+                 "ns/sample", check)]
     try:
         import control
     except ImportError:
@@ -132,7 +145,8 @@ def two_mass(per_call_ns, quick: bool) -> list[dict]:
     resp = control.forced_response(sys, t, u)
     assert np.allclose(np.asarray(resp.states).T, ours[:-1], rtol=0, atol=1e-9), "forced_response != run_linear"
     rows.append(_row("control.forced_response", "flexctl.sim.run_linear",
-                     per_call_ns(lambda: control.forced_response(sys, t, u), 1) / n, ours_ns, "ns/sample", check))
+                     *paired(per_call_ns, lambda: control.forced_response(sys, t, u), ours_run, 1, n), "ns/sample",
+                     check))
     return rows
 
 
@@ -176,5 +190,5 @@ def preisach(per_call_ns, table: np.ndarray, name: str, quick: bool) -> list[dic
         core.reset()
         core.run(u)
 
-    return [_row("numpy relay grid", name, per_call_ns(relays, 1) / n, per_call_ns(run, 1) / n, "ns/sample",
+    return [_row("numpy relay grid", name, *paired(per_call_ns, relays, run, 1, n), "ns/sample",
                  "outputs equal to 1e-9 of E_T on grid-node inputs")]

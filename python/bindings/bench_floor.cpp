@@ -1,5 +1,6 @@
-// The floor of bench/run.py's `floor_ns`: two no-op functions that take the argument kinds of the
-// controllers' step() (one real scalar; two float64 arrays) through the same converters
+// The floor of bench/run.py's `floor_ns`: no-op functions that take the argument kinds of the
+// controllers' step() (one real scalar; two, three or five float64 arrays: a floor of the same kind and
+// count as the call it is compared with) through the same converters
 // (common.hpp's real / real_array) and pybind11 dispatch as the controllers, and do no arithmetic.
 // A single-call figure divided by the floor of its argument kind is then the controller's cost in
 // units of what the binding layer itself costs. Not public API (leading underscore).
@@ -18,6 +19,24 @@ void bind_bench_floor(py::module_& m) {
         return (va.size ? va.data[0] : 0.0) + (vb.size ? vb.data[0] : 0.0);
       },
       py::arg("a"), py::arg("b"), "Benchmark floor: view two float64 arrays, return a[0] + b[0] (no controller).");
+  m.def(
+      "_bench_floor_arrays3",
+      [](py::handle a, py::handle b, py::handle c) {
+        const RealArray va = real_array(a, "a"), vb = real_array(b, "b"), vc = real_array(c, "c");
+        return (va.size ? va.data[0] : 0.0) + (vb.size ? vb.data[0] : 0.0) + (vc.size ? vc.data[0] : 0.0);
+      },
+      py::arg("a"), py::arg("b"), py::arg("c"), "Benchmark floor: view three float64 arrays (no controller).");
+  m.def(
+      "_bench_floor_arrays5",
+      [](py::handle a, py::handle b, py::handle c, py::handle d, py::handle e) {
+        const RealArray v[5] = {real_array(a, "a"), real_array(b, "b"), real_array(c, "c"), real_array(d, "d"),
+                                real_array(e, "e")};
+        double sum = 0.0;
+        for (const RealArray& x : v) sum += x.size ? x.data[0] : 0.0;
+        return sum;
+      },
+      py::arg("a"), py::arg("b"), py::arg("c"), py::arg("d"), py::arg("e"),
+      "Benchmark floor: view five float64 arrays (no controller).");
 }
 
 }  // namespace flexctl_py
