@@ -3,16 +3,17 @@
     python bench/run.py [--json FILE] [--quick] [--plot DIR] [--build DIR] [--results FILE]
 
 Per row (the class in snake_case plus its shape): native C++ step() ns (median, p99, worst round of
-bench/bench.cpp; the best of three passes spread over the run), callgrind instructions and mispredicted branches per step, `ops` (the equations'
-arithmetic, counted by hand below, next to each count) and instructions / ops, flexctl._core single
-call and batch ns/step, `floor_ns` (a bare _core call of the same argument kind and count,
-python/bindings/bench_floor.cpp), the numpy reference's ns/step, and the Cortex-M4F instructions per
-step under QEMU (bench/m4.py, cpp/firmware/m4_bench.cpp) with the size-probe bytes. Then the peers
-(bench/peers.py, each with a sanity check), the scaling tables (bench/scaling.py; PNGs with --plot) and
-the issue's targets, met or missed, each with a note (what the figure is made of; why a miss). Writes bench/RESULTS.md (or --results FILE). Inputs come from the
-one seeded generator (flexctl._testing; the C++ side cpp/tests/support/random.hpp). A null value means
-its tool is missing: valgrind (instructions, mispredicts, batch_instructions), arm-none-eabi-g++ and
-qemu-system-arm (m4_*), ruckig and python-control (their peer rows: pip install flexctl[bench]).
+bench/bench.cpp; the best of three passes spread over the run), callgrind instructions and mispredicted
+branches per step, `ops` (the equations' arithmetic, counted by hand below, next to each count) and
+instructions / ops, flexctl._core single call and batch ns/step, `floor_ns` (a bare _core call of the same
+argument kind and count, python/bindings/bench_floor.cpp), the numpy reference's ns/step, and the Cortex-M4F
+instructions per step under QEMU (bench/m4.py, cpp/firmware/m4_bench.cpp) with the size-probe bytes. Then
+the peers (bench/peers.py, each with a sanity check), the scaling tables (bench/scaling.py; PNGs with
+--plot) and the issue's targets, met or missed, each with a note (what the figure is made of; why a miss).
+Writes bench/RESULTS.md (or --results FILE). Inputs come from the one seeded generator (flexctl._testing;
+the C++ side cpp/tests/support/random.hpp). A null value means its tool is missing: valgrind (instructions,
+mispredicts, batch_instructions), arm-none-eabi-g++ and qemu-system-arm (m4_*), ruckig and python-control
+(their peer rows: pip install flexctl[bench]).
 
 Row names: impulse_shaper_zvd (ZVD, split delays, 5 taps), impulse_shaper_5split (five impulses at
 fractional delays, 10 taps), smcpe_1x4, smcpe_3x2, mirror_descent_ism_3 (l1 loss, exact Sign, N = 3),
@@ -130,12 +131,28 @@ def per_call_ns(fn, number: int) -> float:
     return min(timeit.repeat(fn, number=number, repeat=REPEAT)) / number * 1e9
 
 
-def batch(run_all, steps: int) -> dict:
-    """A row's batch fields: ns per step of one `run_all()` call of `steps` steps. The call is kept (`_batch`)
-    and timed again at the end of the run (main(): the best of both kept), as the native figure it is
-    divided by is the best of passes spread over the run: both sides of the ratio then see the same spread of
-    the shared cores' load."""
-    return {"batch_ns": per_call_ns(run_all, 1) / steps, "batch_steps": steps, "_batch": (run_all, steps)}
+def single(call, number: int, per: int = 1) -> dict:
+    """A row's single-call field: ns per step of `call` (`per` steps a call), timed `number` times a repeat.
+    Kept (`_single`) and timed again late in the run, next to its floor (main(): the best of each kept): the
+    repeats of one timing last a fraction of a second, so one burst of the shared cores' load can cover all
+    of them (mirror_descent_ism_3 read 1214 ns in one run, 646 in another, at the same instruction count)."""
+    return {"python_ns": per_call_ns(call, number) / per, "_single": (call, number, per)}
+
+
+def batch(run_all, steps: int, calls: int = 1) -> dict:
+    """A row's batch fields: ns per step of `calls` `run_all()` calls of `steps` steps each. The call is kept
+    (`_batch`) and timed again at the end of the run (main(): the best of both kept), as the native figure it
+    is divided by is the best of passes spread over the run: both sides of the ratio then see the same spread
+    of the shared cores' load."""
+    return {"batch_ns": per_call_ns(run_all, calls) / steps, "batch_steps": steps, "_batch": (run_all, steps, calls)}
+
+
+# run(n) of the rows without input arrays (trajectory, command table) in calls of this many steps: a 200 000-step
+# call first-touches a fresh multi-MB result (np.ones((200_000, 5)) alone costs ~2 ns per row), which at 4-5 ns
+# per step is most of the gap to native, whose step writes no memory at all (command_table_5: 6.0 ns/step in
+# one call, 4.8 in calls of 8192, native 4.3). The rows with inputs showed no such effect (smcpe_3x2 57 ns/step
+# either way), and keep one call over their whole input.
+BATCH_BLOCK = 8192
 
 
 # Shaper designs, the same as bench.cpp's: ZVD for a 2 Hz mode at 1 kHz with split delays (5 taps) and
@@ -153,9 +170,9 @@ def shaper_entry(gen, name: str, quick: bool) -> dict:
     core = _core.ImpulseShaper(amplitudes, times, dt)
     ref = reference.ImpulseShaper(amplitudes, times, dt)
     fields = batch(lambda: core.run(x), x.size)
-    single = per_call_ns(lambda: core.step(0.3), 20_000)
+    one = single(lambda: core.step(0.3), 20_000)
     ref_ns = per_call_ns(lambda: ref.step(0.3), 2_000)
-    return {"name": name, "python_ns": single, **fields, "reference_ns": ref_ns}
+    return {"name": name, **one, **fields, "reference_ns": ref_ns}
 
 
 def smcpe_entry(gen, name: str, m: int, n: int, quick: bool) -> dict:
@@ -170,7 +187,7 @@ def smcpe_entry(gen, name: str, m: int, n: int, quick: bool) -> dict:
     X = 0.1 * gen.normal(size=(t, m, n))
     XD = 0.1 * gen.normal(size=(t, m, n + 1))
     x1, xd1 = X[0], XD[0]
-    return {"name": name, "python_ns": per_call_ns(lambda: core.step(x1, xd1), 20_000),
+    return {"name": name, **single(lambda: core.step(x1, xd1), 20_000),
             **batch(lambda: core.run(X, XD), t),
             "reference_ns": per_call_ns(lambda: ref.step(x1, xd1), 2_000)}
 
@@ -185,7 +202,7 @@ def mirror_descent_entry(gen, quick: bool) -> dict:
     t = 20_000 if quick else 200_000
     inp = [0.3 * gen.normal(size=(t, 3)) for _ in range(5)]
     one = [a[0] for a in inp]
-    return {"name": "mirror_descent_ism_3", "python_ns": per_call_ns(lambda: core.step(*one), 20_000),
+    return {"name": "mirror_descent_ism_3", **single(lambda: core.step(*one), 20_000),
             **batch(lambda: core.run(*inp), t),
             "reference_ns": per_call_ns(lambda: ref.step(*one), 2_000)}
 
@@ -202,7 +219,7 @@ def state_feedback_entry(gen, quick: bool) -> dict:
     t = 20_000 if quick else 200_000
     inp = [0.1 * gen.normal(size=(t, n)) for n in (1, 4, 1)]
     one = [a[0] for a in inp]
-    return {"name": "state_feedback_4", "python_ns": per_call_ns(lambda: core.step(*one), 20_000),
+    return {"name": "state_feedback_4", **single(lambda: core.step(*one), 20_000),
             **batch(lambda: core.run(*inp), t),
             "reference_ns": per_call_ns(lambda: ref.step(*one), 2_000)}
 
@@ -211,8 +228,9 @@ def command_table_entry(gen, quick: bool) -> dict:
     table = gen.normal(size=(4096, 5))
     core, ref = _core.CommandTable(table, 2e-4, end="repeat"), reference.CommandTable(table, 2e-4, end="repeat")
     n = 20_000 if quick else 200_000
-    return {"name": "command_table_5", "python_ns": per_call_ns(core.step, 20_000),
-            **batch(lambda: core.run(n), n), "reference_ns": per_call_ns(ref.step, 2_000)}
+    return {"name": "command_table_5", **single(core.step, 20_000),
+            **batch(lambda: core.run(BATCH_BLOCK), BATCH_BLOCK, n // BATCH_BLOCK),
+            "reference_ns": per_call_ns(ref.step, 2_000)}
 
 
 def trajectory_entry(quick: bool) -> dict:
@@ -223,12 +241,13 @@ def trajectory_entry(quick: bool) -> dict:
     n = 20_000 if quick else 200_000
     t = np.arange(n) * 1e-3
 
-    def run_all():
+    def run_all():  # from the start of the move, in blocks (BATCH_BLOCK)
         core.reset()
-        core.run(n)
+        for _ in range(n // BATCH_BLOCK):
+            core.run(BATCH_BLOCK)
 
-    return {"name": "time_optimal_trajectory", "python_ns": per_call_ns(core.step, 20_000),
-            **batch(run_all, n),
+    return {"name": "time_optimal_trajectory", **single(core.step, 20_000),
+            **batch(run_all, n // BATCH_BLOCK * BATCH_BLOCK),
             "reference_ns": per_call_ns(lambda: ref.sample(t), 1) / n}
 
 
@@ -255,7 +274,7 @@ def preisach_entry(name: str, g: int, depth: int, quick: bool) -> dict:
     core = _core.Preisach(preisach_table(g), -1.0, 2.0, max_memory=depth)
     ref = reference.Preisach(preisach_table(g), -1.0, 2.0, max_memory=depth)
     u1, u2 = float(u[2]), float(u[9])  # two points on the history: both calls change the state
-    return {"name": name, "python_ns": per_call_ns(lambda: (core.apply(u1), core.apply(u2)), 10_000) / 2,
+    return {"name": name, **single(lambda: (core.apply(u1), core.apply(u2)), 10_000, 2),
             **batch(lambda: core.run(u), n),
             "reference_ns": per_call_ns(lambda: (ref.apply(u1), ref.apply(u2)), 1_000) / 2}
 
@@ -268,9 +287,9 @@ def cnia_entry(name: str, g: int, depth: int, quick: bool) -> dict:
     core = _core.Cnia(model, rel_eps=0.002)
     ref = reference.Cnia(reference.Preisach(preisach_table(g), -1.0, 2.0), rel_eps=0.002)
     f1, f2 = float(f[2]), float(f[9])
-    single = per_call_ns(lambda: (core.step(f1), core.step(f2)), 10_000) / 2
+    one = single(lambda: (core.step(f1), core.step(f2)), 10_000, 2)
     model.reset()
-    return {"name": name, "python_ns": single, **batch(lambda: core.run(f), n),
+    return {"name": name, **one, **batch(lambda: core.run(f), n),
             "reference_ns": per_call_ns(lambda: (ref.step(f1), ref.step(f2)), 200) / 2}
 
 
@@ -286,7 +305,7 @@ def repetitive_learning_entry(gen, quick: bool) -> dict:
     E = 1e-3 * gen.normal(size=(t, 3))
     EDOT = 1e-2 * gen.normal(size=(t, 3))
     e1, ed1 = E[0], EDOT[0]
-    return {"name": "repetitive_learning_smc_3x100", "python_ns": per_call_ns(lambda: core.step(e1, ed1), 20_000),
+    return {"name": "repetitive_learning_smc_3x100", **single(lambda: core.step(e1, ed1), 20_000),
             **batch(lambda: core.run(E, EDOT), t),
             "reference_ns": per_call_ns(lambda: ref.step(e1, ed1), 500)}
 
@@ -443,9 +462,10 @@ def _n(v, p=0) -> str:
 MIRROR_DESCENT_WHY = (
     "the remaining instructions are baseline x86-64 (SSE2) two-operand register copies and shuffles of the "
     "N = 3 lanes (a 2 + 1 split of every vector): the same wrapper built with -march=x86-64-v3 (three-operand "
-    "AVX) counts 232; the 108 ops as scalar code with their loads and stores take ~200, so the target sits at "
-    "the arithmetic itself; padded 4-lane Eigen arrays gave 326 (SSE2) / 209 (v3), no better; what is left "
-    "beyond the ops is the storable-bound test of the 15 inputs, which the contract requires")
+    "AVX) counts 232-238 (two hand runs); the 108 ops as scalar code with their loads and stores take "
+    "~200, so the target sits at the arithmetic itself; padded 4-lane Eigen arrays gave 326 (SSE2) / 209 "
+    "(v3), no better; what is left beyond the ops is the storable-bound test of the 15 inputs, which the "
+    "contract requires")
 # StateFeedback: _core binds one capacity instantiation, StateFeedback<double, 8, 2, 2> (nx <= 8, nu, ny <= 2), whose
 # fixed-size products run over the whole capacity (zero padding), while bench.cpp's row is the exact
 # StateFeedback<double, 4, 1, 1> a firmware build uses. Measured by hand (both instantiations at this row's nx = 4,
@@ -458,6 +478,18 @@ STATE_FEEDBACK_WHY = (
     "native work, so neither batch nor call can meet the ratios until the binding dispatches exact sizes (as "
     "mirror_descent_ism.cpp does for N = 1..3)")
 ROW_WHY = {"state_feedback_4": STATE_FEEDBACK_WHY}
+# Smcpe M = 3: measured by hand, _core's run() executes ~224 instructions per step (callgrind, 16384 steps) against
+# the native 193, and takes ~50-57 ns per step whatever the input values (random, zeros) and the block length
+# (8192 or 200 000 steps: in cache or not), so neither load nor memory: the binding's loop (step_row in
+# python/bindings/smcpe.cpp) copies each row-major numpy row into the column-major Eigen Measured / Desired, a
+# transposition of scalar stores that the step then reads back with vector loads; such loads cannot be
+# store-forwarded, likely the rest of the time. The fix belongs in the binding, not in this issue's files.
+BATCH_WHY = {"smcpe_3x2": (
+    "the _core run() loop executes ~224 instructions per step against native 193 (callgrind, by hand) and takes "
+    "~50-57 ns whatever the inputs' values and the block length (in cache or not), so not the load: "
+    "python/bindings/smcpe.cpp's step_row transposes each row-major numpy row into the column-major Eigen "
+    "matrices with scalar stores that the step reads back with vector loads (no store forwarding), likely the "
+    "rest; the fix is in the binding's copy, outside this issue's files")}
 PEER_WHY = {
     "numpy shifted slices": "one vectorised numpy pass per tap (5 taps) against run()'s one pass: both are bound "
                             "by memory traffic at this size, so the ratio is small and moves with the load",
@@ -507,8 +539,8 @@ def targets(results: list[dict], peers: list[dict]) -> list[dict]:
     instr("time_optimal_trajectory", 50)
     for name in ("smcpe_1x4", "smcpe_3x2"):
         add(f"{name} mispredicts <= 0.05", by[name]["mispredicts"], 0.05,
-            "callgrind's simulated branch predictor over 8192 cycled random inputs: the saturation and clamps "
-            "are selects, not branches", "{:.4f}")
+            "callgrind's simulated branch predictor (conditional + indirect mispredictions per step) over 8192 "
+            "cycled random inputs (states and references 0.1 N(0, 1), too many for the predictor to learn)", "{:.4f}")
     # this issue's
     instr("smcpe_1x4", 100)
     instr("smcpe_3x2", 200)
@@ -527,6 +559,10 @@ def targets(results: list[dict], peers: list[dict]) -> list[dict]:
                          f"{py - nat:.0f} ns ({(py - nat) / fl:.1f} floors)")
                 if py > 3 * fl and r["name"] in ROW_WHY:
                     note += "; missed: " + ROW_WHY[r["name"]]
+                elif py > 3 * fl and nat >= 3 * fl:
+                    note += (f"; missed: the native step alone is {nat / fl:.1f} floors, so 3 are out of reach "
+                             "whatever the binding (call - native also holds the step run cold between "
+                             "interpreted calls, likely most of the binding's large share here)")
                 elif py > 3 * fl and py - nat <= 3 * fl:
                     note += (f"; missed on the step's own length: the binding's share alone fits in 3 floors, the "
                              f"native step ({nat / fl:.1f} floors) is what the floor of a bare call cannot cover")
@@ -540,9 +576,11 @@ def targets(results: list[dict], peers: list[dict]) -> list[dict]:
         if b is not None and nat:
             note = (f"_core run() {b:.1f} ns/step (one call of {r.get('batch_steps') or '-'} steps, best of two "
                     f"timings early and late in the run) against native {nat:.1f}; C++ batch path "
-                    f"{_n(r.get('batch_instructions'), 1)} instructions per sample, the step {_n(r.get('instructions'))}")
-            if b > 1.5 * nat and r["name"] in ROW_WHY:
-                note += "; missed: " + ROW_WHY[r["name"]]
+                    f"{_n(r.get('batch_instructions'), 1)} instructions per sample, the step "
+                    f"{_n(r.get('instructions'))}")
+            why = ROW_WHY.get(r["name"]) or BATCH_WHY.get(r["name"])
+            if b > 1.5 * nat and why:
+                note += "; missed: " + why
             elif b > 1.5 * nat:
                 note += ("; missed in this run although the batch executes the step's instructions (callgrind of "
                          "_core's run() counts about the native count plus the array views): the two are timed "
@@ -751,9 +789,16 @@ def main(argv: list[str] | None = None) -> int:
               *scaling.repetitive_learning(per_call_ns, gen, RLSMC, args.quick),
               scaling.run_length(per_call_ns, gen, args.quick)]
     merge_native(nat, native_pass(build / "bench_flexctl", rounds))  # the third
-    for r in rows:  # the batch timed again, late in the run, like the native passes (batch())
-        run_all, steps = r.pop("_batch")
-        r["batch_ns"] = min(r["batch_ns"], per_call_ns(run_all, 1) / steps)
+    for r in rows:  # the batch, the single call and its floors timed again, late in the run (batch(), single())
+        run_all, steps, calls = r.pop("_batch")
+        r["batch_ns"] = min(r["batch_ns"], per_call_ns(run_all, calls) / steps)
+        call, number, per = r.pop("_single")
+        before = floors(args.quick)
+        r["python_ns"] = min(r["python_ns"], per_call_ns(call, number) / per)
+        after = floors(args.quick)
+        r["floor"] = {k: None if v is None else min(v, before[k], after[k]) for k, v in r["floor"].items()}
+    floor = {k: min((r["floor"][k] for r in rows if r["floor"][k] is not None), default=None)
+             for k in FLOOR_KINDS}
 
     def row(name: str, nr: dict, r: dict | None) -> dict:
         r = r or {}
@@ -767,7 +812,8 @@ def main(argv: list[str] | None = None) -> int:
                 "instructions_per_op": instr / ops if instr is not None and ops else None,
                 "mispredicts": nr.get("mispredicts"), "batch_instructions": nr.get("batch_instructions"),
                 "python_ns": r.get("python_ns"), "floor_ns": (r.get("floor") or floor).get(kind), "floor_kind": kind,
-                "batch_ns": r.get("batch_ns"), "batch_steps": r.get("batch_steps"), "reference_ns": r.get("reference_ns"), "sizeof": nr.get("sizeof"),
+                "batch_ns": r.get("batch_ns"), "batch_steps": r.get("batch_steps"),
+                "reference_ns": r.get("reference_ns"), "sizeof": nr.get("sizeof"),
                 "m4_instructions": target["instructions"].get(name), "m4_text": size.get("text"),
                 "m4_data": size.get("data"), "m4_bss": size.get("bss"), "m4_probe": size.get("controller")}
 
