@@ -1,8 +1,11 @@
-// Binding of flexctl::StateFeedback<double, 8, 2, 2>: one bounded-capacity instantiation for every
-// nx = 1..8, nu = 1..2, ny = 1..2. The model is zero-padded to the capacity: the padded states start
-// at 0 and stay 0 (their rows of A, B and L are 0), the padded inputs and outputs only meet zero
-// columns, and every added term of the index-order sums is an exact +0, so the first nx / nu
-// components are those of StateFeedback<double, nx, nu, ny> (up to the sign of a zero).
+// Binding of flexctl::StateFeedback<double, NX, NU, NY>, chosen at configure() from the shapes of
+// A, B and C: the exact StateFeedback<double, nx, 1, 1> for the common single-input single-output
+// case (nu = ny = 1, nx = 1..8), one bounded-capacity StateFeedback<double, 8, 2, 2> for every other
+// nx = 1..8, nu = 1..2, ny = 1..2. The virtual dispatch lives here, never in the core. The Config
+// is kept zero-padded to the capacity; the padded instantiation runs on it as is: the padded states
+// start at 0 and stay 0 (their rows of A, B and L are 0), the padded inputs and outputs only meet
+// zero columns, and every added term of the index-order sums is an exact +0, so the first nx / nu
+// components are those of the exact instantiation (up to the sign of a zero).
 #include <algorithm>
 #include <limits>
 #include <memory>
@@ -16,8 +19,8 @@ namespace flexctl_py {
 namespace {
 
 constexpr int kMaxX = 8, kMaxU = 2, kMaxY = 2;
-using Core = flexctl::StateFeedback<double, kMaxX, kMaxU, kMaxY>;
-using CC = Core::Config;
+using Any = flexctl::StateFeedback<double, kMaxX, kMaxU, kMaxY>;  // the padded capacity; kFields as every size
+using CC = Any::Config;
 constexpr const char* kMats[] = {"A", "B", "C", "K", "L"};
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -132,6 +135,83 @@ RealArray record_in(py::handle obj, const char* name, int n, py::ssize_t& t) {
   return a;
 }
 
+/// The size-independent interface of the binding; vectors are the first n components of buffers
+/// padded with 0 to the capacity (kMaxX, kMaxU, kMaxY).
+class Base {
+ public:
+  virtual ~Base() = default;
+  virtual flexctl::Result configure(const CC& c) = 0;
+  virtual CC config() const = 0;
+  virtual const double* step(const double* y, const double* xr, const double* uff) = 0;
+  virtual const double* step_state(const double* x, const double* xr, const double* uff) = 0;
+  virtual void run(Bound& owner, py::ssize_t T, int nx, int nu, int ny, const double* y, const double* xr,
+                   const double* uff, double* o) = 0;
+  virtual void reset() = 0;
+  virtual bool reset(const double* x0) = 0;
+  virtual const double* x_hat() const noexcept = 0;
+  virtual const double* u() const noexcept = 0;
+  virtual std::uint64_t k() const noexcept = 0;
+  virtual bool fault() const noexcept = 0;
+  virtual std::uint32_t fault_count() const noexcept = 0;
+};
+
+template <int NX, int NU, int NY>
+class Impl final : public Base {
+  using Core = flexctl::StateFeedback<double, NX, NU, NY>;
+  using X = typename Core::State;
+  using U = typename Core::Input;
+  using Y = typename Core::Output;
+
+ public:
+  flexctl::Result configure(const CC& p) override {  // the leading blocks of the padded Config
+    typename Core::Config c;
+    c.A = p.A.template topLeftCorner<NX, NX>(), c.B = p.B.template topLeftCorner<NX, NU>();
+    c.C = p.C.template topLeftCorner<NY, NX>(), c.K = p.K.template topLeftCorner<NU, NX>();
+    c.L = p.L.template topLeftCorner<NX, NY>(), c.u_min = p.u_min, c.u_max = p.u_max;
+    return core_.configure(c);
+  }
+  CC config() const override {
+    const typename Core::Config& c = core_.config();
+    CC p;
+    p.A.template topLeftCorner<NX, NX>() = c.A, p.B.template topLeftCorner<NX, NU>() = c.B;
+    p.C.template topLeftCorner<NY, NX>() = c.C, p.K.template topLeftCorner<NU, NX>() = c.K;
+    p.L.template topLeftCorner<NX, NY>() = c.L, p.u_min = c.u_min, p.u_max = c.u_max;
+    return p;
+  }
+  const double* step(const double* y, const double* xr, const double* uff) override {
+    return core_.step(Y::Map(y), X::Map(xr), U::Map(uff)).data();
+  }
+  const double* step_state(const double* x, const double* xr, const double* uff) override {
+    return core_.step_state(X::Map(x), X::Map(xr), U::Map(uff)).data();
+  }
+  void run(Bound& owner, py::ssize_t T, int nx, int nu, int ny, const double* y, const double* xr, const double* uff,
+           double* o) override {
+    if (NU == 1 && NY == 1) nx = NX, nu = ny = 1;  // an exact instantiation: row lengths known at compile time
+    batch(owner, T * nx, [&] {
+      Y yv = Y::Zero();
+      X xv = X::Zero();
+      U uv = U::Zero();
+      for (py::ssize_t t = 0; t < T; ++t) {
+        std::copy(y + t * ny, y + (t + 1) * ny, yv.data());
+        std::copy(xr + t * nx, xr + (t + 1) * nx, xv.data());
+        std::copy(uff + t * nu, uff + (t + 1) * nu, uv.data());
+        const U& u = core_.step(yv, xv, uv);
+        std::copy(u.data(), u.data() + nu, o + t * nu);
+      }
+    });
+  }
+  void reset() override { core_.reset(); }
+  bool reset(const double* x0) override { return core_.reset(X::Map(x0)); }
+  const double* x_hat() const noexcept override { return core_.x_hat().data(); }
+  const double* u() const noexcept override { return core_.u().data(); }
+  std::uint64_t k() const noexcept override { return core_.k(); }
+  bool fault() const noexcept override { return core_.fault(); }
+  std::uint32_t fault_count() const noexcept override { return core_.fault_count(); }
+
+ private:
+  Core core_;
+};
+
 class Feedback : public Bound {
  public:
   static constexpr const char* kName = "StateFeedback";
@@ -143,70 +223,64 @@ class Feedback : public Bound {
   }
   static std::unique_ptr<Feedback> make_fast(PyObject* const* a) { return make(a[0], a[1], a[2], a[3], a[4], a[5], a[6]); }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) {
-    raise_if_rejected<Core>(core_.configure(k.c));
+  void adopt(const Config& k) {  // new sizes: a new instantiation, adopted only once accepted
+    if (impl_ && k.nx == nx_ && k.nu == nu_ && k.ny == ny_) return raise_if_rejected<Any>(impl_->configure(k.c));
+    std::unique_ptr<Base> fresh;
+    if (k.nu == 1 && k.ny == 1)
+      fresh = dispatch_size<1, kMaxX>(1, k.nx, [](auto, auto N) -> std::unique_ptr<Base> {
+        return std::make_unique<Impl<decltype(N)::value, 1, 1>>();
+      });
+    else
+      fresh = std::make_unique<Impl<kMaxX, kMaxU, kMaxY>>();
+    raise_if_rejected<Any>(fresh->configure(k.c));
+    impl_ = std::move(fresh);
     nx_ = k.nx, nu_ = k.nu, ny_ = k.ny;
   }
-  Config config() const { return Config{core_.config(), nx_, nu_, ny_}; }
-  const Core& core() const { return core_; }
+  // impl_ is set for every initialised object: make() raises unless a Config was adopted.
+  Config config() const { return Config{impl_->config(), nx_, nu_, ny_}; }
+  const Base& core() const { return *impl_; }
+  bool configured() const { return impl_ != nullptr; }
 
   py::array step(py::handle y, py::handle xr, py::handle uff) {
-    Core::Output yv = Core::Output::Zero();
-    Core::State xv = Core::State::Zero();
-    Core::Input uv = Core::Input::Zero();
-    vector_in(y, "y", ny_, yv.data());
-    vector_in(xr, "x_ref", nx_, xv.data());
-    vector_in(uff, "u_ff", nu_, uv.data());
-    return out(core_.step(yv, xv, uv));
+    double yv[kMaxY] = {}, xv[kMaxX] = {}, uv[kMaxU] = {};
+    vector_in(y, "y", ny_, yv);
+    vector_in(xr, "x_ref", nx_, xv);
+    vector_in(uff, "u_ff", nu_, uv);
+    return vec(impl_->step(yv, xv, uv), nu_);
   }
   py::array step_state(py::handle x, py::handle xr, py::handle uff) {
-    Core::State xm = Core::State::Zero(), xv = Core::State::Zero();
-    Core::Input uv = Core::Input::Zero();
-    vector_in(x, "x", nx_, xm.data());
-    vector_in(xr, "x_ref", nx_, xv.data());
-    vector_in(uff, "u_ff", nu_, uv.data());
-    return out(core_.step_state(xm, xv, uv));
+    double xm[kMaxX] = {}, xv[kMaxX] = {}, uv[kMaxU] = {};
+    vector_in(x, "x", nx_, xm);
+    vector_in(xr, "x_ref", nx_, xv);
+    vector_in(uff, "u_ff", nu_, uv);
+    return vec(impl_->step_state(xm, xv, uv), nu_);
   }
   py::array run(py::handle Y, py::handle XR, py::handle UFF) {
     py::ssize_t T = -1;
     const RealArray y = record_in(Y, "Y", ny_, T), xr = record_in(XR, "XR", nx_, T), uff = record_in(UFF, "UFF", nu_, T);
     py::array res = new_f64(T, nu_);
-    double* o = data_of(res);
-    const int nx = nx_, nu = nu_, ny = ny_;
-    batch(*this, T * nx, [&] {
-      Core::Output yv = Core::Output::Zero();
-      Core::State xv = Core::State::Zero();
-      Core::Input uv = Core::Input::Zero();
-      for (py::ssize_t t = 0; t < T; ++t) {
-        std::copy(y.data + t * ny, y.data + (t + 1) * ny, yv.data());
-        std::copy(xr.data + t * nx, xr.data + (t + 1) * nx, xv.data());
-        std::copy(uff.data + t * nu, uff.data + (t + 1) * nu, uv.data());
-        const Core::Input& u = core_.step(yv, xv, uv);
-        std::copy(u.data(), u.data() + nu, o + t * nu);
-      }
-    });
+    impl_->run(*this, T, nx_, nu_, ny_, y.data, xr.data, uff.data, data_of(res));
     return res;
   }
   void reset(py::handle x0) {
-    if (x0.is_none()) return core_.reset();
-    Core::State x = Core::State::Zero();
-    vector_in(x0, "x0", nx_, x.data());
-    if (!core_.reset(x)) raise_value("x0", "every component must be finite with |x0| <= sqrt(max) / 64");
+    if (x0.is_none()) return impl_->reset();
+    double x[kMaxX] = {};
+    vector_in(x0, "x0", nx_, x);
+    if (!impl_->reset(x)) raise_value("x0", "every component must be finite with |x0| <= sqrt(max) / 64");
   }
-  py::array x_hat() const { return vec(core_.x_hat().data(), nx_); }
-  py::array u() const { return vec(core_.u().data(), nu_); }
+  py::array x_hat() const { return vec(impl_->x_hat(), nx_); }
+  py::array u() const { return vec(impl_->u(), nu_); }
   int nx() const { return nx_; }
   int nu() const { return nu_; }
   int ny() const { return ny_; }
 
  private:
-  py::array out(const Core::Input& u) const { return vec(u.data(), nu_); }
   static py::array vec(const double* v, int n) {
     py::array a = new_f64(n);
     std::copy(v, v + n, data_of(a));
     return a;
   }
-  Core core_;
+  std::unique_ptr<Base> impl_;
   int nx_ = 1, nu_ = 1, ny_ = 1;
 };
 
@@ -217,14 +291,14 @@ void bind_state_feedback(py::module_& m) {
   using S = Feedback;
   auto cls = bind_class<S>(m, "StateFeedback", doc::state_feedback);
   auto cfg = bind_class<C>(cls, "Config", doc::state_feedback_config);
-  def_config_repr<Core>(cfg);
+  def_config_repr<Any>(cfg);
   cfg.def(FLEXCTL_INIT(&C::defaults))
       .def(FLEXCTL_INIT(&C::make), py::arg("A"), py::arg("B"), py::arg("C"), py::arg("K"), py::arg("L"),
            py::arg("u_min") = -kInf, py::arg("u_max") = kInf);
   for (int f = 0; f < 5; ++f)
     cfg.def_property(
         kMats[f], [f](py::handle h) { return self<C>(h).matrix(f); },
-        [f](py::handle h, py::handle v) { self<C>(h).set_matrix(f, v); }, Core::kFields[f].rule);
+        [f](py::handle h, py::handle v) { self<C>(h).set_matrix(f, v); }, Any::kFields[f].rule);
   def_real(cfg, "u_min", &C::c, &CC::u_min, "Lower limit of every input.");
   def_real(cfg, "u_max", &C::c, &CC::u_max, "Upper limit of every input.");
   cfg.def_property_readonly("nx", [](py::handle h) { return self<C>(h).nx; }, "States (from A).")
@@ -233,12 +307,12 @@ void bind_state_feedback(py::module_& m) {
 
   cls.def(FLEXCTL_INIT(&S::make), py::arg("A"), py::arg("B"), py::arg("C"), py::arg("K"), py::arg("L"),
           py::arg("u_min") = -kInf, py::arg("u_max") = kInf)
-      .def_static("validate", [](py::handle c) { return result_of<Core>(Core::validate(arg_of<C>(c, "config").c)); },
+      .def_static("validate", [](py::handle c) { return result_of<Any>(Any::validate(arg_of<C>(c, "config").c)); },
                   py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
       .def("configure", guard(&S::configure), py::arg("config"),
            "Adopt a Config (then reset()); ValueError naming the field, the old one kept, when rejected.")
       .def_property_readonly("config", guard(&S::config), "A copy of the Config in force.")
-      .def_property_readonly("configured", core_getter<S>(&Core::configured), "True once a Config was accepted.")
+      .def_property_readonly("configured", guard(&S::configured), "True once a Config was accepted.")
       .def("step", guard(&S::step), py::arg("y"), py::arg("x_ref"), py::arg("u_ff"),
            "Observer form: u = clamp(u_ff - K (x_hat - x_ref)), then x_hat = A x_hat + B u + L (y - C x_hat); "
            "returns u, a new (nu,) array.")
@@ -250,10 +324,10 @@ void bind_state_feedback(py::module_& m) {
            "x_hat = x0 (zeros when None), k = 0, fault cleared, u = clamp(0, u_min, u_max).")
       .def_property_readonly("x_hat", guard(&S::x_hat), "State estimate (nx,).")
       .def_property_readonly("u", guard(&S::u), "Last applied input (nu,).")
-      .def_property_readonly("k", core_getter<S>(&Core::k), "Good steps since reset().")
-      .def_property_readonly("fault", core_getter<S>(&Core::fault), "True when the last step faulted (u held).")
-      .def_property_readonly("fault_count", core_getter<S>(&Core::fault_count), "Faulted steps since reset().")
-      .def_property_readonly("bound", [](py::handle h) { (void)self<S>(h); return Core::bound(); },
+      .def_property_readonly("k", core_getter<S>(&Base::k), "Good steps since reset().")
+      .def_property_readonly("fault", core_getter<S>(&Base::fault), "True when the last step faulted (u held).")
+      .def_property_readonly("fault_count", core_getter<S>(&Base::fault_count), "Faulted steps since reset().")
+      .def_property_readonly("bound", [](py::handle h) { (void)self<S>(h); return Any::bound(); },
                              "sqrt(max) / 64: the largest |entry|, |input| and |state| accepted.")
       .def_property_readonly("nx", guard(&S::nx), "States.")
       .def_property_readonly("nu", guard(&S::nu), "Inputs.")
