@@ -24,14 +24,11 @@ import json
 import os
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
-
-from flexctl import _core, _testing, shaping, sweep  # noqa: E402
-from flexctl.demos import two_mass as tm  # noqa: E402
+from flexctl import _core, _testing, shaping, sweep
+from flexctl.demos import two_mass as tm
 from flexctl.plants import TwoMass  # noqa: E402
 
 
