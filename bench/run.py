@@ -466,17 +466,15 @@ MIRROR_DESCENT_WHY = (
     "~200, so the target sits at the arithmetic itself; padded 4-lane Eigen arrays gave 326 (SSE2) / 209 "
     "(v3), no better; what is left beyond the ops is the storable-bound test of the 15 inputs, which the "
     "contract requires")
-# StateFeedback: _core binds one capacity instantiation, StateFeedback<double, 8, 2, 2> (nx <= 8, nu, ny <= 2), whose
-# fixed-size products run over the whole capacity (zero padding), while bench.cpp's row is the exact
-# StateFeedback<double, 4, 1, 1> a firmware build uses. Measured by hand (both instantiations at this row's nx = 4,
-# nu = ny = 1, the same wrapper and flags as bench.cpp): 685 against 231 callgrind instructions per step, 110
-# against 37 ns.
+# StateFeedback: _core dispatches the exact StateFeedback<double, nx, 1, 1> for single-input single-output shapes
+# (nx = 1..8) and one padded capacity instantiation <8, 2, 2> for every other shape. Measured by hand (nx = 4,
+# nu = ny = 1, bench.cpp's wrapper and flags): the padded one costs 685 callgrind instructions and 110 ns per step
+# against 231 and 37 ns for the exact one; _core's run() went from 239 to 38 ns per step with the dispatch.
 STATE_FEEDBACK_WHY = (
-    "_core runs StateFeedback<double, 8, 2, 2> (one capacity instantiation for every nx <= 8), whose products "
-    "span the 8 x 8 capacity: 685 instructions and 110 ns per step at nx = 4 against the exact <4, 1, 1> of the "
-    "native row (231, 37 ns; measured by hand with bench.cpp's wrapper and flags); the binding does about 3x the "
-    "native work, so neither batch nor call can meet the ratios until the binding dispatches exact sizes (as "
-    "mirror_descent_ism.cpp does for N = 1..3)")
+    "_core now runs the exact StateFeedback<double, 4, 1, 1> (the padded <8, 2, 2>, kept for nu or ny = 2, costs "
+    "685 instructions and 110 ns per step against 231 and 37); the single call's remaining share beyond the "
+    "three-array floor is the binding's virtual dispatch to the sized instance, the shape checks of y, x_ref and "
+    "u_ff against it and a new result array (the floor returns a float); not profiled further")
 ROW_WHY = {"state_feedback_4": STATE_FEEDBACK_WHY}
 # Smcpe M = 3: measured by hand, _core's run() executes ~224 instructions per step (callgrind, 16384 steps) against
 # the native 193, and takes ~50-57 ns per step whatever the input values (random, zeros) and the block length
