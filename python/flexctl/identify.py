@@ -327,6 +327,30 @@ def psd(y, dt: float, nperseg: int | None = None) -> tuple[np.ndarray, np.ndarra
     """``(f_hz, psd)`` of a record by Welch's method (scipy.signal.welch, Hann window, mean removed).
 
     ``nperseg`` defaults to a quarter of the record (at most 4096), i.e. about seven averaged segments.
+
+    Parameters
+    ----------
+    y : array_like, shape (n,)
+        The record: real, finite, not constant, at least ``MIN_SAMPLES`` samples.
+    dt : float
+        Sample period, s, > 0.
+    nperseg : int, optional
+        Samples per segment, >= 8 (capped at the record's length); by default ``y.size // 4``, at least
+        ``MIN_SAMPLES`` and at most 4096.
+
+    Returns
+    -------
+    f_hz : ndarray
+        Frequencies, Hz, from 0 to the Nyquist frequency ``1 / (2 dt)``.
+    psd : ndarray
+        The power spectral density at ``f_hz`` (scipy's ``"density"`` scaling).
+
+    Raises
+    ------
+    TypeError
+        ``y`` or ``dt`` not real numbers, or ``nperseg`` not an integer.
+    ValueError
+        A parameter out of range; the message starts with its name.
     """
     y = _record(y, "y")
     dt = v.positive(dt, "dt")
@@ -444,8 +468,27 @@ def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
 
     Two columns are ``t, y`` (time in s, uniformly sampled: ``dt`` is read from it and must not be given); one
     column is ``y`` alone and needs ``dt``. Comma, semicolon, tab or blank separated; one header line of names
-    is skipped; lines starting with ``#`` are comments. Raises ValueError naming the file (unreadable, not
-    numbers, wrong column count, non-finite value with its line, non-uniform time) or ``dt``.
+    is skipped; lines starting with ``#`` are comments.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file (UTF-8).
+    dt : float, optional
+        Sample period, s, > 0: required for a one-column file, not allowed for a two-column one.
+
+    Returns
+    -------
+    y : ndarray, shape (n,)
+        The samples (the second column of a two-column file).
+    dt : float
+        Sample period, s: ``dt`` as given, or the time column's span over ``n - 1``.
+
+    Raises
+    ------
+    ValueError
+        Naming the file (missing or unreadable, no samples, not numbers, wrong column count, non-finite value
+        with its line, too short or non-uniform time) or ``dt`` (missing, not allowed, or not > 0).
     """
     name = str(path)
     try:

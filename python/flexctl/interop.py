@@ -33,7 +33,23 @@ KINDS = ("zv", "zvd", "zvdd", "zvddd", "mzv", "ei", "ei2", "ei3")
 
 
 def require_control(what: str = "this function"):
-    """The ``control`` module, or ImportError naming the extra ``flexctl[control]``."""
+    """The ``control`` module, or ImportError naming the extra ``flexctl[control]``.
+
+    Parameters
+    ----------
+    what : str, optional
+        What needs python-control, the start of the ImportError's message.
+
+    Returns
+    -------
+    module
+        The imported ``control`` module.
+
+    Raises
+    ------
+    ImportError
+        python-control is not installed; the message says ``pip install 'flexctl[control]'``.
+    """
     try:
         import control
     except ImportError:
@@ -53,7 +69,19 @@ def _is_scipy(sys) -> bool:
 
 
 def is_system(obj) -> bool:
-    """Whether ``obj`` is a python-control or scipy LTI system (checked without importing python-control)."""
+    """Whether ``obj`` is a python-control or scipy LTI system (checked without importing python-control).
+
+    Parameters
+    ----------
+    obj : object
+        Anything.
+
+    Returns
+    -------
+    bool
+        True for an instance of a subclass of ``control.LTI`` or of scipy's ``LinearTimeInvariant``
+        (``scipy.signal.lti`` / ``dlti`` in any form).
+    """
     return _is_control(obj) or _is_scipy(obj)
 
 
@@ -173,7 +201,28 @@ def for_system(sys, kind: str = "zvd", *, zeta_max: float = 0.3, **design):
 def state_space(a, b, c, d=None, *, states=None, inputs=None, outputs=None, name=None, what="linear()"):
     """``control.StateSpace(a, b, c, d)`` (continuous), with signal names when given.
 
-    ``d`` defaults to zeros. ImportError naming the extra ``flexctl[control]`` without python-control.
+    Parameters
+    ----------
+    a, b, c : array_like
+        State, input and output matrices (each made at least 2-D, float64).
+    d : array_like, optional
+        Feedthrough matrix; zeros of shape ``(c.shape[0], b.shape[1])`` by default.
+    states, inputs, outputs : sequence of str, optional
+        Signal names, passed to ``control.ss`` when given.
+    name : str, optional
+        The system's name.
+    what : str, optional
+        What needs python-control, for the ImportError's message.
+
+    Returns
+    -------
+    control.StateSpace
+        The continuous system.
+
+    Raises
+    ------
+    ImportError
+        python-control is not installed; the message names the extra ``flexctl[control]``.
     """
     control = require_control(what)
     a, b, c = (np.atleast_2d(np.asarray(m, dtype=np.float64)) for m in (a, b, c))
@@ -192,6 +241,28 @@ def discrete(sys, dt: float) -> tuple[np.ndarray, np.ndarray]:
     ``dt=True``, unspecified, is taken to be ``dt``). A continuous one is discretised by the library itself,
     ``control.c2d(sys, dt, "zoh")`` or scipy's ``lti.to_discrete(dt, "zoh")``: exact for an input held over each step.
     Transfer functions are realised by the library's own conversion (``control.ss`` / ``to_ss()``).
+
+    Parameters
+    ----------
+    sys : control.LTI or scipy.signal.lti / dlti
+        The system, continuous or discrete.
+    dt : float
+        Sample period, s, > 0.
+
+    Returns
+    -------
+    Ad : ndarray, shape (nx, nx)
+        Discrete state matrix, float64.
+    Bd : ndarray, shape (nx, nu)
+        Discrete input matrix, float64.
+
+    Raises
+    ------
+    TypeError
+        ``sys`` is neither a python-control nor a scipy LTI system.
+    ValueError
+        ``dt`` not > 0, not the discrete system's sample time, or giving a non-finite discretisation; the
+        message starts with ``dt``.
     """
     dt = v.positive(dt, "dt")
     if _is_control(sys):
@@ -223,7 +294,25 @@ def discrete(sys, dt: float) -> tuple[np.ndarray, np.ndarray]:
 def discrete_matrices(sys, name: str = "A") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``(A, B, C, D)`` of a discrete python-control or scipy system (its own state-space realisation).
 
-    ValueError naming ``name`` for a continuous system (discretise it first: ``control.c2d(sys, dt)``).
+    Parameters
+    ----------
+    sys : control.LTI or scipy.signal.dlti
+        A discrete system.
+    name : str, optional
+        The parameter's name, to start the error messages.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        The state-space matrices, float64.
+
+    Raises
+    ------
+    TypeError
+        ``sys`` is neither a python-control nor a scipy LTI system; the message starts with ``name``.
+    ValueError
+        ``sys`` is continuous (discretise it first: ``control.c2d(sys, dt)``) or a python-control system with
+        an unspecified sample time (``dt=True``); the message starts with ``name``.
     """
     if not is_system(sys):
         raise TypeError(f"{name}: expected a python-control or scipy LTI system, got {type(sys).__name__}")

@@ -135,6 +135,20 @@ def save(fig, path, *, dpi: float = 100) -> Path:
     """Lay ``fig`` out tightly and write it to ``path`` (format from the extension; matplotlib's default,
     ``.png``, when there is none). Returns the path given.
 
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure to write.
+    path : str or os.PathLike
+        File name, not empty.
+    dpi : float, optional
+        Resolution, dots per inch, > 0.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path`` as a Path.
+
     Raises
     ------
     TypeError
@@ -443,8 +457,26 @@ def spectrum(f_hz, psd, *, modes=None, band: float | None = None, label: str | N
 
 
 def mode_list(modes) -> list[tuple[float, float]]:
-    """``[(wn, zeta)]`` of objects with ``.wn``/``.zeta`` or of pairs (``None``: none); ValueError/TypeError
-    naming ``modes``."""
+    """``[(wn, zeta)]`` of objects with ``.wn``/``.zeta`` or of pairs (``None``: none).
+
+    Parameters
+    ----------
+    modes : iterable or None
+        Objects with ``.wn`` and ``.zeta`` (e.g. :class:`flexctl.identify.Modes` entries) or ``(wn, zeta)``
+        pairs; None for no modes.
+
+    Returns
+    -------
+    list of tuple of float
+        ``(wn, zeta)`` per mode, wn in rad/s.
+
+    Raises
+    ------
+    TypeError
+        A value is not a real number; the message starts with ``modes``.
+    ValueError
+        A ``wn`` not > 0 or a ``zeta`` outside [0, 1); the message starts with ``modes``.
+    """
     out = []
     for m in [] if modes is None else modes:
         wn, zeta = (m.wn, m.zeta) if hasattr(m, "wn") else m
@@ -454,7 +486,23 @@ def mode_list(modes) -> list[tuple[float, float]]:
 
 def shade_modes(ax, modes, band: float | None, label: str | None = None) -> None:
     """Shade ``wn (1 -+ band)`` (in Hz) around each ``(wn, zeta)`` of ``modes`` on ``ax``; ``label`` on the
-    first band only."""
+    first band only.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes, frequency in Hz on x.
+    modes : iterable of (float, float)
+        ``(wn, zeta)`` pairs, wn in rad/s (e.g. from :func:`mode_list`).
+    band : float or None
+        Relative half-width of each band; None shades nothing.
+    label : str, optional
+        Legend label for the first band.
+
+    Returns
+    -------
+    None
+    """
     if band is None:
         return
     for i, (wn, _) in enumerate(modes):

@@ -136,7 +136,27 @@ def _tuned(unit: shaping.Shaper, kind: str, wn: float, zeta: float, band: float)
 
 
 def realised(s: shaping.Shaper, dt: float) -> shaping.Shaper:
-    """The impulse train :class:`flexctl.ImpulseShaper` applies at ``dt`` (its taps: delays between samples split)."""
+    """The impulse train :class:`flexctl.ImpulseShaper` applies at ``dt`` (its taps: delays between samples split).
+
+    Parameters
+    ----------
+    s : Shaper
+        The designed shaper (amplitudes and times in s).
+    dt : float
+        Sample period, s, finite and > 0.
+
+    Returns
+    -------
+    Shaper
+        The realised shaper: the taps' weights at their delays times ``dt``, in s.
+
+    Raises
+    ------
+    TypeError
+        ``s`` is not a shaper (an object with ``amplitudes`` and ``times``).
+    ValueError
+        ``dt`` not finite and > 0; the message starts with ``dt``.
+    """
     from . import _core
 
     delays, weights = _core.ImpulseShaper(s, dt).taps
@@ -263,7 +283,36 @@ def plot(ranking: Ranking, path: str, y=None, dt: float | None = None, spectrum=
     """Save a figure: the spectrum with the modes marked, and the residual curves of the ``show`` best entries
     over frequency with each mode's band shaded, the suggested shaper drawn bold. The spectrum is ``spectrum``
     (``(f_hz, psd)``) or, from a record ``y`` sampled every ``dt``, its Hann-windowed periodogram. Drawn
-    through :mod:`flexctl.plot` (needs matplotlib)."""
+    through :mod:`flexctl.plot` (needs matplotlib).
+
+    Parameters
+    ----------
+    ranking : Ranking
+        The result of :func:`recommend`: its modes, band, sample period, target and ranked entries.
+    path : str or os.PathLike
+        File to write; the format from the extension (``.png`` when there is none).
+    y : array_like, shape (n,), optional
+        A record to draw the spectrum of (one Hann-windowed segment, :func:`flexctl.identify.psd`); used only
+        when ``spectrum`` is None.
+    dt : float, optional
+        Sample period of ``y``, s, > 0; needed with ``y``.
+    spectrum : tuple of array_like, optional
+        ``(f_hz, psd)`` to draw in the top panel; without it and without ``y`` only the mode bands are shaded.
+    show : int, optional
+        How many of the best entries get a residual curve.
+
+    Returns
+    -------
+    None
+        The figure is written to ``path``.
+
+    Raises
+    ------
+    ImportError
+        matplotlib is not installed.
+    ValueError
+        ``y``, ``dt`` or ``path`` invalid; the message starts with the parameter's name.
+    """
     from . import identify
     from . import plot as fplot
 

@@ -10,7 +10,25 @@ from . import _validate as v
 def time_vector(n: int, dt: float) -> np.ndarray:
     """t_k = k dt for k = 0..n-1 (computed from the integer index, never accumulated).
 
-    Raises ValueError naming ``dt`` when the last time ``(n - 1) dt`` is not finite.
+    Parameters
+    ----------
+    n : int
+        Number of samples, >= 0.
+    dt : float
+        Sample period, s, > 0.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The times, s, float64.
+
+    Raises
+    ------
+    TypeError
+        ``n`` not an integer or ``dt`` not a real number.
+    ValueError
+        ``n`` < 0, ``dt`` not > 0, or the last time ``(n - 1) dt`` not finite; the message starts with the
+        parameter's name.
     """
     n = v.integer(n, "n", 0)
     dt = v.positive(dt, "dt")
@@ -190,6 +208,17 @@ def _closed_loop_args(m, n, A, B, C, XD, x0, state_bound):
 
 
 def peak_to_peak(y: np.ndarray) -> float:
-    """max(y) - min(y) (0 for an empty array)."""
+    """max(y) - min(y) (0 for an empty array).
+
+    Parameters
+    ----------
+    y : array_like
+        Samples, any shape (all elements are taken).
+
+    Returns
+    -------
+    float
+        The peak-to-peak range, 0.0 when ``y`` is empty.
+    """
     y = np.asarray(y)
     return float(y.max() - y.min()) if y.size else 0.0

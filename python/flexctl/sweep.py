@@ -91,7 +91,22 @@ class _Tqdm:
 
 def progress_bar(total: int, label: str, enabled: bool | None = None):
     """A progress bar on stderr with ``update(note="", n=1)`` and ``close()``: tqdm's when tqdm is installed,
-    :class:`Progress` otherwise. ``enabled=None``: only for 10 steps or more with stderr a terminal."""
+    :class:`Progress` otherwise. ``enabled=None``: only for 10 steps or more with stderr a terminal.
+
+    Parameters
+    ----------
+    total : int
+        Number of steps expected.
+    label : str
+        Text shown before the bar.
+    enabled : bool, optional
+        Whether to draw the bar; None decides as above. A disabled bar still accepts ``update`` and ``close``.
+
+    Returns
+    -------
+    Progress or tqdm wrapper
+        An object with ``update(note="", n=1)`` and ``close()``.
+    """
     on = (int(total) >= 10 and sys.stderr.isatty()) if enabled is None else bool(enabled)
     try:
         from tqdm import tqdm
