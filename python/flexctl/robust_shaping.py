@@ -352,8 +352,41 @@ def robust_time_optimal(plant, x0, xf, u_max: float, dt: float, order: int = 0, 
 def energy_optimal(plant, x0, xf, u_max: float, dt: float, n_steps: int, order: int = 0, track=None,
                    method: str = "augment") -> Design:
     """Time-energy optimum (eq. 19): ``min 1/2 U'U`` subject to the (augmented) final state, ``|u| <= u_max``
-    and the tracking tolerance, for the given ``n_steps`` (the speed/smoothness knob ``k_r``). ValueError naming
-    ``n_steps`` when the constraints cannot be met in that many steps (linprog's verdict)."""
+    and the tracking tolerance, for the given ``n_steps`` (the speed/smoothness knob ``k_r``).
+
+    Parameters
+    ----------
+    plant : object with continuous ``a``, ``b``, ``c`` (e.g. :class:`flexctl.plants.PZT`) or a tuple
+        Single-input, asymptotically stable; discretised by exact ZOH at ``dt``.
+    x0, xf : array (n,)
+        Physical initial and final states; for ``order > 0`` both must be rest states.
+    u_max : float
+        Actuator limit ``|u| <= u_max`` (eq. 5), in the plant's input units, > 0.
+    dt : float
+        Sample period, s, > 0.
+    n_steps : int
+        Input length ``N`` (``k_r``), >= 1.
+    order : int, optional
+        Robustness order 0-3 to natural-frequency error (eq. 14-17), applied to every oscillatory mode.
+    track : (samples, y_d, e_t), optional
+        ``|y(k) - y_d| <= e_t`` (eq. 4) at the sample indices ``k`` (``0 <= k <= n_steps``).
+    method : "augment" | "derivative", optional
+        Repeated-mode augmentation or derivative constraints (module docstring); they agree.
+
+    Returns
+    -------
+    Design
+        The least-energy input (``n_steps``,), ``n = n_steps``, its eq. 6 residual; ``status_below`` is -1.
+
+    Raises
+    ------
+    ValueError
+        ``n_steps`` when the constraints cannot be met in that many steps (linprog's verdict) or SLSQP does not
+        converge; ``plant``, ``dt``, ``order``, ``method``, ``x0`` / ``xf``, ``u_max`` or ``track`` out of range;
+        the message starts with its name.
+    TypeError
+        ``plant`` or ``track`` of the wrong form.
+    """
     model = RobustModel(plant, dt, order, method)
     z0 = model.augmented_state(x0, "x0")
     zf = model.augmented_state(xf, "xf")
@@ -380,7 +413,40 @@ def energy_optimal_states(model: RobustModel, z0, zf, u_max: float, n_steps: int
 def least_squares_residual(plant, x0, xf, u_max: float, dt: float, n_steps: int, order: int = 0,
                            method: str = "augment") -> tuple[float, np.ndarray]:
     """Eq. 6 with the actuator limit only: ``min ||z(N) - z_f||`` over ``|u| <= u_max``
-    (``scipy.optimize.lsq_linear``, BVLS). Returns (residual, u)."""
+    (``scipy.optimize.lsq_linear``, BVLS).
+
+    Parameters
+    ----------
+    plant : object with continuous ``a``, ``b``, ``c`` (e.g. :class:`flexctl.plants.PZT`) or a tuple
+        Single-input, asymptotically stable; discretised by exact ZOH at ``dt``.
+    x0, xf : array (n,)
+        Physical initial and final states; for ``order > 0`` both must be rest states.
+    u_max : float
+        Actuator limit ``|u| <= u_max`` (eq. 5), in the plant's input units, > 0.
+    dt : float
+        Sample period, s, > 0.
+    n_steps : int
+        Input length ``N``.
+    order : int, optional
+        Robustness order 0-3 (eq. 14-17); ``z`` is the augmented state.
+    method : "augment" | "derivative", optional
+        Repeated-mode augmentation or derivative constraints (module docstring).
+
+    Returns
+    -------
+    residual : float
+        ``||z(N) - z_f||`` of ``u`` (unscaled rows; 0 when ``N`` steps suffice).
+    u : ndarray (N,)
+        The bounded least-squares input.
+
+    Raises
+    ------
+    ValueError
+        ``plant``, ``dt``, ``order``, ``method``, ``x0`` / ``xf`` or ``u_max`` out of range; the message starts
+        with its name.
+    TypeError
+        ``plant`` of the wrong form.
+    """
     model = RobustModel(plant, dt, order, method)
     z0 = model.augmented_state(x0, "x0")
     zf = model.augmented_state(xf, "xf")

@@ -56,7 +56,24 @@ _SECTIONS: dict = {}
 
 
 def linear_pzt(scale: float = 1.0) -> PZT:
-    """Table I's linear part with both mode frequencies scaled by ``scale`` (no hysteresis needed)."""
+    """Table I's linear part with both mode frequencies scaled by ``scale`` (no hysteresis needed).
+
+    Parameters
+    ----------
+    scale : float, optional
+        Factor on ``f_1 = 242 Hz`` and ``f_2 = 777 Hz`` (the perturbation ``lam``), > 0; zeros, dampings and ``K``
+        are kept.
+
+    Returns
+    -------
+    PZT
+        The plant, with an identity hysteresis (input V, output um).
+
+    Raises
+    ------
+    ValueError
+        ``scale`` <= 0 or non-finite; the message names ``f_1`` (the first scaled frequency).
+    """
     return PZT(f_1=242.0 * scale, f_2=777.0 * scale, hysteresis=_NoHysteresis())
 
 
@@ -189,7 +206,46 @@ def scan_profile(order_track: int = 1, order_return: int | None = None, plant=No
                  n_max: int = 200, return_steps: int | None = None, y_t_min: float | None = 0.0) -> ScanProfile:
     """The fastest velocity-tracking scan cycle (module docstring), or with ``return_steps`` = ``k_r`` the
     time-energy-optimal return of that length (eq. 19; the acceleration and ``u_T`` of the time-optimal
-    profile are kept, as in Fig. 7)."""
+    profile are kept, as in Fig. 7).
+
+    Parameters
+    ----------
+    order_track : int, optional
+        Robustness order (0-3, eq. 14-17) of the acceleration section.
+    order_return : int, optional
+        Robustness order (0-3) of the return section; default ``order_track``.
+    plant : PZT, optional
+        Linear plant (continuous ``a``, ``b``, ``c`` and ``dc_gain``); default Table I's (:func:`linear_pzt`).
+    dt : float, optional
+        Sample period, s.
+    v_d : float, optional
+        Scan speed, um/s.
+    d : float, optional
+        Scan length, um; must be a whole number ``Ns`` of samples ``v_d dt``.
+    u_max : float, optional
+        Actuator limit ``|u| <= u_max`` (eq. 5), V.
+    method : "augment" | "derivative", optional
+        Robustification form (:mod:`flexctl.robust_shaping`).
+    n_max : int, optional
+        Largest section length ``N1`` or ``N2`` searched, samples.
+    return_steps : int, optional
+        ``k_r``: the return section's length ``N2`` for the time-energy optimum; default the time-optimal ``N2``.
+    y_t_min : float or None, optional
+        Lower bound on ``y(T)`` (eq. 18), um; None for no bound.
+
+    Returns
+    -------
+    ScanProfile
+        The input ``u`` (``N1 + Ns + N2``,), V, the section lengths, ``u_T``, ``y_T`` and the orders;
+        ``extra`` holds the feasible ``u_T`` ``interval`` and ``method``.
+
+    Raises
+    ------
+    ValueError
+        ``d`` not a whole number of samples; ``n_max`` when no section or cycle is feasible within it;
+        ``n_steps`` when the return cannot be made in ``return_steps``; ``order`` / ``method`` / ``dt`` out of
+        range. The message starts with the name.
+    """
     order_return = order_track if order_return is None else order_return
     plant, ns, slope, acc, ret = _setup(order_track, order_return, plant, dt, v_d, d, u_max, method, y_t_min)
     a0, r0 = acc.first_feasible(n_max), ret.first_feasible(n_max)
@@ -225,7 +281,38 @@ def scan_profile(order_track: int = 1, order_return: int | None = None, plant=No
 def eq18_grid_search(order_track: int, order_return: int, y_grid, plant=None, dt: float = DT, v_d: float = V_D,
                      d: float = D, u_max: float = U_MAX, n_max: int = 200) -> list[tuple[float, int, int]]:
     """The paper's eq. 18 iteration: for each ``y(T)`` in ``y_grid`` the time-optimal section lengths
-    ``(y_T, N1, N2)`` found by linprog feasibility at that fixed ``u_T`` (``N1 + Ns + N2`` the maneuver time)."""
+    ``(y_T, N1, N2)`` found by linprog feasibility at that fixed ``u_T`` (``N1 + Ns + N2`` the maneuver time).
+
+    Parameters
+    ----------
+    order_track, order_return : int
+        Robustness orders (0-3, eq. 14-17) of the acceleration and return sections.
+    y_grid : array_like
+        Scan start positions ``y(T)`` to try, um; each fixes ``u_T`` by eq. 18.
+    plant : PZT, optional
+        Linear plant; default Table I's (:func:`linear_pzt`).
+    dt : float, optional
+        Sample period, s.
+    v_d : float, optional
+        Scan speed, um/s.
+    d : float, optional
+        Scan length, um; a whole number of samples ``v_d dt``.
+    u_max : float, optional
+        Actuator limit, V.
+    n_max : int, optional
+        Largest section length tried, samples.
+
+    Returns
+    -------
+    list of (float, int, int)
+        ``(y_T, N1, N2)`` per grid value, in order; ``N1`` or ``N2`` is None when no length up to ``n_max`` is
+        feasible at that ``u_T``.
+
+    Raises
+    ------
+    ValueError
+        ``d`` not a whole number of samples, or an order out of range; the message starts with its name.
+    """
     plant, ns, slope, acc, ret = _setup(order_track, order_return, plant, dt, v_d, d, u_max, "augment")
     y1 = _y_of_ut(acc.m, 1.0, slope) - _y_of_ut(acc.m, 0.0, slope)
     out = []
@@ -246,7 +333,29 @@ def eq18_grid_search(order_track: int, order_return: int, y_grid, plant=None, dt
 
 
 def simulate(u, scale: float = 1.0, tail: int = TAIL, dt: float = DT) -> np.ndarray:
-    """Output ``y(0 .. len(u) + tail)`` of the linear PZT with frequencies scaled by ``scale`` (ZOH, from rest)."""
+    """Output ``y(0 .. len(u) + tail)`` of the linear PZT with frequencies scaled by ``scale`` (ZOH, from rest).
+
+    Parameters
+    ----------
+    u : array_like (N,)
+        Input samples, V, each held for ``dt``.
+    scale : float, optional
+        Factor on both mode frequencies (:func:`linear_pzt`), > 0.
+    tail : int, optional
+        Zero-input samples appended after ``u``.
+    dt : float, optional
+        Sample period, s.
+
+    Returns
+    -------
+    ndarray (N + tail + 1,)
+        Position ``y(k)``, um, ``y(0) = 0``.
+
+    Raises
+    ------
+    ValueError
+        ``scale`` <= 0 (from :func:`linear_pzt`).
+    """
     p = linear_pzt(scale)
     a, b = p.discretize(dt)
     uu = np.concatenate([np.asarray(u, float), np.zeros(tail)])
@@ -261,7 +370,23 @@ def simulate(u, scale: float = 1.0, tail: int = TAIL, dt: float = DT) -> np.ndar
 
 
 def errors(profile: ScanProfile, scale: float) -> tuple[float, float]:
-    """(e_t, e_r) of the profile on the plant with frequencies scaled by ``scale`` (module docstring)."""
+    """(e_t, e_r) of the profile on the plant with frequencies scaled by ``scale`` (module docstring).
+
+    Parameters
+    ----------
+    profile : ScanProfile
+        The designed cycle (:func:`scan_profile`).
+    scale : float
+        Factor ``lam`` on both mode frequencies, > 0.
+
+    Returns
+    -------
+    e_t : float
+        Largest ``|y(k) - y_ss(k)|`` over the scan samples ``k = N1 .. N1 + Ns``, um (``y_ss`` the perturbed
+        plant's steady-state ramp response).
+    e_r : float
+        Largest ``|y(k)|`` for ``k >= N1 + Ns + N2`` (``TAIL`` samples after the cycle), um.
+    """
     y = simulate(profile.u, scale, dt=profile.dt)
     m = rs.RobustModel(linear_pzt(scale), profile.dt)
     j = np.arange(profile.ns + 1)
@@ -275,13 +400,37 @@ def errors(profile: ScanProfile, scale: float) -> tuple[float, float]:
 
 
 def worst_errors(profile: ScanProfile, lambdas=LAMBDAS) -> tuple[float, float]:
-    """Worst ``(e_t, e_r)`` over the frequency scales ``lambdas``."""
+    """Worst ``(e_t, e_r)`` over the frequency scales ``lambdas``.
+
+    Parameters
+    ----------
+    profile : ScanProfile
+        The designed cycle (:func:`scan_profile`).
+    lambdas : iterable of float, optional
+        Frequency scales tried; default ``LAMBDAS`` (21 points in [0.9, 1.1]).
+
+    Returns
+    -------
+    (float, float)
+        ``max e_t`` and ``max e_r`` over ``lambdas`` (:func:`errors`), um.
+    """
     et, er = zip(*(errors(profile, s) for s in lambdas))
     return max(et), max(er)
 
 
 def scan_velocity(profile: ScanProfile) -> np.ndarray:
-    """Nominal finite-difference velocity (um/s) over the scan samples."""
+    """Nominal finite-difference velocity (um/s) over the scan samples.
+
+    Parameters
+    ----------
+    profile : ScanProfile
+        The designed cycle (:func:`scan_profile`).
+
+    Returns
+    -------
+    ndarray (Ns,)
+        ``(y(k + 1) - y(k)) / dt`` for ``k = N1 .. N1 + Ns - 1`` on the nominal plant, um/s.
+    """
     y = simulate(profile.u, 1.0, tail=0, dt=profile.dt)
     k = profile.n1 + np.arange(profile.ns + 1)
     return np.diff(y[k]) / profile.dt
@@ -320,6 +469,22 @@ def closed_loop_design(plant=None, dt: float = DT):
     cancellation error, the gain change of the frequency perturbation): ``K = [K_x, 1, 0]`` cancels the estimated
     ``d`` (integral action), ``K_x`` by ``scipy.signal.place_poles`` on ``(A, B)`` at both modal frequencies with
     damping ``FEEDBACK_ZETA``; ``L`` by ``place_poles`` on ``(A', C')`` at ``OBSERVER_POLES`` (Hz, damping).
+
+    Parameters
+    ----------
+    plant : PZT, optional
+        Nominal linear plant (``discretize``, ``c``, ``f_1``, ``f_2``); default Table I's (:func:`linear_pzt`).
+    dt : float, optional
+        Sample period, s.
+
+    Returns
+    -------
+    A, B, C : ndarray (6, 6), (6, 1), (1, 6)
+        The augmented discrete model.
+    K : ndarray (1, 6)
+        State-feedback gain ``[K_x, 1, 0]``.
+    L : ndarray (6, 1)
+        Observer gain.
     """
     from scipy.signal import place_poles
 
@@ -340,7 +505,18 @@ def closed_loop_design(plant=None, dt: float = DT):
 def identified_hysteresis(cancellation: float = CANCELLATION):
     """(truth, identified) Preisach models: the identified one has the truth's Gaussian density with the coercive
     field (mean and spread) scaled by ``1 - cancellation`` (the loop ``cancellation`` narrower), normalised to the
-    same output span, so the CNIA leaves a cancellation error of about ``cancellation`` x the loop width."""
+    same output span, so the CNIA leaves a cancellation error of about ``cancellation`` x the loop width.
+
+    Parameters
+    ----------
+    cancellation : float, optional
+        Relative narrowing of the identified loop, < 1 (0 gives the truth's density).
+
+    Returns
+    -------
+    (truth, identified)
+        The two Preisach models (:func:`flexctl.hysteresis.preisach_model`), on ``PZT_U_MIN .. PZT_U_MAX`` V.
+    """
     from . import hysteresis as hy
 
     truth = hy.preisach_model(*hy.pzt_everett())
@@ -367,9 +543,33 @@ def closed_loop(profile: ScanProfile | None = None, scale: float = 1.0 + PERTURB
     10 % narrower than the truth's (14.1 V against 15.7 V on a 48 V triangle); ``max |u_c - v|`` over the run is
     about 0.93 V (half the width difference plus the CNIA's 0.2 V tolerance).
 
-    Returns the arrays of the last cycle: ``y``, ``y_d`` (the design output ``C x_ref``), ``v``, ``u`` (voltage),
-    ``u_c`` (true hysteresis output), ``scan`` (mask of the scan samples ``N1 .. N1 + Ns``), and
-    ``cancellation_error`` (``max |u_c - v|`` over the whole run), ``dt``."""
+    Parameters
+    ----------
+    profile : ScanProfile, optional
+        Feedforward cycle; default the combined-robust ``scan_profile(1, 2, u_max=FF_U_MAX)``.
+    scale : float, optional
+        Factor on both mode frequencies of the true plant, > 0.
+    cancellation : float, optional
+        Hysteresis identification error (:func:`identified_hysteresis`).
+    cycles : int, optional
+        Number of scan cycles (each ``N1 + Ns + N2 + DWELL`` samples) run.
+    impl : "core" | "reference", optional
+        ``flexctl._core`` or ``flexctl.reference`` blocks.
+    feedback : bool, optional
+        False zeroes K (open loop through the same blocks).
+
+    Returns
+    -------
+    dict
+        The arrays of the last cycle: ``y``, ``y_d`` (the design output ``C x_ref``), um, ``v``, ``u`` (voltage),
+        ``u_c`` (true hysteresis output), V, ``scan`` (mask of the scan samples ``N1 .. N1 + Ns``), and
+        ``cancellation_error`` (``max |u_c - v|`` over the whole run, V), ``dt`` (s).
+
+    Raises
+    ------
+    ValueError
+        ``impl`` not "core" or "reference"; the message starts with its name.
+    """
     from . import hysteresis as hy
 
     if impl == "core":
@@ -422,6 +622,17 @@ def closed_loop(profile: ScanProfile | None = None, scale: float = 1.0 + PERTURB
 
 
 def closed_loop_errors(result: dict) -> tuple[float, float]:
-    """(scan error, transition peak), um: max ``|y - y_d|`` over the scan samples and over the others."""
+    """(scan error, transition peak), um: max ``|y - y_d|`` over the scan samples and over the others.
+
+    Parameters
+    ----------
+    result : dict
+        The output of :func:`closed_loop` (``y``, ``y_d``, ``scan``).
+
+    Returns
+    -------
+    (float, float)
+        Max ``|y - y_d|`` over the scan samples and over the other samples of the cycle, um.
+    """
     err = np.abs(result["y"] - result["y_d"])
     return float(np.max(err[result["scan"]])), float(np.max(err[~result["scan"]]))
