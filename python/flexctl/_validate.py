@@ -39,6 +39,18 @@ def real(value, name: str) -> float:
     return v
 
 
+def scalar(value, name: str, array_error: type = ValueError) -> float:
+    """A real scalar read like the bindings read one (NaN and Inf kept, for the caller's check); an array is
+    ``array_error`` (the Smcpe/MirrorDescentIsm/RepetitiveLearningSmc bindings raise ValueError, StateFeedback's
+    TypeError) and a non-number a TypeError, both naming ``name``."""
+    a = real_array(value, name)
+    if a.ndim != 0:
+        if array_error is TypeError:
+            raise TypeError(f"{name}: expected a real number, got an array of shape {a.shape}")
+        raise array_error(f"{name}: expected a scalar, got shape {a.shape}")
+    return float(a)
+
+
 def positive(value, name: str) -> float:
     v = real(value, name)
     if v <= 0.0:

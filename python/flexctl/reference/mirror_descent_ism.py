@@ -99,12 +99,7 @@ _RULES = {
 OK, OUT_OF_RANGE = "Ok", "OutOfRange"
 
 
-def _scalar(value, name: str) -> float:
-    """A real scalar (TypeError naming ``name`` otherwise); may be non-finite (checked by the caller)."""
-    a = v.real_array(value, name)
-    if a.ndim != 0:
-        raise ValueError(f"{name}: expected a scalar, got shape {a.shape}")
-    return float(a)
+_scalar = v.scalar
 
 
 def _norm(z) -> float:

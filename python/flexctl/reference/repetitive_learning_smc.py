@@ -64,12 +64,7 @@ def input_bound(Lambda, Gamma, Q, K, K_L, alpha: int, period: float) -> np.ndarr
     return out
 
 
-def _scalar(value, name: str) -> float:
-    """A real scalar (TypeError naming ``name`` otherwise); may be non-finite (checked by the caller)."""
-    a = v.real_array(value, name)
-    if a.ndim != 0:
-        raise ValueError(f"{name}: expected a scalar, got shape {a.shape}")
-    return float(a)
+_scalar = v.scalar
 
 
 def _count(value, name: str) -> int:

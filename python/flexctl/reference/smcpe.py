@@ -33,12 +33,7 @@ _RULES = {
 }
 
 
-def _scalar(value, name: str) -> float:
-    """A real scalar (TypeError naming ``name`` otherwise); may be non-finite (checked by the caller)."""
-    a = v.real_array(value, name)
-    if a.ndim != 0:
-        raise ValueError(f"{name}: expected a scalar, got shape {a.shape}")
-    return float(a)
+_scalar = v.scalar
 
 
 def _per_axis(value, name: str, m: int) -> np.ndarray:

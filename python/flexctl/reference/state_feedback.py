@@ -78,11 +78,7 @@ _RULES = {
 
 
 def _scalar(value, name: str) -> float:
-    """A real scalar (TypeError naming ``name`` otherwise, an array too); may be non-finite (checked later)."""
-    a = v.real_array(value, name)
-    if a.ndim != 0:
-        raise TypeError(f"{name}: expected a real number, got an array of shape {a.shape}")
-    return float(a)
+    return v.scalar(value, name, TypeError)
 
 
 def _matrix(value, name: str, vector_as: str | None) -> np.ndarray:
