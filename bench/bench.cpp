@@ -29,7 +29,6 @@ struct HostLayout {
   static constexpr int kTableRows = 4096;
   static constexpr double kTrajectoryDt = 1e-3;
   static constexpr int kTrajectoryRestart = 1 << 14;  // 77 % of the steps on the 12.65 s move, the rest after it
-  static constexpr bool kTrajectoryReadBack = false;  // as the row always was (see bench_cases.hpp)
 };
 using C = flexctl_bench::BenchCases<double, HostLayout>;
 constexpr int kInputs = C::kInputs;

@@ -32,7 +32,6 @@ struct M4Layout {
   // 64 + kSteps steps here (no restart) get the same mix at dt = 7.9 ms (1601 steps of move, 511 of rest).
   static constexpr double kTrajectoryDt = 7.9e-3;
   static constexpr int kTrajectoryRestart = 0;
-  static constexpr bool kTrajectoryReadBack = true;
 };
 using C = flexctl_bench::BenchCases<S, M4Layout>;
 

@@ -11,12 +11,11 @@
 //     static constexpr int kTableRows;          // CommandTable rows (the step does not depend on it)
 //     static constexpr double kTrajectoryDt;    // TimeOptimalTrajectory dt
 //     static constexpr int kTrajectoryRestart;  // reset() every that many steps (a power of 2), 0: never
-//     static constexpr bool kTrajectoryReadBack;  // the body returns traj_out(0) (else 0)
 //   };
 //
-// kTrajectoryReadBack false (the host, as its bench always was): nothing reads traj_out, so the compiler
-// drops the stores to it and, with them, the derivatives: that row counts the phase bookkeeping of step()
-// only (26 instructions on x86-64 instead of 58). true (the M4) keeps every derivative.
+// The trajectory body returns traj_out(0): were traj_out never read, the compiler would drop the stores to
+// it and, with them, the derivatives (the host row counted 26 instructions, the phase bookkeeping only,
+// until this header replaced its own copy of the case).
 //
 // Declare the Layout in the bench's unnamed namespace: BenchCases<S, Layout> then has internal linkage and
 // its instances are plain internal globals, as if written out in the bench .cpp.
@@ -71,7 +70,7 @@ struct BenchCases {
   static inline Smcpe32 smcpe32;
   static inline Md3 md3;  // l1 loss, exact Sign; random inputs put w = eta - zeta on both sides of the ball
   static inline Trajectory traj;
-  static inline typename Trajectory::Derivatives traj_out;  // see kTrajectoryReadBack
+  static inline typename Trajectory::Derivatives traj_out;  // every derivative stored, and read back
   static inline Rlsmc3 rlsmc;
   static inline Preisach32 p32_m4, p32_m16, c32_m16;
   static inline Preisach128 p128_m32, c128_m32;
@@ -275,11 +274,7 @@ struct BenchCases {
       (void)i;
     }
     traj_out = traj.step();
-    if constexpr (Layout::kTrajectoryReadBack) {
-      return traj_out(0);
-    } else {
-      return S(0);
-    }
+    return traj_out(0);
   }
   // Steps through the whole period (every phase, learning steps included), learning all along.
   // ops 1954.8: kernel 3S + trapezoid 3 x 2S (S = 199) + law and learning (repetitive_learning_ops)
