@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <memory>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include "common.hpp"
+#include "declare.hpp"
 #include "docstrings.hpp"
 #include "flexctl/command_table.hpp"
+#include "sized.hpp"
 
 namespace flexctl_py {
 namespace {
@@ -17,10 +18,11 @@ constexpr int kMaxRows = 65536;
 constexpr int kMaxW = 8;
 template <int W>
 using CoreW = flexctl::CommandTable<double, kMaxRows, W>;
+template <int I>
+using CoreAt = CoreW<I + 1>;
 using Any = CoreW<1>;  // kFields is the same for every width
-template <int W>
-using Ptr = std::unique_ptr<CoreW<W>>;
-using Cores = std::variant<Ptr<1>, Ptr<2>, Ptr<3>, Ptr<4>, Ptr<5>, Ptr<6>, Ptr<7>, Ptr<8>>;  // width = index + 1
+template <class C>
+constexpr int kWidth = C::width();
 
 struct Config {
   static constexpr const char* kName = "CommandTable.Config";
@@ -63,9 +65,10 @@ struct Config {
     if (s != "hold" && s != "repeat") raise_value("end", "must be 'hold' or 'repeat', got '" + s + "'");
     end = s == "repeat" ? flexctl::End::Repeat : flexctl::End::Hold;
   }
-  /// The core Config of width W (heap: up to 4 MiB).
-  template <int W>
-  std::unique_ptr<typename CoreW<W>::Config> to_core() const {
+  /// The core Config of the width of Tag's core (heap: up to 4 MiB).
+  template <class Tag>
+  auto to_core(Tag) const {
+    constexpr int W = kWidth<typename Tag::type>;
     auto c = std::make_unique<typename CoreW<W>::Config>();
     for (int i = 0; i < rows; ++i)
       for (int j = 0; j < W; ++j) c->table[i][j] = data[static_cast<std::size_t>(i) * W + j];
@@ -83,17 +86,9 @@ struct Config {
       for (int j = 0; j < W; ++j) k.data[static_cast<std::size_t>(i) * W + j] = c.table[i][j];
     return k;
   }
-  /// f(integral_constant<W>) for this width.
-  template <class F>
-  decltype(auto) with_width(F&& f) const {
-    return dispatch_size<1, kMaxW>(1, width, [&](auto, auto W) { return f(W); });
-  }
-  flexctl::Result validate() const {
-    return with_width([&](auto W) { return CoreW<decltype(W)::value>::validate(*to_core<decltype(W)::value>()); });
-  }
 };
 
-class Table : public Bound {
+class Table : public SizedOver<kMaxW, CoreAt> {
  public:
   static constexpr const char* kName = "CommandTable";
   static std::unique_ptr<Table> make(py::handle table, py::handle dt, py::handle end) {
@@ -101,31 +96,19 @@ class Table : public Bound {
     t->adopt(Config::make(table, dt, end));
     return t;
   }
-  static std::unique_ptr<Table> make_fast(PyObject* const* a) { return make(a[0], a[1], a[2]); }
-  template <class F>
-  decltype(auto) visit(F&& f) const { return std::visit([&](auto& p) -> decltype(auto) { return f(*p); }, *core_); }
-  template <class F>
-  decltype(auto) visit(F&& f) { return std::visit([&](auto& p) -> decltype(auto) { return f(*p); }, *core_); }
-
+  static PyResult validate(py::handle c) {
+    const Config& k = arg_of<Config>(c, "config");
+    return Sized::validate<Any>(k.width - 1, [&](auto tag) { return k.to_core(tag); });
+  }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) {  // a new width is adopted only once its configuration is accepted
-    k.with_width([&](auto W) {
-      constexpr int w = decltype(W)::value;
-      auto cc = k.to_core<w>();
-      if (core_ && width() == w) return raise_if_rejected<Any>(std::get<Ptr<w>>(*core_)->configure(*cc));
-      auto fresh = std::make_unique<CoreW<w>>();
-      raise_if_rejected<Any>(fresh->configure(*cc));
-      core_ = std::make_unique<Cores>(std::in_place_type<Ptr<w>>, std::move(fresh));
-    });
-  }
-  int width() const { return static_cast<int>(core_->index()) + 1; }
+  void adopt(const Config& k) { Sized::adopt<Any>(k.width - 1, [&](auto tag) { return k.to_core(tag); }); }
+  int width() const { return which() + 1; }
   Config config() const {
-    return visit([](auto& c) { return Config::from_core<std::decay_t<decltype(c)>::width()>(c.config()); });
+    return visit([](auto& c) { return Config::from_core<kWidth<std::decay_t<decltype(c)>>>(c.config()); });
   }
-  bool configured() const { return core_ != nullptr; }
   py::array step() {
     return visit([](auto& c) {
-      constexpr int W = std::decay_t<decltype(c)>::width();
+      constexpr int W = kWidth<std::decay_t<decltype(c)>>;
       py::array out = new_f64(W);
       const auto row = c.step();
       std::copy(row.data(), row.data() + W, data_of(out));
@@ -136,7 +119,7 @@ class Table : public Bound {
     const std::int64_t n = index(n_obj, "n");
     if (n > PY_SSIZE_T_MAX / (8 * kMaxW)) raise_value("n", "too large: the (n, W) float64 result cannot be allocated");
     return visit([&](auto& c) {
-      constexpr int W = std::decay_t<decltype(c)>::width();
+      constexpr int W = kWidth<std::decay_t<decltype(c)>>;
       py::array out = new_f64(static_cast<py::ssize_t>(n), W);
       double* o = data_of(out);
       batch(*this, static_cast<py::ssize_t>(n), [&] {
@@ -149,19 +132,7 @@ class Table : public Bound {
     });
   }
   void reset() { visit([](auto& c) { c.reset(); }); }
-  std::uint64_t k() const { return visit([](auto& c) { return c.k(); }); }
-  double t() const { return visit([](auto& c) { return c.t(); }); }
-  std::uint32_t index_() const { return visit([](auto& c) { return c.index(); }); }
-  bool done() const { return visit([](auto& c) { return c.done(); }); }
-  std::uint32_t rows() const { return visit([](auto& c) { return c.rows(); }); }
-  double duration() const { return visit([](auto& c) { return static_cast<double>(c.rows()) * c.config().dt; }); }
   const char* end() const { return visit([](auto& c) { return c.config().end == flexctl::End::Repeat ? "repeat" : "hold"; }); }
-  double dt() const { return visit([](auto& c) { return c.config().dt; }); }
-  bool fault() const { return visit([](auto& c) { return c.fault(); }); }
-  std::uint32_t fault_count() const { return visit([](auto& c) { return c.fault_count(); }); }
-
- private:
-  std::unique_ptr<Cores> core_;
 };
 
 }  // namespace
@@ -172,36 +143,31 @@ void bind_command_table(py::module_& m) {
   auto cls = bind_class<T>(m, "CommandTable", doc::command_table);
   auto cfg = bind_class<C>(cls, "Config", doc::command_table_config);
   def_config_repr<Any>(cfg);
-  cfg.def(FLEXCTL_INIT(&C::defaults))
-      .def(FLEXCTL_INIT(&C::make), py::arg("table"), py::arg("dt"), py::arg("end") = "hold")
-      .def_property("table", guard(&C::table), guard(&C::set_table), "The (T, W) table, one row per sample.")
+  const Signature<2, 3> sig{{"table", "dt", "end"}, {py::str("hold")}};
+  cfg.def(FLEXCTL_INIT(&C::defaults));
+  sig.def_init(cfg, &C::make);
+  cfg.def_property("table", guard(&C::table), guard(&C::set_table), "The (T, W) table, one row per sample.")
       .def_property("end", guard(&C::get_end), guard(&C::set_end), "'hold' or 'repeat'.")
       .def_property_readonly("rows", [](py::handle h) { return self<C>(h).rows; }, "T.")
       .def_property_readonly("width", [](py::handle h) { return self<C>(h).width; }, "W.");
   def_real(cfg, "dt", &C::dt, "Sample period, s (t = k dt).");
 
-  cls.def(FLEXCTL_INIT(&T::make), py::arg("table"), py::arg("dt"), py::arg("end") = "hold")
-      .def_static("validate", [](py::handle c) { return result_of<Any>(arg_of<C>(c, "config").validate()); },
-                  py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
-      .def("configure", guard(&T::configure), py::arg("config"),
-           "Adopt a Config (then reset()); ValueError naming the field, the old one kept, when rejected.")
-      .def_property_readonly("config", guard(&T::config), "A copy of the Config in force.")
-      .def_property_readonly("configured", guard(&T::configured), "True once a Config was accepted.")
+  sig.def_init(cls, &T::make);
+  def_contract(cls, "then reset()", "Always False (no run-time input).")
       .def("step", guard(&T::step), "The row `index` (W,), then k += 1.")
       .def("run", guard(&T::run), py::arg("n"), "n consecutive step()s, shape (n, W); the counter continues.")
       .def("reset", guard(&T::reset), "Back to the first row: k = 0.")
-      .def_property_readonly("k", guard(&T::k), "step() calls since reset().")
-      .def_property_readonly("t", guard(&T::t), "Time of the next step, k dt.")
-      .def_property_readonly("index", guard(&T::index_), "The row the next step() outputs.")
-      .def_property_readonly("done", guard(&T::done), "end == 'hold' and k >= rows.")
-      .def_property_readonly("rows", guard(&T::rows), "T, the table's rows.")
+      .def_property_readonly("k", FLEXCTL_CORE(T, c.k()), "step() calls since reset().")
+      .def_property_readonly("t", FLEXCTL_CORE(T, c.t()), "Time of the next step, k dt.")
+      .def_property_readonly("index", FLEXCTL_CORE(T, c.index()), "The row the next step() outputs.")
+      .def_property_readonly("done", FLEXCTL_CORE(T, c.done()), "end == 'hold' and k >= rows.")
+      .def_property_readonly("rows", FLEXCTL_CORE(T, c.rows()), "T, the table's rows.")
       .def_property_readonly("width", guard(&T::width), "W, values per row.")
-      .def_property_readonly("duration", guard(&T::duration), "rows * dt, s: one pass through the table.")
+      .def_property_readonly("duration", FLEXCTL_CORE(T, static_cast<double>(c.rows()) * c.config().dt),
+                             "rows * dt, s: one pass through the table.")
       .def_property_readonly("end", guard(&T::end), "'hold' or 'repeat'.")
-      .def_property_readonly("dt", guard(&T::dt), "Sample period, s.")
-      .def_property_readonly("fault", guard(&T::fault), "Always False (no run-time input).")
-      .def_property_readonly("fault_count", guard(&T::fault_count), "Always 0.");
-  FastInit<T, 3>::install(cls, &T::make_fast, {"table", "dt", "end"}, {py::object(), py::object(), py::str("hold")});
+      .def_property_readonly("dt", FLEXCTL_CORE(T, c.config().dt), "Sample period, s.");
+  sig.install_fast<&T::make>(cls);
 }
 
 }  // namespace flexctl_py

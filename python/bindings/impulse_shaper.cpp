@@ -4,8 +4,10 @@
 #include <memory>
 
 #include "common.hpp"
+#include "declare.hpp"
 #include "docstrings.hpp"
 #include "flexctl/impulse_shaper.hpp"
+#include "sized.hpp"
 
 namespace flexctl_py {
 namespace {
@@ -78,7 +80,7 @@ struct Config {
   }
 };
 
-class Shaper : public Bound {
+class Shaper : public Sized<Core> {  // ~1 MiB of history: on the heap
  public:
   static constexpr const char* kName = "ImpulseShaper";
   static std::unique_ptr<Shaper> from(const Config& c) {
@@ -94,9 +96,10 @@ class Shaper : public Bound {
     return from(Config::from_shaper(s, dt, r, lo, hi));
   }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& c) { raise_if_rejected<Core>(core_->configure(c.checked())); }
-  Config config() const { return Config{core_->config(), core_->config().count}; }
-  double step(py::handle x) { return core_->step(real(x, "x")); }
+  static PyResult validate(py::handle c) { return result_of<Core>(Core::validate(arg_of<Config>(c, "config").checked())); }
+  void adopt(const Config& c) { Sized::adopt<Core>(0, [&](auto) -> const Core::Config& { return c.checked(); }); }
+  Config config() const { return Config{core().config(), core().config().count}; }
+  double step(py::handle x) { return core().step(real(x, "x")); }
   py::array run(py::handle x) {
     const RealArray in = real_array(x, "x");
     if (in.ndim != 1) raise_value("x", "expected a 1-D array, got shape " + shape_str(in.ndim, in.shape));
@@ -105,22 +108,25 @@ class Shaper : public Bound {
     constexpr py::ssize_t kChunk = std::numeric_limits<int>::max();
     batch(*this, in.size, [&] {
       for (py::ssize_t i = 0; i < in.size; i += kChunk)
-        core_->run(in.data + i, out + i, static_cast<int>(std::min(in.size - i, kChunk)));
+        core().run(in.data + i, out + i, static_cast<int>(std::min(in.size - i, kChunk)));
     });
     return y;
   }
-  void reset(py::handle x0) { core_->reset(real(x0, "x0")); }
+  void reset(py::handle x0) { core().reset(real(x0, "x0")); }
   py::tuple taps() const {
-    const int n = core_->tap_count();
+    const int n = core().tap_count();
     py::array_t<long long> d(n);
     py::array w = new_f64(n);
-    for (int j = 0; j < n; ++j) d.mutable_at(j) = core_->tap_delay(j), data_of(w)[j] = core_->tap_weight(j);
+    for (int j = 0; j < n; ++j) d.mutable_at(j) = core().tap_delay(j), data_of(w)[j] = core().tap_weight(j);
     return py::make_tuple(d, w);
   }
-  const Core& core() const { return *core_; }
-
  private:
-  std::unique_ptr<Core> core_ = std::make_unique<Core>();  // ~1 MiB of history: on the heap
+  Core& core() {
+    return visit([](Core& c) -> Core& { return c; });
+  }
+  const Core& core() const {
+    return visit([](const Core& c) -> const Core& { return c; });
+  }
 };
 
 constexpr double kLowest = std::numeric_limits<double>::lowest();
@@ -151,12 +157,14 @@ void bind_impulse_shaper(py::module_& m) {
   auto cls = bind_class<S>(m, "ImpulseShaper", doc::impulse_shaper);
   auto cfg = bind_class<C>(cls, "Config", doc::impulse_shaper_config);
   def_config_repr<Core>(cfg);
-  cfg.def(FLEXCTL_INIT(&C::defaults))
-      .def(FLEXCTL_INIT(&C::from_shaper), py::arg("shaper"), py::arg("dt"), py::arg("rounding") = "split",
-           py::arg("y_min") = kLowest, py::arg("y_max") = kMax)
-      .def(FLEXCTL_INIT(&C::make), py::arg("amplitudes"), py::arg("times"), py::arg("dt"),
-           py::arg("rounding") = "split", py::arg("y_min") = kLowest, py::arg("y_max") = kMax)
-      .def_property("amplitudes", guard(&C::amplitudes), guard(&C::set_amplitudes), "Impulse amplitudes A_i.")
+  const Signature<2, 5> from_shaper{{"shaper", "dt", "rounding", "y_min", "y_max"},
+                                    {py::str("split"), py::float_(kLowest), py::float_(kMax)}};
+  const Signature<3, 6> from_arrays{{"amplitudes", "times", "dt", "rounding", "y_min", "y_max"},
+                                    {py::str("split"), py::float_(kLowest), py::float_(kMax)}};
+  cfg.def(FLEXCTL_INIT(&C::defaults));
+  from_shaper.def_init(cfg, &C::from_shaper);
+  from_arrays.def_init(cfg, &C::make);
+  cfg.def_property("amplitudes", guard(&C::amplitudes), guard(&C::set_amplitudes), "Impulse amplitudes A_i.")
       .def_property("times", guard(&C::times), guard(&C::set_times), "Impulse times t_i, s.")
       .def_property_readonly("count", guard(&C::count), "Number of impulses, len(amplitudes).")
       .def_property("rounding", guard(&C::rounding), guard(&C::set_rounding), "'split' or 'nearest'.");
@@ -164,27 +172,16 @@ void bind_impulse_shaper(py::module_& m) {
   def_real(cfg, "y_min", &C::c, &Core::Config::y_min, "Lower output limit.");
   def_real(cfg, "y_max", &C::c, &Core::Config::y_max, "Upper output limit.");
 
-  cls.def(FLEXCTL_INIT(&S::from_shaper),
-          py::arg("shaper"), py::arg("dt"), py::arg("rounding") = "split", py::arg("y_min") = kLowest,
-          py::arg("y_max") = kMax)
-      .def(FLEXCTL_INIT(&S::make),
-           py::arg("amplitudes"), py::arg("times"), py::arg("dt"), py::arg("rounding") = "split",
-           py::arg("y_min") = kLowest, py::arg("y_max") = kMax)
-      .def_static("validate", [](py::handle c) { return result_of<Core>(Core::validate(arg_of<C>(c, "config").checked())); },
-                  py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
-      .def("configure", guard(&S::configure), py::arg("config"),
-           "Adopt a Config (then reset(0)); ValueError naming the field, the old one kept, when rejected.")
-      .def_property_readonly("config", guard(&S::config), "A copy of the Config in force.")
-      .def_property_readonly("configured", core_getter<S>(&Core::configured), "True once a Config was accepted.")
+  from_shaper.def_init(cls, &S::from_shaper);
+  from_arrays.def_init(cls, &S::make);
+  def_contract(cls, "then reset(0)", "True when the last input was not stored.")
       .def("step", guard(&S::step), py::arg("x"), "Push one sample, return the shaped sample (a float).")
       .def("run", guard(&S::run), py::arg("x"), "Shape a 1-D array (bit for bit n step() calls); the state carries over.")
       .def("reset", guard(&S::reset), py::arg("x0") = 0.0, "Fill the history with x0 (faults if not storable).")
       .def_property_readonly("taps", guard(&S::taps), "(delays in samples, weights) of the realised FIR.")
-      .def_property_readonly("delay_samples", core_getter<S>(&Core::delay_samples), "Longest delay in samples.")
-      .def_property_readonly("input_bound", core_getter<S>(&Core::input_bound),
-                             "Largest storable |input| (a power of two): larger inputs fault.")
-      .def_property_readonly("fault", core_getter<S>(&Core::fault), "True when the last input was not stored.")
-      .def_property_readonly("fault_count", core_getter<S>(&Core::fault_count), "Faulted steps since reset().");
+      .def_property_readonly("delay_samples", FLEXCTL_CORE(S, c.delay_samples()), "Longest delay in samples.")
+      .def_property_readonly("input_bound", FLEXCTL_CORE(S, c.input_bound()),
+                             "Largest storable |input| (a power of two): larger inputs fault.");
 }
 
 }  // namespace flexctl_py

@@ -7,8 +7,10 @@
 #include <variant>
 
 #include "common.hpp"
+#include "declare.hpp"
 #include "docstrings.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
+#include "sized.hpp"
 
 namespace flexctl_py {
 namespace {
@@ -54,18 +56,12 @@ struct Config {
   }
 };
 
-template <int N>
-using CoreN = flexctl::MirrorDescentIsm<double, N>;
-using Cores = std::variant<CoreN<1>, CoreN<2>, CoreN<3>>;  // n = index + 1
+template <int I>
+using CoreAt = flexctl::MirrorDescentIsm<double, I + 1>;
+template <class C>
+constexpr int kN = C::Vector::RowsAtCompileTime;
 
-template <int N>
-py::array out_of(const typename CoreN<N>::Vector& v) {
-  py::array a = new_f64(N);
-  std::copy(v.data(), v.data() + N, data_of(a));
-  return a;
-}
-
-class Ism : public Bound {
+class Ism : public SizedOver<kMaxN, CoreAt> {
  public:
   static constexpr const char* kName = "MirrorDescentIsm";
   static std::unique_ptr<Ism> make(py::handle dt, py::handle r, py::handle th, py::handle c0, py::handle c1,
@@ -75,39 +71,24 @@ class Ism : public Bound {
     s->adopt(Config::make(dt, r, th, c0, c1, c2, rho, loss, eps, b, lo, hi, n));
     return s;
   }
-  static std::unique_ptr<Ism> make_fast(PyObject* const* a) {
-    return make(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12]);
-  }
-  /// f(core) on the instantiation in force (set for every initialised object: make() raises otherwise).
-  template <class F>
-  decltype(auto) visit(F&& f) const { return std::visit(std::forward<F>(f), *core_); }
-  template <class F>
-  decltype(auto) visit(F&& f) { return std::visit(std::forward<F>(f), *core_); }
+  static PyResult validate(py::handle c) { return result_of<Any>(Any::validate(arg_of<Config>(c, "config").c)); }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) {  // a new n is adopted only once its configuration is accepted
-    if (core_ && n() == k.n) return raise_if_rejected<Any>(visit([&](auto& c) { return c.configure(k.c); }));
-    auto fresh = std::make_unique<Cores>(dispatch_size<1, kMaxN>(1, k.n, [](auto, auto N) {
-      return Cores(std::in_place_type<CoreN<decltype(N)::value>>);
-    }));
-    raise_if_rejected<Any>(std::visit([&](auto& c) { return c.configure(k.c); }, *fresh));
-    core_ = std::move(fresh);
-  }
-  int n() const { return static_cast<int>(core_->index()) + 1; }
+  void adopt(const Config& k) { Sized::adopt<Any>(k.n - 1, [&](auto) { return k.c; }); }
+  int n() const { return which() + 1; }
   Config config() const { return Config{visit([](auto& c) { return c.config(); }), n()}; }
-  bool configured() const { return core_ != nullptr; }
   const char* loss() const { return Config{visit([](auto& c) { return c.config(); }), 1}.loss(); }
   py::array step(py::handle x1, py::handle x2, py::handle x1r, py::handle x2r, py::handle x2rd) {
     const py::handle in[5] = {x1, x2, x1r, x2r, x2rd};
     return visit([&](auto& c) {
       using C = std::decay_t<decltype(c)>;
-      constexpr int N = C::Vector::RowsAtCompileTime;
+      constexpr int N = kN<C>;
       typename C::Vector v[5];
       for (int i = 0; i < 5; ++i) {
         const RealArray a = real_array(in[i], kInputs[i]);
         if (!a.is(N)) raise_value(kInputs[i], "expected shape (" + std::to_string(N) + ",), got " + shape_str(a.ndim, a.shape));
         v[i] = Eigen::Map<const typename C::Vector>(a.data);
       }
-      return out_of<N>(c.step(v[0], v[1], v[2], v[3], v[4]));
+      return to_py(c.step(v[0], v[1], v[2], v[3], v[4]));
     });
   }
   py::array run(py::handle x1, py::handle x2, py::handle x1r, py::handle x2r, py::handle x2rd) {
@@ -138,21 +119,7 @@ class Ism : public Bound {
     });
   }
   void reset() { visit([](auto& c) { c.reset(); }); }
-
- private:
-  std::unique_ptr<Cores> core_;
 };
-
-/// A read-only property: f(core) of the instantiation in force, guarded.
-template <class F>
-auto prop(F f) {
-  return [f](py::handle h) { return self<Ism>(h).visit(f); };
-}
-/// A vector property (u, s, zeta, eta) as a new (n,) array.
-template <class F>
-auto vec(F f) {
-  return prop([f](auto& c) { return out_of<std::decay_t<decltype(c)>::Vector::RowsAtCompileTime>(f(c)); });
-}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -170,49 +137,35 @@ void bind_mirror_descent_ism(py::module_& m) {
     std::string r = py::str(repr(h));
     return r.insert(r.size() - 1, ", n=" + std::to_string(self<C>(h).n));
   });
-  const char* const names[] = {"dt", "radius", "theta", "c0", "c1", "c2", "rho", "loss", "eps", "boundary",
-                               "u_min", "u_max", "n"};
-  auto args = [&](auto& c) -> auto& {
-    return c.def(FLEXCTL_INIT(&C::make), py::arg(names[0]), py::arg(names[1]), py::arg(names[2]), py::arg(names[3]),
-                 py::arg(names[4]), py::arg(names[5]), py::arg(names[6]), py::arg(names[7]) = "l1",
-                 py::arg(names[8]) = 0.0, py::arg(names[9]) = 0.0, py::arg(names[10]) = -kInf,
-                 py::arg(names[11]) = kInf, py::arg(names[12]) = 3);
-  };
+  const Signature<7, 13> sig{{"dt", "radius", "theta", "c0", "c1", "c2", "rho", "loss", "eps", "boundary", "u_min",
+                              "u_max", "n"},
+                             {py::str("l1"), py::float_(0.0), py::float_(0.0), py::float_(-kInf), py::float_(kInf),
+                              py::int_(3)}};
   cfg.def(FLEXCTL_INIT(&C::defaults));
-  args(cfg);
+  sig.def_init(cfg, &C::make);
   cfg.def_property("loss", guard(&C::loss), guard(&C::set_loss), "'l1' or 'eps' (eq. 8).")
       .def_property("n", guard(&C::get_n), guard(&C::set_n), "Number of coordinates, 1..3.");
   for (const Real& f : kReals) def_real(cfg, f.name, &C::c, f.m, Any::kFields[&f - kReals + (&f - kReals >= 7)].rule);
 
-  args(cls);
-  cls.def_static("validate", [](py::handle c) { return result_of<Any>(Any::validate(arg_of<C>(c, "config").c)); },
-                 py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
-      .def("configure", guard(&S::configure), py::arg("config"),
-           "Adopt a Config (then reset()); ValueError naming the field, the old one kept, when rejected.")
-      .def_property_readonly("config", guard(&S::config), "A copy of the Config in force.")
-      .def_property_readonly("configured", guard(&S::configured), "True once a Config was accepted.")
+  sig.def_init(cls, &S::make);
+  def_contract(cls)
       .def("step", guard(&S::step), py::arg("x1"), py::arg("x2"), py::arg("x1_ref"), py::arg("x2_ref"),
            py::arg("x2_ref_dot"), "One step on (n,) arrays; returns u, a new (n,) array.")
       .def("run", guard(&S::run), py::arg("X1"), py::arg("X2"), py::arg("X1R"), py::arg("X2R"), py::arg("X2RD"),
            "Whole (T, n) arrays, time first -> U (T, n); bit for bit T step() calls.")
       .def("reset", guard(&S::reset), "Forget the past: k = 0, zeta = 0, u = clamp(0, u_min, u_max).")
-      .def_property_readonly("u", vec([](auto& c) { return c.u(); }), "Last applied input (n,).")
-      .def_property_readonly("s", vec([](auto& c) { return c.s(); }), "Last sliding variable s (sec. 4.1), (n,).")
-      .def_property_readonly("zeta", vec([](auto& c) { return c.zeta(); }), "Integral of the loss subgradient (eq. 11), (n,).")
-      .def_property_readonly("eta", vec([](auto& c) { return c.eta(); }), "theta d2(0) + d1(0) of the first good step, (n,).")
+      .def_property_readonly("u", FLEXCTL_CORE(S, c.u()), "Last applied input (n,).")
+      .def_property_readonly("s", FLEXCTL_CORE(S, c.s()), "Last sliding variable s (sec. 4.1), (n,).")
+      .def_property_readonly("zeta", FLEXCTL_CORE(S, c.zeta()), "Integral of the loss subgradient (eq. 11), (n,).")
+      .def_property_readonly("eta", FLEXCTL_CORE(S, c.eta()), "theta d2(0) + d1(0) of the first good step, (n,).")
       .def_property_readonly("loss", guard(&S::loss), "'l1' or 'eps'.")
-      .def_property_readonly("t", prop([](auto& c) { return c.t(); }), "Time of the next step, k dt.")
-      .def_property_readonly("k", prop([](auto& c) { return c.k(); }), "Good steps since reset().")
-      .def_property_readonly("initial_status", prop([](auto& c) { return c.initial_result().status; }),
+      .def_property_readonly("t", FLEXCTL_CORE(S, c.t()), "Time of the next step, k dt.")
+      .def_property_readonly("k", FLEXCTL_CORE(S, c.k()), "Good steps since reset().")
+      .def_property_readonly("initial_status", FLEXCTL_CORE(S, c.initial_result().status),
                              "Status.OutOfRange (field radius) when the first step had ||eta|| > radius (eq. 19).")
-      .def_property_readonly("input_bound", prop([](auto& c) { return c.input_bound(); }), "Largest |input| a step accepts.")
-      .def_property_readonly("fault", prop([](auto& c) { return c.fault(); }), "True when the last step faulted (u held).")
-      .def_property_readonly("fault_count", prop([](auto& c) { return c.fault_count(); }), "Faulted steps since reset().")
+      .def_property_readonly("input_bound", FLEXCTL_CORE(S, c.input_bound()), "Largest |input| a step accepts.")
       .def_property_readonly("n", guard(&S::n), "Number of coordinates.");
-  FastInit<S, 13>::install(cls, &S::make_fast, names,
-                           {py::object(), py::object(), py::object(), py::object(), py::object(), py::object(),
-                            py::object(), py::str("l1"), py::float_(0.0), py::float_(0.0), py::float_(-kInf),
-                            py::float_(kInf), py::int_(3)});
+  sig.install_fast<&S::make>(cls);
 }
 
 }  // namespace flexctl_py

@@ -5,9 +5,11 @@
 #include <string>
 
 #include "common.hpp"
+#include "declare.hpp"
 #include "docstrings.hpp"
 #include "flexctl/cnia_inverse.hpp"
 #include "flexctl/preisach_model.hpp"
+#include "sized.hpp"
 
 namespace flexctl_py {
 namespace {
@@ -68,7 +70,7 @@ struct Config {
   }
 };
 
-class Preisach : public Bound {
+class Preisach : public Sized<Core> {  // 128 KiB of table: on the heap
  public:
   static constexpr const char* kName = "Preisach";
   static std::unique_ptr<Preisach> make(py::handle e, py::handle lo, py::handle hi, py::handle mm) {
@@ -77,20 +79,22 @@ class Preisach : public Bound {
     return p;
   }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& c) { raise_if_rejected<Core>(core_->configure(c.c)); }
-  Config config() const { return Config{core_->config()}; }
-  double apply(py::handle u) { return core_->apply(real(u, "u")); }
-  double trial(py::handle u) const { return core_->trial(real(u, "u")); }
-  py::array run(py::handle u) { return batch_1d(*this, u, "u", [this](double v) { return core_->apply(v); }); }
-  void reset(py::handle u0) { u0.is_none() ? core_->reset() : core_->reset(real(u0, "u0")); }
+  static PyResult validate(py::handle c) { return result_of<Core>(Core::validate(arg_of<Config>(c, "config").c)); }
+  void adopt(const Config& c) { Sized::adopt<Core>(0, [&](auto) -> const Core::Config& { return c.c; }); }
+  Config config() const { return Config{core().config()}; }
+  double apply(py::handle u) { return core().apply(real(u, "u")); }
+  double trial(py::handle u) const { return core().trial(real(u, "u")); }
+  py::array run(py::handle u) { return batch_1d(*this, u, "u", [this](double v) { return core().apply(v); }); }
+  void reset(py::handle u0) { u0.is_none() ? core().reset() : core().reset(real(u0, "u0")); }
   py::array memory() const {
-    return vector_of(core_->memory_length(), [](const Core& c, int k) { return c.memory(k); }, *core_);
+    return vector_of(core().memory_length(), [](const Core& c, int k) { return c.memory(k); }, core());
   }
-  const Core& core() const { return *core_; }
-  Core& core() { return *core_; }
-
- private:
-  std::unique_ptr<Core> core_ = std::make_unique<Core>();  // 128 KiB of table: on the heap
+  Core& core() {
+    return visit([](Core& c) -> Core& { return c; });
+  }
+  const Core& core() const {
+    return visit([](const Core& c) -> const Core& { return c; });
+  }
 };
 
 struct CniaConfig {
@@ -111,7 +115,7 @@ struct CniaConfig {
   }
 };
 
-class Cnia : public Bound {
+class Cnia : public Single<Inverse> {
  public:
   static constexpr const char* kName = "Cnia";
   static std::unique_ptr<Cnia> make(py::handle model, py::handle eps, py::handle rel, py::handle it) {
@@ -125,6 +129,7 @@ class Cnia : public Bound {
     adopt(arg_of<CniaConfig>(c, "config"));
     model().core().reset();
   }
+  static PyResult validate(py::handle c) { return result_of<Inverse>(Inverse::validate(arg_of<CniaConfig>(c, "config").c)); }
   void adopt(const CniaConfig& c) { raise_if_rejected<Inverse>(core_.configure(c.c)); }
   CniaConfig config() const { return CniaConfig{core_.config()}; }
   double step(py::handle f) { return core_.step(model().core(), real(f, "f_d")); }
@@ -140,11 +145,9 @@ class Cnia : public Bound {
   }
   double tolerance() { return core_.tolerance(model().core()); }
   py::object model_object() const { return model_; }
-  const Inverse& core() const { return core_; }
 
  private:
   Preisach& model() const { return self<Preisach>(model_); }  // also refuses a model busy in a run()
-  Inverse core_;
   py::object model_;
 };
 
@@ -156,68 +159,53 @@ void bind_preisach(py::module_& m) {
   auto cls = bind_class<P>(m, "Preisach", doc::preisach);
   auto cfg = bind_class<C>(cls, "Config", doc::preisach_config);
   def_config_repr<Core>(cfg);
-  cfg.def(FLEXCTL_INIT(&C::defaults))
-      .def(FLEXCTL_INIT(&C::make), py::arg("everett"), py::arg("u_min"), py::arg("u_max"),
-           py::arg("max_memory") = py::none())
-      .def_property("everett", guard(&C::everett), guard(&C::set_everett), "Everett table E(u_i, u_j), (G, G).")
+  const Signature<3, 4> sig{{"everett", "u_min", "u_max", "max_memory"}, {py::none()}};
+  cfg.def(FLEXCTL_INIT(&C::defaults));
+  sig.def_init(cfg, &C::make);
+  cfg.def_property("everett", guard(&C::everett), guard(&C::set_everett), "Everett table E(u_i, u_j), (G, G).")
       .def_property("max_memory", guard(&C::max_memory), guard(&C::set_max_memory), "Stored extrema before merging.");
   def_real(cfg, "u_min", &C::c, &Core::Config::u_min, "Lower end of the input range.");
   def_real(cfg, "u_max", &C::c, &Core::Config::u_max, "Upper end of the input range.");
 
-  cls.def(FLEXCTL_INIT(&P::make), py::arg("everett"), py::arg("u_min"), py::arg("u_max"),
-          py::arg("max_memory") = py::none())
-      .def_static("validate", [](py::handle c) { return result_of<Core>(Core::validate(arg_of<C>(c, "config").c)); },
-                  py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
-      .def("configure", guard(&P::configure), py::arg("config"),
-           "Adopt a Config (then reset()); ValueError naming the field, the old one kept, when rejected.")
-      .def_property_readonly("config", guard(&P::config), "A copy of the Config in force.")
-      .def_property_readonly("configured", core_getter<P>(&Core::configured), "True once a Config was accepted.")
+  sig.def_init(cls, &P::make);
+  def_contract(cls, "then reset()", "True when the last input was not finite.")
       .def("apply", guard(&P::apply), py::arg("u"), "Apply input u (clamped to [u_min, u_max]); returns the output.")
       .def("step", guard(&P::apply), py::arg("u"), "Same as apply() (the controller contract's name).")
       .def("trial", guard(&P::trial), py::arg("u"), "The output apply(u) would give, without changing the state.")
       .def("run", guard(&P::run), py::arg("u"), "apply() over a 1-D array; returns the outputs.")
       .def("reset", guard(&P::reset), py::arg("u0") = py::none(),
            "Negative saturation, then apply(u0) when u0 is given (a non-finite u0 faults).")
-      .def_property_readonly("output", core_getter<P>(&Core::output), "Last output y (held while faulted).")
-      .def_property_readonly("input", core_getter<P>(&Core::input), "Current (clamped) input u.")
+      .def_property_readonly("output", FLEXCTL_CORE(P, c.output()), "Last output y (held while faulted).")
+      .def_property_readonly("input", FLEXCTL_CORE(P, c.input()), "Current (clamped) input u.")
       .def_property_readonly("memory", guard(&P::memory), "Stored alternating extrema s_1.. (maxima first), a copy.")
-      .def_property_readonly("merges", core_getter<P>(&Core::merges), "Inner loops merged away by a full memory.")
-      .def_property_readonly("span", core_getter<P>(&Core::span), "E_T = E(u_max, u_min): outputs in [-span, span].")
-      .def_property_readonly("u_min", core_getter<P>(&Core::u_min), "Lower end of the input range.")
-      .def_property_readonly("u_max", core_getter<P>(&Core::u_max), "Upper end of the input range.")
-      .def_property_readonly("fault", core_getter<P>(&Core::fault), "True when the last input was not finite.")
-      .def_property_readonly("fault_count", core_getter<P>(&Core::fault_count), "Faulted inputs since reset().");
+      .def_property_readonly("merges", FLEXCTL_CORE(P, c.merges()), "Inner loops merged away by a full memory.")
+      .def_property_readonly("span", FLEXCTL_CORE(P, c.span()), "E_T = E(u_max, u_min): outputs in [-span, span].")
+      .def_property_readonly("u_min", FLEXCTL_CORE(P, c.u_min()), "Lower end of the input range.")
+      .def_property_readonly("u_max", FLEXCTL_CORE(P, c.u_max()), "Upper end of the input range.");
 
   using K = CniaConfig;
   using I = Cnia;
   auto inv = bind_class<I>(m, "Cnia", doc::cnia);
   auto icfg = bind_class<K>(inv, "Config", doc::cnia_config);
   def_config_repr<Inverse>(icfg);
-  icfg.def(FLEXCTL_INIT(&K::defaults))
-      .def(FLEXCTL_INIT(&K::make), py::arg("eps") = py::none(), py::arg("rel_eps") = py::none(),
-           py::arg("max_iterations") = 60)
-      .def_property("max_iterations", guard(&K::max_iterations), guard(&K::set_max_iterations), "Evaluation cap.");
+  const Signature<0, 3> isig{{"eps", "rel_eps", "max_iterations"}, {py::none(), py::none(), py::int_(60)}};
+  const Signature<1, 4> csig{{"model", "eps", "rel_eps", "max_iterations"}, {py::none(), py::none(), py::int_(60)}};
+  icfg.def(FLEXCTL_INIT(&K::defaults));
+  isig.def_init(icfg, &K::make);
+  icfg.def_property("max_iterations", guard(&K::max_iterations), guard(&K::set_max_iterations), "Evaluation cap.");
   def_real(icfg, "eps", &K::c, &Inverse::Config::eps, "Absolute tolerance (0: rel_eps is used).");
   def_real(icfg, "rel_eps", &K::c, &Inverse::Config::rel_eps, "Tolerance as a fraction of the span 2 E_T.");
 
-  inv.def(FLEXCTL_INIT(&I::make), py::arg("model"), py::arg("eps") = py::none(), py::arg("rel_eps") = py::none(),
-          py::arg("max_iterations") = 60, py::keep_alive<1, 2>())
-      .def_static("validate", [](py::handle c) { return result_of<Inverse>(Inverse::validate(arg_of<K>(c, "config").c)); },
-                  py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
-      .def("configure", guard(&I::configure), py::arg("config"),
-           "Adopt a Config, then reset() (the model too); ValueError naming the field, the old one kept, when rejected.")
-      .def_property_readonly("config", guard(&I::config), "A copy of the Config in force.")
-      .def_property_readonly("configured", core_getter<I>(&Inverse::configured), "True once a Config was accepted.")
+  csig.def_init(inv, &I::make, py::keep_alive<1, 2>());
+  def_contract(inv, "then reset(), the model's state too", "True when the last f_d was not finite.")
       .def("step", guard(&I::step), py::arg("f_d"), "Invert one desired output, commit it to the model; returns u.")
       .def("run", guard(&I::run), py::arg("f_d"), "step() over a 1-D array; returns the inputs u.")
       .def("reset", guard(&I::reset), py::arg("u0") = py::none(), "model.reset(u0), and clear the counters.")
       .def_property_readonly("model", guard(&I::model_object), "The Preisach model inverted (and written).")
       .def_property_readonly("tolerance", guard(&I::tolerance), "eps, or rel_eps * 2 * model.span.")
-      .def_property_readonly("iterations", core_getter<I>(&Inverse::iterations), "Model evaluations of the last step.")
-      .def_property_readonly("saturated", core_getter<I>(&Inverse::saturated), "Last f_d was out of reach.")
-      .def_property_readonly("converged", core_getter<I>(&Inverse::converged), "Last step met the tolerance.")
-      .def_property_readonly("fault", core_getter<I>(&Inverse::fault), "True when the last f_d was not finite.")
-      .def_property_readonly("fault_count", core_getter<I>(&Inverse::fault_count), "Faulted steps since reset().");
+      .def_property_readonly("iterations", FLEXCTL_CORE(I, c.iterations()), "Model evaluations of the last step.")
+      .def_property_readonly("saturated", FLEXCTL_CORE(I, c.saturated()), "Last f_d was out of reach.")
+      .def_property_readonly("converged", FLEXCTL_CORE(I, c.converged()), "Last step met the tolerance.");
 }
 
 }  // namespace flexctl_py

@@ -1,8 +1,8 @@
 // Binding of flexctl::StateFeedback<double, NX, NU, NY>, chosen at configure() from the shapes of
 // A, B and C: the exact StateFeedback<double, nx, 1, 1> for the common single-input single-output
 // case (nu = ny = 1, nx = 1..8), one bounded-capacity StateFeedback<double, 8, 2, 2> for every other
-// nx = 1..8, nu = 1..2, ny = 1..2. The virtual dispatch lives here, never in the core. The Config
-// is kept zero-padded to the capacity; the padded instantiation runs on it as is: the padded states
+// nx = 1..8, nu = 1..2, ny = 1..2. The Config is kept
+// zero-padded to the capacity; the padded instantiation runs on it as is: the padded states
 // start at 0 and stay 0 (their rows of A, B and L are 0), the padded inputs and outputs only meet
 // zero columns, and every added term of the index-order sums is an exact +0, so the first nx / nu
 // components are those of the exact instantiation (up to the sign of a zero).
@@ -12,8 +12,10 @@
 #include <string>
 
 #include "common.hpp"
+#include "declare.hpp"
 #include "docstrings.hpp"
 #include "flexctl/state_feedback.hpp"
+#include "sized.hpp"
 
 namespace flexctl_py {
 namespace {
@@ -135,84 +137,18 @@ RealArray record_in(py::handle obj, const char* name, int n, py::ssize_t& t) {
   return a;
 }
 
-/// The size-independent interface of the binding; vectors are the first n components of buffers
-/// padded with 0 to the capacity (kMaxX, kMaxU, kMaxY).
-class Base {
- public:
-  virtual ~Base() = default;
-  virtual flexctl::Result configure(const CC& c) = 0;
-  virtual CC config() const = 0;
-  virtual const double* step(const double* y, const double* xr, const double* uff) = 0;
-  virtual const double* step_state(const double* x, const double* xr, const double* uff) = 0;
-  virtual void run(Bound& owner, py::ssize_t T, int nx, int nu, int ny, const double* y, const double* xr,
-                   const double* uff, double* o) = 0;
-  virtual void reset() = 0;
-  virtual bool reset(const double* x0) = 0;
-  virtual const double* x_hat() const noexcept = 0;
-  virtual const double* u() const noexcept = 0;
-  virtual std::uint64_t k() const noexcept = 0;
-  virtual bool fault() const noexcept = 0;
-  virtual std::uint32_t fault_count() const noexcept = 0;
-};
+/// Instantiation I: the exact StateFeedback<double, I + 1, 1, 1> for I < kMaxX, the padded capacity after.
+template <int I>
+using CoreAt = std::conditional_t<(I < kMaxX), flexctl::StateFeedback<double, I + 1, 1, 1>, Any>;
+/// The sizes of a core (NX, NU, NY).
+template <class Core>
+constexpr int kNX = Core::State::RowsAtCompileTime;
+template <class Core>
+constexpr int kNU = Core::Input::RowsAtCompileTime;
+template <class Core>
+constexpr int kNY = Core::Output::RowsAtCompileTime;
 
-template <int NX, int NU, int NY>
-class Impl final : public Base {
-  using Core = flexctl::StateFeedback<double, NX, NU, NY>;
-  using X = typename Core::State;
-  using U = typename Core::Input;
-  using Y = typename Core::Output;
-
- public:
-  flexctl::Result configure(const CC& p) override {  // the leading blocks of the padded Config
-    typename Core::Config c;
-    c.A = p.A.template topLeftCorner<NX, NX>(), c.B = p.B.template topLeftCorner<NX, NU>();
-    c.C = p.C.template topLeftCorner<NY, NX>(), c.K = p.K.template topLeftCorner<NU, NX>();
-    c.L = p.L.template topLeftCorner<NX, NY>(), c.u_min = p.u_min, c.u_max = p.u_max;
-    return core_.configure(c);
-  }
-  CC config() const override {
-    const typename Core::Config& c = core_.config();
-    CC p;
-    p.A.template topLeftCorner<NX, NX>() = c.A, p.B.template topLeftCorner<NX, NU>() = c.B;
-    p.C.template topLeftCorner<NY, NX>() = c.C, p.K.template topLeftCorner<NU, NX>() = c.K;
-    p.L.template topLeftCorner<NX, NY>() = c.L, p.u_min = c.u_min, p.u_max = c.u_max;
-    return p;
-  }
-  const double* step(const double* y, const double* xr, const double* uff) override {
-    return core_.step(Y::Map(y), X::Map(xr), U::Map(uff)).data();
-  }
-  const double* step_state(const double* x, const double* xr, const double* uff) override {
-    return core_.step_state(X::Map(x), X::Map(xr), U::Map(uff)).data();
-  }
-  void run(Bound& owner, py::ssize_t T, int nx, int nu, int ny, const double* y, const double* xr, const double* uff,
-           double* o) override {
-    if (NU == 1 && NY == 1) nx = NX, nu = ny = 1;  // an exact instantiation: row lengths known at compile time
-    batch(owner, T * nx, [&] {
-      Y yv = Y::Zero();
-      X xv = X::Zero();
-      U uv = U::Zero();
-      for (py::ssize_t t = 0; t < T; ++t) {
-        std::copy(y + t * ny, y + (t + 1) * ny, yv.data());
-        std::copy(xr + t * nx, xr + (t + 1) * nx, xv.data());
-        std::copy(uff + t * nu, uff + (t + 1) * nu, uv.data());
-        const U& u = core_.step(yv, xv, uv);
-        std::copy(u.data(), u.data() + nu, o + t * nu);
-      }
-    });
-  }
-  void reset() override { core_.reset(); }
-  bool reset(const double* x0) override { return core_.reset(X::Map(x0)); }
-  const double* x_hat() const noexcept override { return core_.x_hat().data(); }
-  const double* u() const noexcept override { return core_.u().data(); }
-  std::uint64_t k() const noexcept override { return core_.k(); }
-  bool fault() const noexcept override { return core_.fault(); }
-  std::uint32_t fault_count() const noexcept override { return core_.fault_count(); }
-
- private:
-  Core core_;
-};
-
-class Feedback : public Bound {
+class Feedback : public SizedOver<kMaxX + 1, CoreAt> {
  public:
   static constexpr const char* kName = "StateFeedback";
   static std::unique_ptr<Feedback> make(py::handle A, py::handle B, py::handle C, py::handle K, py::handle L,
@@ -221,55 +157,83 @@ class Feedback : public Bound {
     s->adopt(Config::make(A, B, C, K, L, lo, hi));
     return s;
   }
-  static std::unique_ptr<Feedback> make_fast(PyObject* const* a) { return make(a[0], a[1], a[2], a[3], a[4], a[5], a[6]); }
+  static PyResult validate(py::handle c) { return result_of<Any>(Any::validate(arg_of<Config>(c, "config").c)); }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) {  // new sizes: a new instantiation, adopted only once accepted
-    if (impl_ && k.nx == nx_ && k.nu == nu_ && k.ny == ny_) return raise_if_rejected<Any>(impl_->configure(k.c));
-    std::unique_ptr<Base> fresh;
-    if (k.nu == 1 && k.ny == 1)
-      fresh = dispatch_size<1, kMaxX>(1, k.nx, [](auto, auto N) -> std::unique_ptr<Base> {
-        return std::make_unique<Impl<decltype(N)::value, 1, 1>>();
-      });
-    else
-      fresh = std::make_unique<Impl<kMaxX, kMaxU, kMaxY>>();
-    raise_if_rejected<Any>(fresh->configure(k.c));
-    impl_ = std::move(fresh);
+  void adopt(const Config& k) {  // the leading blocks of the padded Config
+    Sized::adopt<Any>(k.nu == 1 && k.ny == 1 ? k.nx - 1 : kMaxX, [&](auto tag) {
+      using Core = typename decltype(tag)::type;
+      constexpr int NX = kNX<Core>, NU = kNU<Core>, NY = kNY<Core>;
+      typename Core::Config c;
+      c.A = k.c.A.template topLeftCorner<NX, NX>(), c.B = k.c.B.template topLeftCorner<NX, NU>();
+      c.C = k.c.C.template topLeftCorner<NY, NX>(), c.K = k.c.K.template topLeftCorner<NU, NX>();
+      c.L = k.c.L.template topLeftCorner<NX, NY>(), c.u_min = k.c.u_min, c.u_max = k.c.u_max;
+      return c;
+    });
     nx_ = k.nx, nu_ = k.nu, ny_ = k.ny;
   }
-  // impl_ is set for every initialised object: make() raises unless a Config was adopted.
-  Config config() const { return Config{impl_->config(), nx_, nu_, ny_}; }
-  const Base& core() const { return *impl_; }
-  bool configured() const { return impl_ != nullptr; }
-
-  py::array step(py::handle y, py::handle xr, py::handle uff) {
-    double yv[kMaxY] = {}, xv[kMaxX] = {}, uv[kMaxU] = {};
-    vector_in(y, "y", ny_, yv);
-    vector_in(xr, "x_ref", nx_, xv);
-    vector_in(uff, "u_ff", nu_, uv);
-    return vec(impl_->step(yv, xv, uv), nu_);
+  Config config() const {
+    Config k{CC{}, nx_, nu_, ny_};
+    visit([&](const auto& core) {
+      using Core = std::decay_t<decltype(core)>;
+      constexpr int NX = kNX<Core>, NU = kNU<Core>, NY = kNY<Core>;
+      const typename Core::Config& c = core.config();
+      k.c.A.template topLeftCorner<NX, NX>() = c.A, k.c.B.template topLeftCorner<NX, NU>() = c.B;
+      k.c.C.template topLeftCorner<NY, NX>() = c.C, k.c.K.template topLeftCorner<NU, NX>() = c.K;
+      k.c.L.template topLeftCorner<NX, NY>() = c.L, k.c.u_min = c.u_min, k.c.u_max = c.u_max;
+    });
+    return k;
   }
-  py::array step_state(py::handle x, py::handle xr, py::handle uff) {
-    double xm[kMaxX] = {}, xv[kMaxX] = {}, uv[kMaxU] = {};
-    vector_in(x, "x", nx_, xm);
+  /// The observer form (Measured = false: y) or the measured-state form (x).
+  template <bool Measured>
+  py::array step(py::handle y, py::handle xr, py::handle uff) {
+    double yv[kMaxX] = {}, xv[kMaxX] = {}, uv[kMaxU] = {};
+    vector_in(y, Measured ? "x" : "y", Measured ? nx_ : ny_, yv);
     vector_in(xr, "x_ref", nx_, xv);
     vector_in(uff, "u_ff", nu_, uv);
-    return vec(impl_->step_state(xm, xv, uv), nu_);
+    return visit([&](auto& c) {
+      using Core = std::decay_t<decltype(c)>;
+      const auto xref = Core::State::Map(xv);
+      const auto ff = Core::Input::Map(uv);
+      if constexpr (Measured)
+        return vec(c.step_state(Core::State::Map(yv), xref, ff).data(), nu_);
+      else
+        return vec(c.step(Core::Output::Map(yv), xref, ff).data(), nu_);
+    });
   }
   py::array run(py::handle Y, py::handle XR, py::handle UFF) {
     py::ssize_t T = -1;
     const RealArray y = record_in(Y, "Y", ny_, T), xr = record_in(XR, "XR", nx_, T), uff = record_in(UFF, "UFF", nu_, T);
     py::array res = new_f64(T, nu_);
-    impl_->run(*this, T, nx_, nu_, ny_, y.data, xr.data, uff.data, data_of(res));
+    double* o = data_of(res);
+    visit([&](auto& c) {
+      using Core = std::decay_t<decltype(c)>;
+      // an exact instantiation: row lengths known at compile time
+      constexpr bool exact = kNU<Core> == 1 && kNY<Core> == 1;
+      const int nx = exact ? kNX<Core> : nx_, nu = exact ? 1 : nu_, ny = exact ? 1 : ny_;
+      batch(*this, T * nx, [&] {
+        typename Core::Output yv = Core::Output::Zero();
+        typename Core::State xv = Core::State::Zero();
+        typename Core::Input uv = Core::Input::Zero();
+        for (py::ssize_t t = 0; t < T; ++t) {
+          std::copy(y.data + t * ny, y.data + (t + 1) * ny, yv.data());
+          std::copy(xr.data + t * nx, xr.data + (t + 1) * nx, xv.data());
+          std::copy(uff.data + t * nu, uff.data + (t + 1) * nu, uv.data());
+          const auto& u = c.step(yv, xv, uv);
+          std::copy(u.data(), u.data() + nu, o + t * nu);
+        }
+      });
+    });
     return res;
   }
   void reset(py::handle x0) {
-    if (x0.is_none()) return impl_->reset();
+    if (x0.is_none()) return visit([](auto& c) { c.reset(); });
     double x[kMaxX] = {};
     vector_in(x0, "x0", nx_, x);
-    if (!impl_->reset(x)) raise_value("x0", "every component must be finite with |x0| <= sqrt(max) / 64");
+    if (!visit([&](auto& c) { return c.reset(std::decay_t<decltype(c)>::State::Map(x)); }))
+      raise_value("x0", "every component must be finite with |x0| <= sqrt(max) / 64");
   }
-  py::array x_hat() const { return vec(impl_->x_hat(), nx_); }
-  py::array u() const { return vec(impl_->u(), nu_); }
+  py::array x_hat() const { return visit([&](auto& c) { return vec(c.x_hat().data(), nx_); }); }
+  py::array u() const { return visit([&](auto& c) { return vec(c.u().data(), nu_); }); }
   int nx() const { return nx_; }
   int nu() const { return nu_; }
   int ny() const { return ny_; }
@@ -280,7 +244,6 @@ class Feedback : public Bound {
     std::copy(v, v + n, data_of(a));
     return a;
   }
-  std::unique_ptr<Base> impl_;
   int nx_ = 1, nu_ = 1, ny_ = 1;
 };
 
@@ -292,9 +255,9 @@ void bind_state_feedback(py::module_& m) {
   auto cls = bind_class<S>(m, "StateFeedback", doc::state_feedback);
   auto cfg = bind_class<C>(cls, "Config", doc::state_feedback_config);
   def_config_repr<Any>(cfg);
-  cfg.def(FLEXCTL_INIT(&C::defaults))
-      .def(FLEXCTL_INIT(&C::make), py::arg("A"), py::arg("B"), py::arg("C"), py::arg("K"), py::arg("L"),
-           py::arg("u_min") = -kInf, py::arg("u_max") = kInf);
+  const Signature<5, 7> sig{{"A", "B", "C", "K", "L", "u_min", "u_max"}, {py::float_(-kInf), py::float_(kInf)}};
+  cfg.def(FLEXCTL_INIT(&C::defaults));
+  sig.def_init(cfg, &C::make);
   for (int f = 0; f < 5; ++f)
     cfg.def_property(
         kMats[f], [f](py::handle h) { return self<C>(h).matrix(f); },
@@ -305,18 +268,12 @@ void bind_state_feedback(py::module_& m) {
       .def_property_readonly("nu", [](py::handle h) { return self<C>(h).nu; }, "Inputs (from B).")
       .def_property_readonly("ny", [](py::handle h) { return self<C>(h).ny; }, "Outputs (from C).");
 
-  cls.def(FLEXCTL_INIT(&S::make), py::arg("A"), py::arg("B"), py::arg("C"), py::arg("K"), py::arg("L"),
-          py::arg("u_min") = -kInf, py::arg("u_max") = kInf)
-      .def_static("validate", [](py::handle c) { return result_of<Any>(Any::validate(arg_of<C>(c, "config").c)); },
-                  py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
-      .def("configure", guard(&S::configure), py::arg("config"),
-           "Adopt a Config (then reset()); ValueError naming the field, the old one kept, when rejected.")
-      .def_property_readonly("config", guard(&S::config), "A copy of the Config in force.")
-      .def_property_readonly("configured", guard(&S::configured), "True once a Config was accepted.")
-      .def("step", guard(&S::step), py::arg("y"), py::arg("x_ref"), py::arg("u_ff"),
+  sig.def_init(cls, &S::make);
+  def_contract(cls)
+      .def("step", guard(&S::step<false>), py::arg("y"), py::arg("x_ref"), py::arg("u_ff"),
            "Observer form: u = clamp(u_ff - K (x_hat - x_ref)), then x_hat = A x_hat + B u + L (y - C x_hat); "
            "returns u, a new (nu,) array.")
-      .def("step_state", guard(&S::step_state), py::arg("x"), py::arg("x_ref"), py::arg("u_ff"),
+      .def("step_state", guard(&S::step<true>), py::arg("x"), py::arg("x_ref"), py::arg("u_ff"),
            "Measured-state form: u = clamp(u_ff - K (x - x_ref)), x_hat = x; returns u (nu,).")
       .def("run", guard(&S::run), py::arg("Y"), py::arg("XR"), py::arg("UFF"),
            "Observer form over (T, ny), (T, nx), (T, nu) records -> U (T, nu); bit for bit T step() calls.")
@@ -324,17 +281,13 @@ void bind_state_feedback(py::module_& m) {
            "x_hat = x0 (zeros when None), k = 0, fault cleared, u = clamp(0, u_min, u_max).")
       .def_property_readonly("x_hat", guard(&S::x_hat), "State estimate (nx,).")
       .def_property_readonly("u", guard(&S::u), "Last applied input (nu,).")
-      .def_property_readonly("k", core_getter<S>(&Base::k), "Good steps since reset().")
-      .def_property_readonly("fault", core_getter<S>(&Base::fault), "True when the last step faulted (u held).")
-      .def_property_readonly("fault_count", core_getter<S>(&Base::fault_count), "Faulted steps since reset().")
+      .def_property_readonly("k", FLEXCTL_CORE(S, c.k()), "Good steps since reset().")
       .def_property_readonly("bound", [](py::handle h) { (void)self<S>(h); return Any::bound(); },
                              "sqrt(max) / 64: the largest |entry|, |input| and |state| accepted.")
       .def_property_readonly("nx", guard(&S::nx), "States.")
       .def_property_readonly("nu", guard(&S::nu), "Inputs.")
       .def_property_readonly("ny", guard(&S::ny), "Measured outputs.");
-  FastInit<S, 7>::install(cls, &S::make_fast, {"A", "B", "C", "K", "L", "u_min", "u_max"},
-                          {py::object(), py::object(), py::object(), py::object(), py::object(), py::float_(-kInf),
-                           py::float_(kInf)});
+  sig.install_fast<&S::make>(cls);
 }
 
 }  // namespace flexctl_py

@@ -1,7 +1,9 @@
 // Binding of flexctl::TimeOptimalTrajectory<double>.
 #include "common.hpp"
+#include "declare.hpp"
 #include "docstrings.hpp"
 #include "flexctl/time_optimal_trajectory.hpp"
+#include "sized.hpp"
 
 namespace flexctl_py {
 namespace {
@@ -37,7 +39,7 @@ struct Config {
   }
 };
 
-class Trajectory : public Bound {
+class Trajectory : public Single<Core> {
  public:
   static constexpr const char* kName = "TimeOptimalTrajectory";
   static std::unique_ptr<Trajectory> make(py::handle d, py::handle i, py::handle u, py::handle g, py::handle dt,
@@ -46,7 +48,7 @@ class Trajectory : public Bound {
     t->adopt(Config::make(d, i, u, g, dt, j));
     return t;
   }
-  static std::unique_ptr<Trajectory> make_fast(PyObject* const* a) { return make(a[0], a[1], a[2], a[3], a[4], a[5]); }
+  static PyResult validate(py::handle c) { return result_of<Core>(Core::validate(arg_of<Config>(c, "config").c)); }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
   void adopt(const Config& c) { raise_if_rejected<Core>(core_.configure(c.c)); }
   Config config() const { return Config{core_.config()}; }
@@ -80,11 +82,7 @@ class Trajectory : public Bound {
     });
     return out;
   }
-  const Core& core() const { return core_; }
   void reset() { core_.reset(); }
-
- private:
-  Core core_;
 };
 
 }  // namespace
@@ -95,34 +93,28 @@ void bind_time_optimal_trajectory(py::module_& m) {
   auto cls = bind_class<T>(m, "TimeOptimalTrajectory", doc::trajectory);
   auto cfg = bind_class<C>(cls, "Config", doc::trajectory_config);
   def_config_repr<Core>(cfg);
-  cfg.def(FLEXCTL_INIT(&C::defaults))
-      .def(FLEXCTL_INIT(&C::make), py::arg("distance"), py::arg("inertia"), py::arg("u_max"), py::arg("gamma") = 1.0,
-           py::arg("dt") = 1e-3, py::arg("jerk_max") = py::none())
-      .def_property("jerk_max", guard(&C::jerk_max), guard(&C::set_jerk_max), "Jerk bound, or None for no limit.");
+  const Signature<3, 6> sig{{"distance", "inertia", "u_max", "gamma", "dt", "jerk_max"},
+                            {py::float_(1.0), py::float_(1e-3), py::none()}};
+  cfg.def(FLEXCTL_INIT(&C::defaults));
+  sig.def_init(cfg, &C::make);
+  cfg.def_property("jerk_max", guard(&C::jerk_max), guard(&C::set_jerk_max), "Jerk bound, or None for no limit.");
   for (const Real& f : kReals) def_real(cfg, f.name, &C::c, f.m, f.doc);
 
-  cls.def(FLEXCTL_INIT(&T::make), py::arg("distance"), py::arg("inertia"), py::arg("u_max"), py::arg("gamma") = 1.0,
-          py::arg("dt") = 1e-3, py::arg("jerk_max") = py::none())
-      .def_static("validate", [](py::handle c) { return result_of<Core>(Core::validate(arg_of<C>(c, "config").c)); },
-                  py::arg("config"), "Check a Config without raising for bad values; returns a Result.")
-      .def("configure", guard(&T::configure), py::arg("config"),
-           "Adopt a Config (then reset()); ValueError naming the field, the old one kept, when rejected.")
-      .def_property_readonly("config", guard(&T::config), "A copy of the Config in force.")
-      .def_property_readonly("configured", core_getter<T>(&Core::configured), "True once a Config was accepted.")
+  sig.def_init(cls, &T::make);
+  def_contract<false>(cls)  // no run-time input: no fault
       .def("step", guard(&T::step), "Derivatives 0..4 at t = index * dt, shape (5,); then index += 1.")
       .def("sample", guard(&T::sample), py::arg("k"),
            "Derivatives at t = k dt for an integer or a 1-D integer array k, shape (n, 5); index unchanged.")
       .def("run", guard(&T::run), py::arg("n"), "n consecutive step()s, shape (n, 5); the counter continues.")
       .def("reset", guard(&T::reset), "Rewind to k = 0.")
-      .def_property_readonly("duration", core_getter<T>(&Core::duration), "Time to reach distance and rest, s.")
-      .def_property_readonly("peak_acceleration", core_getter<T>(&Core::peak_acceleration), "Largest |acceleration|.")
-      .def_property_readonly("jerk_time", core_getter<T>(&Core::jerk_time), "Length of each jerk ramp, s (0: bang-bang).")
-      .def_property_readonly("constant_acceleration_time", core_getter<T>(&Core::constant_acceleration_time),
+      .def_property_readonly("duration", FLEXCTL_CORE(T, c.duration()), "Time to reach distance and rest, s.")
+      .def_property_readonly("peak_acceleration", FLEXCTL_CORE(T, c.peak_acceleration()), "Largest |acceleration|.")
+      .def_property_readonly("jerk_time", FLEXCTL_CORE(T, c.jerk_time()), "Length of each jerk ramp, s (0: bang-bang).")
+      .def_property_readonly("constant_acceleration_time", FLEXCTL_CORE(T, c.constant_acceleration_time()),
                              "Length of each constant-acceleration phase, s.")
-      .def_property_readonly("dt", core_getter<T>(&Core::dt), "Sample period, s.")
-      .def_property_readonly("index", core_getter<T>(&Core::index), "Index k of the next step().");
-  FastInit<T, 6>::install(cls, &T::make_fast, {"distance", "inertia", "u_max", "gamma", "dt", "jerk_max"},
-                          {py::object(), py::object(), py::object(), py::float_(1.0), py::float_(1e-3), py::none()});
+      .def_property_readonly("dt", FLEXCTL_CORE(T, c.dt()), "Sample period, s.")
+      .def_property_readonly("index", FLEXCTL_CORE(T, c.index()), "Index k of the next step().");
+  sig.install_fast<&T::make>(cls);
 }
 
 }  // namespace flexctl_py

@@ -1,0 +1,140 @@
+// The declarative half of every binding (never included by the core): one signature per controller for
+// its three constructors, the contract members every controller binds alike, and read-only properties
+// computed from the core in force.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "common.hpp"
+
+namespace flexctl_py {
+
+/// An __init__ signature: K parameter names, the first R required, the others with defaults. Declared
+/// once per controller, it gives the Config's __init__, the controller's __init__ and the controller's
+/// FastInit (pybind11 wants required and defaulted arguments as different types: hence R at compile time).
+template <int R, int K>
+struct Signature {
+  std::array<const char*, K> names;
+  std::array<py::object, K - R> defaults;
+
+  /// cls.__init__(names...) from factory f (extra: more pybind11 attributes, e.g. keep_alive).
+  template <class Cls, class F, class... Extra>
+  void def_init(Cls& cls, F f, const Extra&... extra) const {
+    def_init(cls, f, std::make_index_sequence<R>{}, std::make_index_sequence<K - R>{}, extra...);
+  }
+  /// Cls's C-level constructor (FastInit) over `Make`, a factory taking K py::handle arguments.
+  template <auto Make, class W>
+  void install_fast(py::class_<W>& cls) const {
+    const char* name[K];
+    py::object dflt[K];
+    for (int i = 0; i < K; ++i) name[i] = names[static_cast<std::size_t>(i)];
+    for (int i = R; i < K; ++i) dflt[i] = defaults[static_cast<std::size_t>(i - R)];
+    FastInit<W, K>::install(cls, &call<Make, W>, name, dflt);
+  }
+
+ private:
+  template <class Cls, class F, std::size_t... I, std::size_t... J, class... Extra>
+  void def_init(Cls& cls, F f, std::index_sequence<I...>, std::index_sequence<J...>, const Extra&... extra) const {
+    cls.def(FLEXCTL_INIT(f), py::arg(names[I])..., py::arg_v(names[R + J], defaults[J])..., extra...);
+  }
+  template <auto Make, class W>
+  static std::unique_ptr<W> call(PyObject* const* argv) {
+    return call<Make, W>(argv, std::make_index_sequence<K>{});
+  }
+  template <auto Make, class W, std::size_t... I>
+  static std::unique_ptr<W> call(PyObject* const* argv, std::index_sequence<I...>) {
+    return Make(py::handle(argv[I])...);
+  }
+};
+
+/// A float64 Config value of at most Cap entries, kept with the shape it was given (0-, 1- or 2-D), so that
+/// a Config reads back as it was written.
+template <int Cap>
+struct Shaped {
+  std::array<double, Cap> v{};
+  int nd = 0;
+  py::ssize_t shape[2] = {1, 1};
+
+  py::ssize_t size() const noexcept { return nd == 0 ? 1 : nd == 1 ? shape[0] : shape[0] * shape[1]; }
+  /// Entry j, a scalar (or a single entry) broadcast.
+  double at(py::ssize_t j) const noexcept { return v[static_cast<std::size_t>(size() == 1 ? 0 : j)]; }
+  py::object get() const {
+    if (nd == 0) return py::float_(v[0]);
+    py::array a = new_f64(nd, shape);
+    std::copy(v.begin(), v.begin() + size(), data_of(a));
+    return std::move(a);
+  }
+  /// From obj when ok(nd, rows, cols) (rows = cols = 1 for missing axes); else ValueError naming `name`.
+  template <class Ok>
+  void set(py::handle obj, const char* name, const char* rule, Ok&& ok) {
+    const RealArray a = real_array(obj, name);
+    if (a.ndim > 2 || a.size > Cap || !ok(a.ndim, a.ndim > 0 ? a.shape[0] : 1, a.ndim > 1 ? a.shape[1] : 1))
+      raise_value(name, std::string("expected ") + rule + ", got shape " + shape_str(a.ndim, a.shape));
+    nd = a.ndim;
+    std::copy(a.shape, a.shape + a.ndim, shape);
+    std::copy(a.data, a.data + a.size, v.begin());
+  }
+  /// The shape of a core vector or matrix of r x c entries read back (row-major).
+  template <class M>
+  static Shaped of(const M& m, int ndim) {
+    Shaped s;
+    s.nd = ndim;
+    s.shape[0] = m.rows(), s.shape[1] = m.cols();
+    for (int i = 0; i < m.rows(); ++i)
+      for (int j = 0; j < m.cols(); ++j) s.v[static_cast<std::size_t>(i * m.cols() + j)] = m(i, j);
+    return s;
+  }
+};
+
+/// A core value as Python sees it: a fixed-size Eigen vector becomes a new float64 array, the rest is
+/// left to pybind11.
+template <class T>
+auto to_py(T&& v) {
+  using D = std::decay_t<T>;
+  if constexpr (std::is_base_of_v<Eigen::EigenBase<D>, D>) {
+    static_assert(D::ColsAtCompileTime == 1, "vectors only");
+    py::array a = new_f64(static_cast<py::ssize_t>(D::RowsAtCompileTime));
+    for (int i = 0; i < D::RowsAtCompileTime; ++i) data_of(a)[i] = v(i);
+    return a;
+  } else {
+    return std::forward<T>(v);
+  }
+}
+
+/// A read-only property of S: f(core in force), guarded, converted by to_py.
+template <class S, class F>
+auto on_core(F f) {
+  return [f](py::handle h) { return self<S>(h).visit([&](const auto& c) { return to_py(f(c)); }); };
+}
+/// on_core<S> of an expression in `c`, the core (a generic lambda: every size of a Sized has its own type).
+#define FLEXCTL_CORE(S, expr) ::flexctl_py::on_core<S>([](const auto& c) { return expr; })
+
+/// The contract members, bound alike for every controller (see the module docstring): validate (static,
+/// S::validate), configure (S::configure), config, configured, and with Fault (a core with run-time input)
+/// fault and fault_count (the core's).
+template <bool Fault = true, class S>
+py::class_<S>& def_contract(py::class_<S>& cls, const char* then = "then reset()",
+                            const char* fault = "True when the last step faulted (u held).") {
+  cls.def_static("validate", &S::validate, py::arg("config"),
+                 "Check a Config without raising for bad values (ValueError only for a shape the Config cannot "
+                 "hold); returns a Result.")
+      .def("configure", guard(&S::configure), py::arg("config"),
+           (std::string("Adopt a Config (") + then + "); ValueError naming the field, the old one kept, when rejected.")
+               .c_str())
+      .def_property_readonly("config", guard(&S::config), "A copy of the Config in force.")
+      .def_property_readonly("configured", [](py::handle h) { return self<S>(h).configured(); },
+                             "True once a Config was accepted.");
+  if constexpr (Fault)
+    cls.def_property_readonly("fault", FLEXCTL_CORE(S, c.fault()), fault)
+        .def_property_readonly("fault_count", FLEXCTL_CORE(S, c.fault_count()), "Faulted steps since reset().");
+  return cls;
+}
+
+}  // namespace flexctl_py
