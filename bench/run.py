@@ -473,21 +473,20 @@ MIRROR_DESCENT_WHY = (
 STATE_FEEDBACK_WHY = (
     "_core now runs the exact StateFeedback<double, 4, 1, 1> (the padded <8, 2, 2>, kept for nu or ny = 2, costs "
     "685 instructions and 110 ns per step against 231 and 37); the single call's remaining share beyond the "
-    "three-array floor is the binding's virtual dispatch to the sized instance, the shape checks of y, x_ref and "
+    "three-array floor is the binding's jump to the instantiation in force (sized.hpp), the shape checks of y, x_ref and "
     "u_ff against it and a new result array (the floor returns a float); not profiled further")
 ROW_WHY = {"state_feedback_4": STATE_FEEDBACK_WHY}
 # Smcpe M = 3: measured by hand, _core's run() executes ~224 instructions per step (callgrind, 16384 steps) against
 # the native 193, and takes ~50-57 ns per step whatever the input values (random, zeros) and the block length
-# (8192 or 200 000 steps: in cache or not), so neither load nor memory: the binding's loop (step_row in
-# python/bindings/smcpe.cpp) copies each row-major numpy row into the column-major Eigen Measured / Desired, a
-# transposition of scalar stores that the step then reads back with vector loads; such loads cannot be
-# store-forwarded, likely the rest of the time. The fix belongs in the binding, not in this issue's files.
+# (8192 or 200 000 steps: in cache or not), so neither load nor memory. The binding's loop converts each row-major
+# numpy row into the column-major Eigen Measured / Desired just before the step; converting them 64 rows ahead
+# instead (so that no step reads a store just made, which the store buffer could not forward) left the time
+# unchanged (52-72 ns per step on a loaded machine, old and new alike), so store forwarding is not the cause.
 BATCH_WHY = {"smcpe_3x2": (
     "the _core run() loop executes ~224 instructions per step against native 193 (callgrind, by hand) and takes "
-    "~50-57 ns whatever the inputs' values and the block length (in cache or not), so not the load: "
-    "python/bindings/smcpe.cpp's step_row transposes each row-major numpy row into the column-major Eigen "
-    "matrices with scalar stores that the step reads back with vector loads (no store forwarding), likely the "
-    "rest; the fix is in the binding's copy, outside this issue's files")}
+    "~50-57 ns whatever the inputs' values and the block length (in cache or not), so not the load; converting "
+    "the row-major rows to the column-major inputs 64 steps ahead (no store-to-load forwarding in the way) did "
+    "not change it, so that is not the cause either; not found")}
 PEER_WHY = {
     "numpy shifted slices": "one vectorised numpy pass per tap (5 taps) against run()'s one pass: both are bound "
                             "by memory traffic at this size, so the ratio is small and moves with the load",

@@ -93,6 +93,42 @@ struct Shaped {
   }
 };
 
+/// A vector argument of n reals: shape (n,), or a scalar too when n == 1 and scalar_ok.
+inline void vector_arg(py::handle obj, const char* name, int n, double* dst, bool scalar_ok = true) {
+  const RealArray a = real_array(obj, name);
+  if (!(a.is(n) || (scalar_ok && n == 1 && a.ndim == 0)))
+    raise_value(name, "expected shape (" + std::to_string(n) + ",)" + (scalar_ok && n == 1 ? " or a scalar" : "") +
+                          ", got " + shape_str(a.ndim, a.shape));
+  std::copy(a.data, a.data + n, dst);
+}
+
+/// The time-first records of a batch run(): array i of shape (T, n[i]), or (T,) when n[i] == 1 and flat_ok;
+/// T from the first array. ValueError naming the first array that does not fit.
+template <int K>
+struct Records {
+  RealArray a[K];
+  py::ssize_t T = 0;
+
+  Records(const py::handle (&obj)[K], const char* const (&name)[K], const int (&n)[K], bool flat_ok = true) {
+    for (int i = 0; i < K; ++i) {
+      a[i] = real_array(obj[i], name[i]);
+      const RealArray& r = a[i];
+      const bool fits = (r.ndim == 2 && r.shape[1] == n[i]) || (flat_ok && n[i] == 1 && r.ndim == 1);
+      if (fits && (i == 0 || r.shape[0] == T)) {
+        T = r.shape[0];
+        continue;
+      }
+      const std::string t = i == 0 ? "T" : std::to_string(T);
+      raise_value(name[i], "expected shape (" + t + ", " + std::to_string(n[i]) + ")" +
+                               (flat_ok && n[i] == 1 ? " or (" + t + ",)" : "") +
+                               (i == 0 ? std::string() : std::string(" (T from ") + name[0] + ")") + ", got " +
+                               shape_str(r.ndim, r.shape));
+    }
+  }
+  /// Row t of array i (n[i] values).
+  const double* row(int i, py::ssize_t t, int n) const noexcept { return a[i].data + t * n; }
+};
+
 /// A core value as Python sees it: a fixed-size Eigen vector becomes a new float64 array, the rest is
 /// left to pybind11.
 template <class T>

@@ -58,8 +58,8 @@ struct Config {
 
 template <int I>
 using CoreAt = flexctl::MirrorDescentIsm<double, I + 1>;
-template <class C>
-constexpr int kN = C::Vector::RowsAtCompileTime;
+template <class V>
+constexpr int kN = V::RowsAtCompileTime;
 
 class Ism : public SizedOver<kMaxN, CoreAt> {
  public:
@@ -80,39 +80,24 @@ class Ism : public SizedOver<kMaxN, CoreAt> {
   py::array step(py::handle x1, py::handle x2, py::handle x1r, py::handle x2r, py::handle x2rd) {
     const py::handle in[5] = {x1, x2, x1r, x2r, x2rd};
     return visit([&](auto& c) {
-      using C = std::decay_t<decltype(c)>;
-      constexpr int N = kN<C>;
-      typename C::Vector v[5];
-      for (int i = 0; i < 5; ++i) {
-        const RealArray a = real_array(in[i], kInputs[i]);
-        if (!a.is(N)) raise_value(kInputs[i], "expected shape (" + std::to_string(N) + ",), got " + shape_str(a.ndim, a.shape));
-        v[i] = Eigen::Map<const typename C::Vector>(a.data);
-      }
+      using V = typename std::decay_t<decltype(c)>::Vector;
+      V v[5];
+      for (int i = 0; i < 5; ++i) vector_arg(in[i], kInputs[i], kN<V>, v[i].data(), false);
       return to_py(c.step(v[0], v[1], v[2], v[3], v[4]));
     });
   }
   py::array run(py::handle x1, py::handle x2, py::handle x1r, py::handle x2r, py::handle x2rd) {
-    const py::handle in[5] = {x1, x2, x1r, x2r, x2rd};
     return visit([&](auto& c) {
       using V = typename std::decay_t<decltype(c)>::Vector;
-      constexpr int N = V::RowsAtCompileTime;
-      RealArray a[5];
-      for (int i = 0; i < 5; ++i) {
-        a[i] = real_array(in[i], kBatch[i]);
-        const py::ssize_t T = a[0].ndim == 2 ? a[0].shape[0] : -1;
-        if (!(a[i].ndim == 2 && a[i].shape[1] == N && (T < 0 || a[i].shape[0] == T)))
-          raise_value(kBatch[i], "expected shape (" + (i && T >= 0 ? std::to_string(T) : std::string("T")) + ", " +
-                                     std::to_string(N) + "), got " + shape_str(a[i].ndim, a[i].shape));
-      }
-      const py::ssize_t T = a[0].shape[0];
-      py::array out = new_f64(T, N);
+      constexpr int N = kN<V>;
+      const Records<5> r({x1, x2, x1r, x2r, x2rd}, kBatch, {N, N, N, N, N}, false);
+      py::array out = new_f64(r.T, N);
       double* po = data_of(out);
-      batch(*this, T * N, [&] {
-        for (py::ssize_t t = 0, o = 0; t < T; ++t, o += N) {
-          const V& u = c.step(Eigen::Map<const V>(a[0].data + o), Eigen::Map<const V>(a[1].data + o),
-                              Eigen::Map<const V>(a[2].data + o), Eigen::Map<const V>(a[3].data + o),
-                              Eigen::Map<const V>(a[4].data + o));
-          std::copy(u.data(), u.data() + N, po + o);
+      batch(*this, r.T * N, [&] {
+        for (py::ssize_t t = 0; t < r.T; ++t) {
+          const V& u = c.step(V::Map(r.row(0, t, N)), V::Map(r.row(1, t, N)), V::Map(r.row(2, t, N)),
+                              V::Map(r.row(3, t, N)), V::Map(r.row(4, t, N)));
+          std::copy_n(u.data(), N, po + t * N);
         }
       });
       return out;

@@ -130,9 +130,10 @@ class Smc : public SizedOver<kMaxAxes, CoreAt> {
 
   py::array step(py::handle e, py::handle e_dot) {
     return visit([&](auto& c) {
-      typename std::decay_t<decltype(c)>::Vector ev, edv;
-      load(e, "e", ev);
-      load(e_dot, "e_dot", edv);
+      using V = typename std::decay_t<decltype(c)>::Vector;
+      V ev, edv;
+      vector_arg(e, "e", V::RowsAtCompileTime, ev.data());
+      vector_arg(e_dot, "e_dot", V::RowsAtCompileTime, edv.data());
       return to_py(c.step(ev, edv));
     });
   }
@@ -140,20 +141,13 @@ class Smc : public SizedOver<kMaxAxes, CoreAt> {
     return visit([&](auto& c) {
       using V = typename std::decay_t<decltype(c)>::Vector;
       constexpr int A = V::RowsAtCompileTime;
-      const RealArray a = real_array(E, "E"), b = real_array(EDOT, "EDOT");
-      const py::ssize_t T = a.ndim > 0 ? a.shape[0] : 0;
-      const auto ok = [T](const RealArray& x) { return x.is(T, A) || (A == 1 && x.is(T)); };
-      const std::string want = "expected shape (T, " + std::to_string(A) + ")" + (A == 1 ? " or (T,)" : "");
-      if (!ok(a) || a.ndim == 0) raise_value("E", want + ", got " + shape_str(a.ndim, a.shape));
-      if (!ok(b)) raise_value("EDOT", want + " with T = " + std::to_string(T) + " (from E), got " + shape_str(b.ndim, b.shape));
-      py::array out = new_f64(T, A);
+      const Records<2> r({E, EDOT}, {"E", "EDOT"}, {A, A});
+      py::array out = new_f64(r.T, A);
       double* po = data_of(out);
-      batch(*this, T * A, [&] {
-        V ev, edv;
-        for (py::ssize_t t = 0; t < T; ++t) {
-          for (int j = 0; j < A; ++j) ev(j) = a.data[t * A + j], edv(j) = b.data[t * A + j];
-          const V& u = c.step(ev, edv);
-          for (int j = 0; j < A; ++j) po[t * A + j] = u(j);
+      batch(*this, r.T * A, [&] {
+        for (py::ssize_t t = 0; t < r.T; ++t) {
+          const V& u = c.step(V::Map(r.row(0, t, A)), V::Map(r.row(1, t, A)));
+          std::copy_n(u.data(), A, po + t * A);
         }
       });
       return out;
@@ -180,16 +174,6 @@ class Smc : public SizedOver<kMaxAxes, CoreAt> {
  private:
   template <class C>
   static constexpr int axes_of(const C&) { return C::Vector::RowsAtCompileTime; }
-  /// (Axes,), or a scalar / (1,) when Axes = 1.
-  template <class V>
-  static void load(py::handle obj, const char* name, V& dst) {
-    constexpr int A = V::RowsAtCompileTime;
-    const RealArray x = real_array(obj, name);
-    if (!(x.is(A) || (A == 1 && x.ndim == 0)))
-      raise_value(name, "expected shape (" + std::to_string(A) + ",)" + (A == 1 ? " or a scalar" : "") + ", got " +
-                            shape_str(x.ndim, x.shape));
-    for (int j = 0; j < A; ++j) dst(j) = x.data[j];
-  }
 };
 
 }  // namespace

@@ -119,24 +119,6 @@ struct Config {
   }
 };
 
-/// A real vector of n components: shape (n,), or a scalar when n == 1.
-void vector_in(py::handle obj, const char* name, int n, double* dst) {
-  const RealArray a = real_array(obj, name);
-  if (!(a.is(n) || (n == 1 && a.ndim == 0)))
-    raise_value(name, "expected shape (" + std::to_string(n) + ",), got " + shape_str(a.ndim, a.shape));
-  std::copy(a.data, a.data + n, dst);
-}
-/// A (T, n) record (or (T,) when n == 1); T from the first one (t < 0).
-RealArray record_in(py::handle obj, const char* name, int n, py::ssize_t& t) {
-  RealArray a = real_array(obj, name);
-  const bool two = a.ndim == 2 && a.shape[1] == n, one = a.ndim == 1 && n == 1;
-  if (!((two || one) && (t < 0 || a.shape[0] == t)))
-    raise_value(name, "expected shape (" + (t >= 0 ? std::to_string(t) : std::string("T")) + ", " + std::to_string(n) +
-                          "), got " + shape_str(a.ndim, a.shape));
-  t = a.shape[0];
-  return a;
-}
-
 /// Instantiation I: the exact StateFeedback<double, I + 1, 1, 1> for I < kMaxX, the padded capacity after.
 template <int I>
 using CoreAt = std::conditional_t<(I < kMaxX), flexctl::StateFeedback<double, I + 1, 1, 1>, Any>;
@@ -187,9 +169,9 @@ class Feedback : public SizedOver<kMaxX + 1, CoreAt> {
   template <bool Measured>
   py::array step(py::handle y, py::handle xr, py::handle uff) {
     double yv[kMaxX] = {}, xv[kMaxX] = {}, uv[kMaxU] = {};
-    vector_in(y, Measured ? "x" : "y", Measured ? nx_ : ny_, yv);
-    vector_in(xr, "x_ref", nx_, xv);
-    vector_in(uff, "u_ff", nu_, uv);
+    vector_arg(y, Measured ? "x" : "y", Measured ? nx_ : ny_, yv);
+    vector_arg(xr, "x_ref", nx_, xv);
+    vector_arg(uff, "u_ff", nu_, uv);
     return visit([&](auto& c) {
       using Core = std::decay_t<decltype(c)>;
       const auto xref = Core::State::Map(xv);
@@ -201,23 +183,22 @@ class Feedback : public SizedOver<kMaxX + 1, CoreAt> {
     });
   }
   py::array run(py::handle Y, py::handle XR, py::handle UFF) {
-    py::ssize_t T = -1;
-    const RealArray y = record_in(Y, "Y", ny_, T), xr = record_in(XR, "XR", nx_, T), uff = record_in(UFF, "UFF", nu_, T);
-    py::array res = new_f64(T, nu_);
+    const Records<3> r({Y, XR, UFF}, {"Y", "XR", "UFF"}, {ny_, nx_, nu_});
+    py::array res = new_f64(r.T, nu_);
     double* o = data_of(res);
     visit([&](auto& c) {
       using Core = std::decay_t<decltype(c)>;
       // an exact instantiation: row lengths known at compile time
       constexpr bool exact = kNU<Core> == 1 && kNY<Core> == 1;
       const int nx = exact ? kNX<Core> : nx_, nu = exact ? 1 : nu_, ny = exact ? 1 : ny_;
-      batch(*this, T * nx, [&] {
+      batch(*this, r.T * nx, [&] {
         typename Core::Output yv = Core::Output::Zero();
         typename Core::State xv = Core::State::Zero();
         typename Core::Input uv = Core::Input::Zero();
-        for (py::ssize_t t = 0; t < T; ++t) {
-          std::copy(y.data + t * ny, y.data + (t + 1) * ny, yv.data());
-          std::copy(xr.data + t * nx, xr.data + (t + 1) * nx, xv.data());
-          std::copy(uff.data + t * nu, uff.data + (t + 1) * nu, uv.data());
+        for (py::ssize_t t = 0; t < r.T; ++t) {
+          std::copy_n(r.row(0, t, ny), ny, yv.data());
+          std::copy_n(r.row(1, t, nx), nx, xv.data());
+          std::copy_n(r.row(2, t, nu), nu, uv.data());
           const auto& u = c.step(yv, xv, uv);
           std::copy(u.data(), u.data() + nu, o + t * nu);
         }
@@ -228,7 +209,7 @@ class Feedback : public SizedOver<kMaxX + 1, CoreAt> {
   void reset(py::handle x0) {
     if (x0.is_none()) return visit([](auto& c) { c.reset(); });
     double x[kMaxX] = {};
-    vector_in(x0, "x0", nx_, x);
+    vector_arg(x0, "x0", nx_, x);
     if (!visit([&](auto& c) { return c.reset(std::decay_t<decltype(c)>::State::Map(x)); }))
       raise_value("x0", "every component must be finite with |x0| <= sqrt(max) / 64");
   }
