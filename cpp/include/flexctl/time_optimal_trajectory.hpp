@@ -117,6 +117,7 @@ class TimeOptimalTrajectory {
     config_ = c;
     dt_ = c.dt;
     configured_ = true;
+    k_limit_ = kStepLimit;
     reset();
     return r;
   }
@@ -130,21 +131,18 @@ class TimeOptimalTrajectory {
     phase_ = 0;
   }
 
-  /// Derivatives at t = k dt, then ++k. Before a successful configure(): the rest
-  /// state (zeros) and the counter does not move.
+  /// Derivatives at t = k dt, then ++k (k stops at 2^63 - 1). Before a successful
+  /// configure(): the rest state (zeros) and the counter does not move.
   Derivatives step() noexcept {
-    Derivatives d;
-    if (!configured_) {
-      d.setZero();
-      return d;
-    }
-    const Scalar t = time_of(k_);
+    // No early return for the unconfigured case: the default plan (dt 0, every phase end
+    // 0 but the NaN of kEnd, every coefficient +0) walks t = 0 to the rest phase, whose
+    // outputs are +0, and k_limit_ = 0 holds the counter.
+    const Scalar t = step_time();
     int ph = phase_;
     while (t >= plan_.end[ph]) ++ph;  // end[kEnd] is NaN: the comparison is false there
     phase_ = ph;
-    eval(ph, t, d);
-    if (k_ != std::numeric_limits<std::uint64_t>::max()) ++k_;
-    return d;
+    k_ += k_ < k_limit_ ? 1u : 0u;  // saturating, branch-free (cmp + adc)
+    return eval(ph, t);
   }
 
   /// Derivatives at t = k dt (does not move the counter). Zeros before configure().
@@ -156,15 +154,10 @@ class TimeOptimalTrajectory {
   /// Derivatives at time t (s); t < 0 gives zeros, t >= duration() gives (D, 0, 0, 0, 0).
   /// A NaN t gives zeros.
   Derivatives at(Scalar t) const noexcept {
-    Derivatives d;
-    if (!(t >= Scalar(0))) {
-      d.setZero();
-      return d;
-    }
+    if (!(t >= Scalar(0))) return Derivatives::Zero();
     int ph = 0;
     while (t >= plan_.end[ph]) ++ph;
-    eval(ph, t, d);
-    return d;
+    return eval(ph, t);
   }
 
   /// Time to reach D and rest, s (t_s of eq. 25 for the bang-bang profile; 0 before configure()).
@@ -192,7 +185,8 @@ class TimeOptimalTrajectory {
     Scalar ap = Scalar(0);    // peak acceleration a_p (unsigned)
     Scalar t1 = Scalar(0), t2 = Scalar(0), h = Scalar(0), T = Scalar(0);
     // end[p]: the time phase p ends (b4, b5 in kCm, kBm); end[kEnd] = NaN (never left).
-    std::array<Scalar, kEnd + 1> end{};
+    std::array<Scalar, kEnd + 1> end{
+        {Scalar(0), Scalar(0), Scalar(0), Scalar(0), Scalar(0), Scalar(0), std::numeric_limits<Scalar>::quiet_NaN()}};
     // sign(D) folded in: sj = s J, shj = s (J/2), sap = s a_p, shap = s (a_p/2), ...
     Scalar sj = Scalar(0), shj = Scalar(0), sap = Scalar(0), shap = Scalar(0);
     Scalar sv1 = Scalar(0), sp1 = Scalar(0), sv2 = Scalar(0), sp2 = Scalar(0);
@@ -210,68 +204,84 @@ class TimeOptimalTrajectory {
     return ks * dt_;
   }
 
-  // Derivatives of phase ph at t (t inside it).
-  void eval(int ph, Scalar t, Derivatives& d) const noexcept {
+  // t_k of step(): k_ < 2^63 (k_limit_), so on a 64-bit core the signed conversion, one
+  // instruction (cvtsi2sd on x86-64, where the unsigned one is a sign test and a halving
+  // branch), gives the same nearest Scalar as time_of(). 32-bit cores keep time_of().
+  Scalar step_time() const noexcept {
+    if constexpr (sizeof(void*) >= sizeof(std::int64_t)) {
+      return static_cast<Scalar>(static_cast<std::int64_t>(k_)) * dt_;
+    } else {
+      return time_of(k_);
+    }
+  }
+
+  // Derivatives of phase ph at t (t inside it). The five values are plain locals, built
+  // into the vector once after the switch: a vector written through d(i) in every case
+  // stays in memory across the merge and is copied out again.
+  Derivatives eval(int ph, Scalar t) const noexcept {
     const Plan& p = plan_;
     const Scalar six = Scalar(6);
-    Scalar tau;
+    Scalar tau, x, v, a, j, s;
     switch (ph) {
       case kA:
         tau = t;
-        d(0) = p.sj * tau * tau * tau / six;
-        d(1) = p.shj * tau * tau;
-        d(2) = p.sj * tau;
-        d(3) = p.sj;
-        d(4) = p.szero;
-        return;
+        x = p.sj * tau * tau * tau / six;
+        v = p.shj * tau * tau;
+        a = p.sj * tau;
+        j = p.sj;
+        s = p.szero;
+        break;
       case kB:
         tau = t - p.t1;
-        d(0) = p.sp1 + p.sv1 * tau + p.shap * tau * tau;
-        d(1) = p.sv1 + p.sap * tau;
-        d(2) = p.sap;
-        d(3) = p.szero;
-        d(4) = p.szero;
-        return;
+        x = p.sp1 + p.sv1 * tau + p.shap * tau * tau;
+        v = p.sv1 + p.sap * tau;
+        a = p.sap;
+        j = p.szero;
+        s = p.szero;
+        break;
       case kC:
         tau = t - p.t2;
-        d(0) = p.sp2 + p.sv2 * tau + p.shap * tau * tau - p.sj * tau * tau * tau / six;
-        d(1) = p.sv2 + p.sap * tau - p.shj * tau * tau;
-        d(2) = p.sap - p.sj * tau;
-        d(3) = -p.sj;
-        d(4) = p.szero;
-        return;
+        x = p.sp2 + p.sv2 * tau + p.shap * tau * tau - p.sj * tau * tau * tau / six;
+        v = p.sv2 + p.sap * tau - p.shj * tau * tau;
+        a = p.sap - p.sj * tau;
+        j = -p.sj;
+        s = p.szero;
+        break;
       case kCm:
         tau = (p.T - t) - p.t2;
-        d(0) = p.sdist - (p.sp2 + p.sv2 * tau + p.shap * tau * tau - p.sj * tau * tau * tau / six);
-        d(1) = p.sv2 + p.sap * tau - p.shj * tau * tau;
-        d(2) = -(p.sap - p.sj * tau);
-        d(3) = -p.sj;
-        d(4) = p.szero;
-        return;
+        x = p.sdist - (p.sp2 + p.sv2 * tau + p.shap * tau * tau - p.sj * tau * tau * tau / six);
+        v = p.sv2 + p.sap * tau - p.shj * tau * tau;
+        a = -(p.sap - p.sj * tau);
+        j = -p.sj;
+        s = p.szero;
+        break;
       case kBm:
         tau = (p.T - t) - p.t1;
-        d(0) = p.sdist - (p.sp1 + p.sv1 * tau + p.shap * tau * tau);
-        d(1) = p.sv1 + p.sap * tau;
-        d(2) = -p.sap;
-        d(3) = p.szero;
-        d(4) = p.szero;
-        return;
+        x = p.sdist - (p.sp1 + p.sv1 * tau + p.shap * tau * tau);
+        v = p.sv1 + p.sap * tau;
+        a = -p.sap;
+        j = p.szero;
+        s = p.szero;
+        break;
       case kAm:
         tau = p.T - t;
-        d(0) = p.sdist - p.sj * tau * tau * tau / six;
-        d(1) = p.shj * tau * tau;
-        d(2) = -(p.sj * tau);
-        d(3) = p.sj;
-        d(4) = p.szero;
-        return;
+        x = p.sdist - p.sj * tau * tau * tau / six;
+        v = p.shj * tau * tau;
+        a = -(p.sj * tau);
+        j = p.sj;
+        s = p.szero;
+        break;
       default:
-        d(0) = p.sdist;
-        d(1) = Scalar(0);
-        d(2) = Scalar(0);
-        d(3) = Scalar(0);
-        d(4) = Scalar(0);
-        return;
+        x = p.sdist;
+        v = Scalar(0);
+        a = Scalar(0);
+        j = Scalar(0);
+        s = Scalar(0);
+        break;
     }
+    Derivatives d;
+    d << x, v, a, j, s;
+    return d;
   }
 
   static Result plan(const Config& c, Plan& p) noexcept {
@@ -367,7 +377,12 @@ class TimeOptimalTrajectory {
   Plan plan_{};
   Config config_{};
   Scalar dt_ = Scalar(0);
+  // step() stops k_ at k_limit_: 0 before configure() (the counter does not move), then
+  // 2^63 - 1 (292 years of steps at 1 GHz), which keeps k_ in the range of the signed
+  // conversion of step_time().
+  static constexpr std::uint64_t kStepLimit = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
   std::uint64_t k_ = 0;
+  std::uint64_t k_limit_ = 0;
   int phase_ = 0;
   bool configured_ = false;
 };
