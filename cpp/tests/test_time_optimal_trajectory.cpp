@@ -224,6 +224,46 @@ FLEXCTL_TEST(trajectory_counter_and_reset) {
   CHECK(t.sample(big) == t.at(static_cast<double>(big) * 1e-3));
 }
 
+// step() takes its own route to t_k (the cached phase, the signed conversion of the
+// counter on 64-bit cores, no branch for the unconfigured case): it must stay bitwise the
+// sample(k) of the same k, across every phase of both signs, in float and double; and
+// before configure() every output is +0 (sign bit clear), for at() too.
+template <typename Scalar>
+void step_is_bitwise_sample() {
+  Traj<Scalar> t;
+  for (int i = 0; i < 3; ++i) {
+    const auto d = t.step();
+    for (int n = 0; n < 5; ++n) CHECK(d(n) == Scalar(0) && !std::signbit(d(n)));
+  }
+  CHECK(t.index() == 0u);
+  for (Scalar tt : {Scalar(0), Scalar(1), Scalar(1e30)}) {
+    const auto d = t.at(tt);
+    for (int n = 0; n < 5; ++n) CHECK(d(n) == Scalar(0) && !std::signbit(d(n)));
+  }
+  for (double jerk : {0.0, 40.0, 2000.0}) {
+    for (double sign : {1.0, -1.0}) {
+      auto c = base_config<Scalar>();
+      c.distance = Scalar(sign * 0.3);
+      c.jerk_max = Scalar(jerk);
+      c.dt = Scalar(2e-4);
+      CHECK(t.configure(c) .ok());
+      const auto n = static_cast<std::uint64_t>(static_cast<double>(t.duration() / c.dt)) + 50;
+      std::uint64_t mismatches = 0;
+      for (std::uint64_t k = 0; k < n; ++k) {
+        const auto s = t.step(), r = t.sample(k);
+        if (std::memcmp(s.data(), r.data(), sizeof(Scalar) * 5) != 0) ++mismatches;
+      }
+      CHECK(mismatches == 0u);
+      CHECK(t.index() == n);
+    }
+  }
+}
+
+FLEXCTL_TEST(trajectory_step_is_bitwise_sample) {
+  step_is_bitwise_sample<double>();
+  step_is_bitwise_sample<float>();
+}
+
 FLEXCTL_TEST(trajectory_rejects_bad_configs) {
   using S = flexctl::Status;
   using T = Traj<double>;
