@@ -280,7 +280,11 @@ class TimeOptimalTrajectory {
         break;
     }
     Derivatives d;
-    d << x, v, a, j, s;
+    d(0) = x;
+    d(1) = v;
+    d(2) = a;
+    d(3) = j;
+    d(4) = s;
     return d;
   }
 
