@@ -117,6 +117,7 @@ class TimeOptimalTrajectory {
     config_ = c;
     dt_ = c.dt;
     configured_ = true;
+    k_limit_ = kStepLimit;
     reset();
     return r;
   }
@@ -130,20 +131,22 @@ class TimeOptimalTrajectory {
     phase_ = 0;
   }
 
-  /// Derivatives at t = k dt, then ++k. Before a successful configure(): the rest
-  /// state (zeros) and the counter does not move.
+  /// Derivatives at t = k dt, then ++k (k stops at 2^63 - 1). Before a successful
+  /// configure(): the rest state (zeros) and the counter does not move.
   Derivatives step() noexcept {
-    Derivatives d;
-    if (!configured_) {
-      d.setZero();
-      return d;
-    }
-    const Scalar t = time_of(k_);
+    // No early return for the unconfigured case: its zeros and the evaluated phase then
+    // meet in one stack temporary that is copied out again (GCC, x86-64: 6 of the 58
+    // instructions a step took). The default plan (dt 0, every phase end 0 but the NaN of
+    // kEnd, every coefficient +0) walks t = 0 to the rest phase, whose outputs are +0, and
+    // k_limit_ = 0 holds the counter. The expressions evaluated are unchanged, so are the
+    // outputs, bit for bit (including where a compiler contracts them to FMAs).
+    const Scalar t = step_time();
     int ph = phase_;
     while (t >= plan_.end[ph]) ++ph;  // end[kEnd] is NaN: the comparison is false there
     phase_ = ph;
+    k_ += k_ < k_limit_ ? 1u : 0u;  // saturating, branch-free (cmp + adc)
+    Derivatives d;
     eval(ph, t, d);
-    if (k_ != std::numeric_limits<std::uint64_t>::max()) ++k_;
     return d;
   }
 
@@ -156,13 +159,10 @@ class TimeOptimalTrajectory {
   /// Derivatives at time t (s); t < 0 gives zeros, t >= duration() gives (D, 0, 0, 0, 0).
   /// A NaN t gives zeros.
   Derivatives at(Scalar t) const noexcept {
-    Derivatives d;
-    if (!(t >= Scalar(0))) {
-      d.setZero();
-      return d;
-    }
+    if (!(t >= Scalar(0))) return Derivatives::Zero();
     int ph = 0;
     while (t >= plan_.end[ph]) ++ph;
+    Derivatives d;
     eval(ph, t, d);
     return d;
   }
@@ -192,7 +192,8 @@ class TimeOptimalTrajectory {
     Scalar ap = Scalar(0);    // peak acceleration a_p (unsigned)
     Scalar t1 = Scalar(0), t2 = Scalar(0), h = Scalar(0), T = Scalar(0);
     // end[p]: the time phase p ends (b4, b5 in kCm, kBm); end[kEnd] = NaN (never left).
-    std::array<Scalar, kEnd + 1> end{};
+    std::array<Scalar, kEnd + 1> end{
+        {Scalar(0), Scalar(0), Scalar(0), Scalar(0), Scalar(0), Scalar(0), std::numeric_limits<Scalar>::quiet_NaN()}};
     // sign(D) folded in: sj = s J, shj = s (J/2), sap = s a_p, shap = s (a_p/2), ...
     Scalar sj = Scalar(0), shj = Scalar(0), sap = Scalar(0), shap = Scalar(0);
     Scalar sv1 = Scalar(0), sp1 = Scalar(0), sv2 = Scalar(0), sp2 = Scalar(0);
@@ -208,6 +209,17 @@ class TimeOptimalTrajectory {
                           ? static_cast<Scalar>(static_cast<std::uint32_t>(k))
                           : static_cast<Scalar>(k);
     return ks * dt_;
+  }
+
+  // t_k of step(): k_ < 2^63 (k_limit_), so on a 64-bit core the signed conversion, one
+  // instruction (cvtsi2sd on x86-64, where the unsigned one is a sign test and a halving
+  // branch), gives the same nearest Scalar as time_of(). 32-bit cores keep time_of().
+  Scalar step_time() const noexcept {
+    if constexpr (sizeof(void*) >= sizeof(std::int64_t)) {
+      return static_cast<Scalar>(static_cast<std::int64_t>(k_)) * dt_;
+    } else {
+      return time_of(k_);
+    }
   }
 
   // Derivatives of phase ph at t (t inside it).
@@ -367,7 +379,12 @@ class TimeOptimalTrajectory {
   Plan plan_{};
   Config config_{};
   Scalar dt_ = Scalar(0);
+  // step() stops k_ at k_limit_: 0 before configure() (the counter does not move), then
+  // 2^63 - 1 (292 years of steps at 1 GHz), which keeps k_ in the range of the signed
+  // conversion of step_time().
+  static constexpr std::uint64_t kStepLimit = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
   std::uint64_t k_ = 0;
+  std::uint64_t k_limit_ = 0;
   int phase_ = 0;
   bool configured_ = false;
 };
