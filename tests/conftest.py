@@ -65,21 +65,33 @@ def _package(build: Path) -> Path:
     return build
 
 
+def _bench(build: Path) -> Path:
+    """bench/ built; into the firmware build's directory when that one is already done, so that the m4 step of
+    bench/run.py --build finds its cm4f/ (m4_bench.elf and the size probes, configured the same way) built
+    instead of compiling the Cortex-M4F images a second time."""
+    fw = _FUTURES.get("firmware_build")
+    if fw is not None and fw.done() and fw.exception() is None and (fw.result() / "cm4f").is_dir():
+        build = fw.result()
+    return _devtools.cmake_build(ROOT / "bench", build)
+
+
 # name -> how to build it into a fresh directory, for each C++ build a fixture can ask for
 BUILDS = {
     "cpp_build": lambda d: _devtools.cmake_build(ROOT / "cpp", d, {"FLEXCTL_BUILD_TESTS": "ON"}),
-    "bench_build": lambda d: _devtools.cmake_build(ROOT / "bench", d),
     "firmware_build": _firmware,
+    "bench_build": _bench,  # after firmware_build: it reuses that build's cm4f/
     "package_build": _package,
     "examples_build": lambda d: _devtools.cmake_build(ROOT / "examples", d),
     # the same consumer through add_subdirectory(cpp): its one small program only
     "subdirectory_build": lambda d: _devtools.cmake_build(
         ROOT / "tests" / "cmake_consumer", d, {"FLEXCTL_CONSUMER": "subdirectory", "FLEXCTL_SOURCE_DIR": str(ROOT / "cpp")}),
-    # -O1 without debug info: ASan + UBSan instrumentation of the Eigen templates compiles several times
-    # slower at -O2 -g; -O1 keeps the soak quick and reports still name the functions
+    # -Og without debug info: ASan + UBSan instrumentation of the Eigen templates compiles several times
+    # slower at -O2 -g, and -Og compiles in half the CPU time of -O1 (the same checks: UBSan instruments in
+    # the front end, ASan every memory access the optimiser leaves, and -Og leaves at least as many); the
+    # 1e6-step soak still runs in seconds and reports still name the functions
     "asan_build": lambda d: _devtools.cmake_build(
         ROOT / "cpp", d, {"FLEXCTL_BUILD_TESTS": "ON", "FLEXCTL_SANITIZE": "ON",
-                          "CMAKE_CXX_FLAGS_RELEASE": "-O1 -DNDEBUG"}, targets=["flexctl_tests"]),
+                          "CMAKE_CXX_FLAGS_RELEASE": "-Og -DNDEBUG"}, targets=["flexctl_tests"]),
 }
 _POOL = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="flexctl-build")
 _FUTURES: dict[str, concurrent.futures.Future] = {}

@@ -1,6 +1,6 @@
 """The C++ test binary built with ASan + UBSan (FLEXCTL_SANITIZE=ON) and run clean.
 
-Own build directory (conftest.BUILDS["asan_build"]: -O1 without debug info, so that it compiles in reasonable
+Own build directory (conftest.BUILDS["asan_build"]: -Og without debug info, so that it compiles in reasonable
 time and the soak is quick); the soak
 tests run 1e6 steps here (FLEXCTL_SOAK_STEPS). Any sanitizer report aborts (abort_on_error / halt_on_error)
 or prints "runtime error", both of which fail the test; leaks are checked at exit (detect_leaks=1).

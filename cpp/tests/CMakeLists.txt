@@ -19,6 +19,30 @@ else()
 endif()
 add_test(NAME flexctl_tests COMMAND flexctl_tests)
 
+# Unity groups: the files of a group compile as one translation unit, so Eigen is parsed, and a controller
+# instantiated by several files is compiled, once per group instead of once per file (a third less CPU for this
+# target, with or without the sanitizers). Files of one group must not define the same name at namespace scope
+# (their anonymous namespaces merge): a "redefinition of" error in Unity/unity_*.cxx means moving a file to
+# another group. A file in no group compiles alone. -DFLEXCTL_TESTS_UNITY=OFF compiles every file alone.
+option(FLEXCTL_TESTS_UNITY "Compile the C++ test files in unity groups" ON)
+if(FLEXCTL_TESTS_UNITY)
+  set(_unity_groups
+      "test_smcpe test_no_heap test_repetitive_learning_smc"
+      "test_state_feedback test_mirror_descent_ism test_soak_determinism"
+      "test_preisach test_command_table test_time_optimal_trajectory test_impulse_shaper")
+  set(_g 0)
+  foreach(_group IN LISTS _unity_groups)
+    separate_arguments(_files UNIX_COMMAND "${_group}")
+    foreach(_f IN LISTS _files)
+      if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/${_f}.cpp)
+        set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/${_f}.cpp PROPERTIES UNITY_GROUP g${_g})
+      endif()
+    endforeach()
+    math(EXPR _g "${_g} + 1")
+  endforeach()
+  set_target_properties(flexctl_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+endif()
+
 # Every public header compiled on its own with the embedded flags, float and double, at -O1: the test
 # binary covers -O3, and -O1 is where GCC's -Wmaybe-uninitialized sees different paths (a firmware
 # build at -O1 -Werror must not break). Nothing here is linked or run.
