@@ -277,15 +277,34 @@ def test_outputs_inside_limits_without_inputs(row):
 CLASSES = sorted({r.core for r in REGISTRY}, key=lambda c: c.__name__)
 
 
-@pytest.mark.parametrize("cls", CLASSES, ids=[c.__name__ for c in CLASSES])
-def test_every_member_is_safe_before_init(cls):
-    """In a subprocess: a crash (the old segfault) fails this test instead of killing the session."""
+def _before_init(names: list[str]) -> subprocess.CompletedProcess:
+    """contract.check_before_init of each class in ``names``, in one fresh interpreter; prints "checked NAME COUNT"."""
     here = Path(__file__).resolve().parent
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(here), os.environ.get("PYTHONPATH", "")]))
-    proc = subprocess.run([sys.executable, "-c", f"import contract; print(contract.check_before_init({cls.__name__!r}))"],
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120, env=env)
-    assert proc.returncode == 0, proc.stdout[-3000:]
-    assert int(proc.stdout.split()[-1]) >= 5  # members checked
+    code = (f"import contract\nfor n in {names!r}:\n"
+            "    print('checked', n, contract.check_before_init(n), flush=True)")
+    return subprocess.run([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                          timeout=120 * len(names), env=env)
+
+
+@pytest.fixture(scope="module")
+def before_init_counts() -> dict[str, int]:
+    """Every class checked in one subprocess (starting one costs a second: the imports), trusted only if it exited
+    cleanly; after any failure or crash the dict is empty and each test checks its class in a process of its own."""
+    proc = _before_init([c.__name__ for c in CLASSES])
+    if proc.returncode != 0:
+        return {}
+    return {w[1]: int(w[2]) for w in (line.split() for line in proc.stdout.splitlines()) if w[:1] == ["checked"]}
+
+
+@pytest.mark.parametrize("cls", CLASSES, ids=[c.__name__ for c in CLASSES])
+def test_every_member_is_safe_before_init(cls, before_init_counts):
+    """In a subprocess: a crash (the old segfault) fails this test instead of killing the session."""
+    if cls.__name__ not in before_init_counts:  # the shared process failed: this class alone, as its own witness
+        proc = _before_init([cls.__name__])
+        assert proc.returncode == 0, proc.stdout[-3000:]
+        before_init_counts = {cls.__name__: int(proc.stdout.split()[-1])}
+    assert before_init_counts[cls.__name__] >= 5  # members checked
 
 
 # -- no heap (C++) ---------------------------------------------------------------------------------------------------

@@ -75,7 +75,7 @@ def test_bad_plot_target_fails_before_the_demo_runs(tmp_path, plot, why):
 
 
 def test_plot_without_extension_reports_the_file_written(tmp_path):
-    out = cli("demo", "shaping", "--plot", str(tmp_path / "noext"))
+    out = cli("demo", "hysteresis", "--plot", str(tmp_path / "noext"))  # the quickest demo: any one shows the naming
     assert out.returncode == 0, out.stderr
     written = tmp_path / "noext.png"
     assert [p.name for p in tmp_path.iterdir()] == ["noext.png"]
