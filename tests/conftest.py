@@ -4,7 +4,9 @@ The C++ builds (the test binary with the embedded flags, the native bench, the f
 the Cortex-M4F, the CMake package with its consumers and exported headers, the examples, and the test binary
 under ASan + UBSan) start in one background thread as soon as collection
 shows a test needs them; the tests that need a build run last, so the builds compile while the pure-Python
-tests run, and a fixture waits for its build only when its first test comes.
+tests run, and a fixture waits for its build only when its first test comes. The two long single-threaded runs
+of a build (run_qemu.py's QEMU comparison, bench/run.py --quick) run in the same thread right after their build
+(RUNS), so they too overlap the pure-Python tests.
 """
 
 from __future__ import annotations
@@ -44,11 +46,30 @@ import run_qemu  # noqa: E402
 
 def _firmware(build: Path) -> Path:
     """cpp/examples for the host (float and double) and, when the tools exist, for the Cortex-M4F:
-    host/ and cm4f/ as run_qemu.py --build-dir expects them (it then only re-checks them)."""
+    host/ and cm4f/ as run_qemu.py --build-dir expects them (it then only re-checks them). When a collected
+    test asks for ``qemu_run``, run_qemu.py runs here too, before the build counts as done: its single-threaded
+    QEMU run (most of a minute) then overlaps the pure-Python tests instead of trailing the session."""
     run_qemu.build_host(build / "host")
     if not run_qemu.missing_target_tools():
         run_qemu.build_target(build / "cm4f")
     return build
+
+
+def _qemu_run(build: Path) -> tuple[subprocess.CompletedProcess, Path]:
+    """``run_qemu.py --require --json build/qemu.json --build-dir build``: its process and its report file."""
+    report = build / "qemu.json"
+    cmd = [sys.executable, str(ROOT / "cpp" / "firmware" / "run_qemu.py"), "--require", "--json", str(report),
+           "--build-dir", str(build)]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=1200), report
+
+
+def _bench_quick(build: Path) -> tuple[subprocess.CompletedProcess, Path]:
+    """``bench/run.py --quick --build build`` with its JSON, RESULTS.md and plots in build/quick/."""
+    d = build / "quick"
+    d.mkdir(exist_ok=True)
+    cmd = [sys.executable, str(ROOT / "bench" / "run.py"), "--quick", "--json", str(d / "bench.json"),
+           "--build", str(build), "--results", str(d / "RESULTS.md"), "--plot", str(d / "plots")]
+    return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=900), d
 
 
 def _package(build: Path) -> Path:
@@ -93,14 +114,37 @@ BUILDS = {
         ROOT / "cpp", d, {"FLEXCTL_BUILD_TESTS": "ON", "FLEXCTL_SANITIZE": "ON",
                           "CMAKE_CXX_FLAGS_RELEASE": "-Og -DNDEBUG"}, targets=["flexctl_tests"]),
 }
+# fixture -> (its build, the long single-threaded run it makes of that build). When a collected test asks for the
+# fixture, the background thread runs it right after the build, before the build counts as done (so nothing else
+# touches that build meanwhile): the run overlaps the pure-Python tests instead of trailing the session.
+RUNS = {
+    "qemu_run": ("firmware_build", _qemu_run),
+    "bench_quick_run": ("bench_build", _bench_quick),
+}
 _POOL = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="flexctl-build")
 _FUTURES: dict[str, concurrent.futures.Future] = {}
+_WANTED_RUNS: set[str] = set()  # RUNS a collected test asks for
+_RUN_RESULTS: dict[str, object] = {}
 
 
 def _build(name: str) -> Path:
     build = Path(tempfile.mkdtemp(prefix=f"flexctl-{name}-"))
     atexit.register(shutil.rmtree, build, True)
-    return BUILDS[name](build)
+    done = BUILDS[name](build)
+    for run, (of, fn) in RUNS.items():
+        if of == name and run in _WANTED_RUNS:
+            try:
+                _RUN_RESULTS[run] = fn(done)
+            except Exception:  # noqa: BLE001 - the fixture runs it again and the test reports the failure
+                pass
+    return done
+
+
+def run_of(name: str):
+    """The result of RUNS[name] over its finished build (made now if the background thread did not make it)."""
+    of, fn = RUNS[name]
+    build = build_dir(of)
+    return _RUN_RESULTS[name] if name in _RUN_RESULTS else fn(build)
 
 
 def _start(name: str) -> concurrent.futures.Future:
@@ -128,6 +172,7 @@ def pytest_collection_modifyitems(session, config, items):
 
 
 def pytest_collection_finish(session):
+    _WANTED_RUNS.update(r for item in session.items for r in RUNS if r in getattr(item, "fixturenames", ()))
     needed = {n for item in session.items for n in _builds_of(item)}
     for name in BUILDS:  # in this order: the order in which the tests need them
         if name in needed:
@@ -182,6 +227,18 @@ def subdirectory_build() -> Path:
 def asan_build() -> Path:
     """The same tests under ASan + UBSan (FLEXCTL_SANITIZE=ON), flexctl_tests only."""
     return build_dir("asan_build")
+
+
+@pytest.fixture(scope="session")
+def qemu_run(firmware_build) -> tuple[subprocess.CompletedProcess, Path]:
+    """cpp/firmware/run_qemu.py --require --json over firmware_build: the process and the JSON report (RUNS)."""
+    return run_of("qemu_run")
+
+
+@pytest.fixture(scope="session")
+def bench_quick_run(bench_build) -> tuple[subprocess.CompletedProcess, Path]:
+    """bench/run.py --quick over bench_build: the process and the directory of its outputs (RUNS)."""
+    return run_of("bench_quick_run")
 
 
 @pytest.fixture(scope="session")

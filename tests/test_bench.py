@@ -6,7 +6,6 @@ from __future__ import annotations
 import importlib.util
 import json
 import shutil
-import subprocess
 import sys
 
 import pytest
@@ -26,14 +25,12 @@ def _have(tool: str) -> bool:
 
 
 @pytest.fixture(scope="module")
-def quick(root, tmp_path_factory, bench_build):
-    d = tmp_path_factory.mktemp("bench")
-    out, results = d / "bench.json", d / "RESULTS.md"
-    proc = subprocess.run([sys.executable, str(root / "bench" / "run.py"), "--quick", "--json", str(out),
-                           "--build", str(bench_build), "--results", str(results), "--plot", str(d / "plots")],
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=900)
+def quick(bench_quick_run):
+    # bench/run.py --quick --json d/bench.json --build <bench_build> --results d/RESULTS.md --plot d/plots
+    # (conftest.RUNS: run right after the build)
+    proc, d = bench_quick_run
     assert proc.returncode == 0, proc.stdout[-4000:]
-    return json.loads(out.read_text()), results.read_text(), d
+    return json.loads((d / "bench.json").read_text()), (d / "RESULTS.md").read_text(), d
 
 
 def test_every_row_has_every_field(quick):

@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -128,13 +127,12 @@ def test_host_latency_reported(host_runs):
     assert lat["to"]["p50_ns"] < 5000 and lat["si"]["p50_ns"] < 5000, lat
 
 
-def test_qemu_cortex_m4_matches_host(build_root, tmp_path):
+def test_qemu_cortex_m4_matches_host(qemu_run):
     missing = run_qemu.missing_target_tools()
     if missing and not _require_qemu():
         pytest.skip(f"{', '.join(missing)} not found; set FLEXCTL_REQUIRE_QEMU=1 to make this a failure")
-    report = tmp_path / "qemu.json"
-    cmd = [sys.executable, str(FIRMWARE / "run_qemu.py"), "--require", "--json", str(report), "--build-dir", str(build_root)]
-    p = subprocess.run(cmd, capture_output=True, text=True, timeout=1200)
+    # run_qemu.py --require --json REPORT --build-dir <firmware_build> (conftest runs it right after the build)
+    p, report = qemu_run
     assert p.returncode == 0, p.stdout + p.stderr
     r = json.loads(report.read_text())
     assert r["ok"] and not r["skipped"]
