@@ -151,15 +151,16 @@ def main(argv: list[str] | None = None) -> int:
     if not args.name:
         return _fail("demo: a demo name or --list is required")
     try:
-        mod = demos.load(args.name)
+        demos.check(args.name)
     except ValueError as exc:
         return _fail(str(exc))
     target = None
-    if args.plot is not None:
+    if args.plot is not None:  # checked before the demo is imported (it loads scipy): a bad target fails at once
         try:
             target = _plot_target(args.plot)
         except _UsageError as exc:
             return _fail(str(exc))
+    mod = demos.load(args.name)
     metrics = mod.run()
     if target is not None:
         mod.plot(metrics, str(target))

@@ -24,17 +24,21 @@ def names() -> list[str]:
     return list(_MODULES)
 
 
-def load(name: str):
+def check(name: str) -> None:
+    """ValueError (one line, the demos listed) unless ``name`` is a demo."""
     if name not in _MODULES:
         raise ValueError(f"demo: unknown demo {name!r}; available: {', '.join(_MODULES)}")
+
+
+def load(name: str):
+    check(name)
     return importlib.import_module(_MODULES[name])
 
 
 def summary(name: str) -> str:
     """The demo's one-line ``SUMMARY``, read from its source without importing it (``demo --list`` stays
     instant: importing every demo loads scipy.signal, scipy.stats and the plants)."""
-    if name not in _MODULES:
-        raise ValueError(f"demo: unknown demo {name!r}; available: {', '.join(_MODULES)}")
+    check(name)
     spec = importlib.util.find_spec(_MODULES[name])
     tree = ast.parse(spec.loader.get_source(spec.name))
     for node in tree.body:
