@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "alloc_counter.hpp"
+#include "bench_cases.hpp"
 #include "check.hpp"
 #include "flexctl/cnia_inverse.hpp"
 #include "flexctl/command_table.hpp"
@@ -130,20 +131,7 @@ void no_heap_every_controller() {
     using R = flexctl::RepetitiveLearningSmc<Scalar, 3, 128, 2048>;
     static R r;
     CHECK(allocations_of("RepetitiveLearningSmc", r, [](R& o) {
-            typename R::Config c;
-            c.dt = Scalar(1e-3);
-            c.period = Scalar(10);
-            c.n_shapes = 100;
-            c.alpha = 5;
-            c.kernel_slope = Scalar(2);
-            c.Lambda.setConstant(Scalar(30));
-            c.Gamma.setConstant(Scalar(30));
-            c.Q.setConstant(Scalar(1));
-            c.K << Scalar(100), Scalar(350), Scalar(380);
-            c.K_L << Scalar(150), Scalar(850), Scalar(950);
-            c.delta.setConstant(Scalar(0.01));
-            c.u_min.setConstant(Scalar(-50));
-            c.u_max.setConstant(Scalar(50));
+            const auto c = flexctl_bench::repetitive_learning_config<typename R::Config>();
             CHECK(R::validate(c).ok());
             CHECK(o.configure(c).ok());
             o.reset(true);

@@ -41,6 +41,29 @@
 
 namespace flexctl_bench {
 
+/// The repetitive-learning case: three axes, N = 100 hat functions, kernel slope m = 2 (span 1 s),
+/// alpha = 5, T = 10 s at dt = 1 ms (199 grid points in the support), the gains of the robot demo. For any
+/// capacities (the no-heap test runs the same shape at <3, 128, 2048>).
+template <class Config>
+Config repetitive_learning_config() {
+  using S = decltype(Config{}.dt);
+  Config rc;
+  rc.dt = S(1e-3);
+  rc.period = S(10.0);
+  rc.n_shapes = 100;
+  rc.alpha = 5;
+  rc.kernel_slope = S(2.0);
+  rc.Lambda.setConstant(S(30.0));
+  rc.Gamma.setConstant(S(30.0));
+  rc.Q.setConstant(S(1.0));
+  rc.K << S(100.0), S(350.0), S(380.0);
+  rc.K_L << S(150.0), S(850.0), S(950.0);
+  rc.delta.setConstant(S(0.01));
+  rc.u_min.setConstant(S(-50.0));
+  rc.u_max.setConstant(S(50.0));
+  return rc;
+}
+
 template <class S, class Layout>
 struct BenchCases {
   static constexpr int kInputs = Layout::kInputs;
@@ -170,21 +193,8 @@ struct BenchCases {
     cm.u_min = S(-10.0);
     cm.u_max = S(10.0);
     ok = ok && md3.configure(cm).ok();
-    typename Rlsmc3::Config rc;
-    rc.dt = S(1e-3);
-    rc.period = S(10.0);
-    rc.n_shapes = 100;
-    rc.alpha = 5;
-    rc.kernel_slope = S(2.0);
-    rc.Lambda.setConstant(S(30.0));
-    rc.Gamma.setConstant(S(30.0));
-    rc.Q.setConstant(S(1.0));
-    rc.K << S(100.0), S(350.0), S(380.0);
-    rc.K_L << S(150.0), S(850.0), S(950.0);
-    rc.delta.setConstant(S(0.01));
-    rc.u_min.setConstant(S(-50.0));
-    rc.u_max.setConstant(S(50.0));
-    ok = ok && rlsmc.configure(rc).ok() && rlsmc.support_points() == 199;
+    ok = ok && rlsmc.configure(repetitive_learning_config<typename Rlsmc3::Config>()).ok() &&
+         rlsmc.support_points() == 199;
     typename Trajectory::Config tc;  // the two-mass TO-SMCPE profile: D = 1, I = 2, |u| <= 1, gamma = 20
     tc.distance = S(1.0);
     tc.inertia = S(2.0);
