@@ -62,13 +62,7 @@ void no_heap_every_controller() {
     using S = flexctl::Smcpe<Scalar, 1, 4>;
     S s;
     CHECK(allocations_of("Smcpe", s, [](S& o) {
-            typename S::Config c;
-            c.dt = Scalar(1e-3);
-            c.surface << Scalar(1), Scalar(3), Scalar(3);
-            c.P << Scalar(1);
-            c.k << Scalar(0.5);
-            c.eps << Scalar(0.1);
-            c.B << Scalar(1);
+            const auto c = flexctl_bench::smcpe_1x4_config<typename S::Config>();
             CHECK(S::validate(c).ok());
             CHECK(o.configure(c).ok());
             o.reset();

@@ -41,6 +41,21 @@
 
 namespace flexctl_bench {
 
+/// The smcpe_1x4 case: the surface (lambda + 1)^3 (C = 1, 3, 3), P = 1, k = 0.5, eps = 0.1, B = 1, dt = 1 ms, the
+/// default limits (the no-heap test runs the same configuration).
+template <class Config>
+Config smcpe_1x4_config() {
+  using S = decltype(Config{}.dt);
+  Config c;
+  c.dt = S(1e-3);
+  c.surface << S(1.0), S(3.0), S(3.0);
+  c.P << S(1.0);
+  c.k << S(0.5);
+  c.eps << S(0.1);
+  c.B << S(1.0);
+  return c;
+}
+
 /// The repetitive-learning case: three axes, N = 100 hat functions, kernel slope m = 2 (span 1 s),
 /// alpha = 5, T = 10 s at dt = 1 ms (199 grid points in the support), the gains of the robot demo. For any
 /// capacities (the no-heap test runs the same shape at <3, 128, 2048>).
@@ -166,14 +181,7 @@ struct BenchCases {
     for (int i = 0; i < 5; ++i) s5.amplitudes[i] = S(a5[i]), s5.times[i] = S(t5[i]);
     s5.dt = S(1e-3);
     ok = ok && shaper_5split.configure(s5).ok() && shaper_5split.tap_count() == 10;
-    typename Smcpe14::Config c14;
-    c14.dt = S(1e-3);
-    c14.surface << S(1.0), S(3.0), S(3.0);
-    c14.P << S(1.0);
-    c14.k << S(0.5);
-    c14.eps << S(0.1);
-    c14.B << S(1.0);
-    ok = ok && smcpe14.configure(c14).ok();
+    ok = ok && smcpe14.configure(smcpe_1x4_config<typename Smcpe14::Config>()).ok();
     typename Smcpe32::Config c32;
     c32.dt = S(1e-3);
     c32.surface << S(30.0), S(30.0), S(30.0);
