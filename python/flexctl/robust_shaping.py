@@ -324,6 +324,29 @@ def _ok(u, aeq, beq, bounds, aub, bub, tol=1e-7):
     return bool(good)
 
 
+def _augmented(plant, dt, order, method, x0, xf):
+    """The robust model of ``plant`` and the augmented initial and final states of the public designers."""
+    model = RobustModel(plant, dt, order, method)
+    return model, model.augmented_state(x0, "x0"), model.augmented_state(xf, "xf")
+
+
+# The parameters robust_time_optimal, energy_optimal and least_squares_residual share (numpy style, indented as
+# their docstrings), put in place of "{plant_to_dt}" by _shared_params.
+_PLANT_TO_DT = """plant : object with continuous ``a``, ``b``, ``c`` (e.g. :class:`flexctl.plants.PZT`) or a tuple
+        Single-input, asymptotically stable; discretised by exact ZOH at ``dt``.
+    x0, xf : array (n,)
+        Physical initial and final states; for ``order > 0`` both must be rest states.
+    u_max : float
+        Actuator limit ``|u| <= u_max`` (eq. 5), in the plant's input units, > 0.
+    dt : float
+        Sample period, s, > 0."""
+
+
+def _shared_params(f):
+    f.__doc__ = f.__doc__.replace("{plant_to_dt}", _PLANT_TO_DT)
+    return f
+
+
 def robust_time_optimal(plant, x0, xf, u_max: float, dt: float, order: int = 0, track=None,
                         method: str = "augment", n_min: int = 1, n_max: int = 400) -> Design:
     """Shortest input with ``|u| <= u_max`` taking the plant from ``x0`` to ``xf`` (eq. 3-6), ``order``-th order
@@ -343,12 +366,11 @@ def robust_time_optimal(plant, x0, xf, u_max: float, dt: float, order: int = 0, 
 
     Returns a :class:`Design` (input, ``N``, eq. 6 residual, linprog's status for ``N - 1``).
     """
-    model = RobustModel(plant, dt, order, method)
-    z0 = model.augmented_state(x0, "x0")
-    zf = model.augmented_state(xf, "xf")
+    model, z0, zf = _augmented(plant, dt, order, method, x0, xf)
     return time_optimal_states(model, z0, zf, u_max, n_min, n_max, _track(track), np.asarray(x0, float))
 
 
+@_shared_params
 def energy_optimal(plant, x0, xf, u_max: float, dt: float, n_steps: int, order: int = 0, track=None,
                    method: str = "augment") -> Design:
     """Time-energy optimum (eq. 19): ``min 1/2 U'U`` subject to the (augmented) final state, ``|u| <= u_max``
@@ -356,14 +378,7 @@ def energy_optimal(plant, x0, xf, u_max: float, dt: float, n_steps: int, order: 
 
     Parameters
     ----------
-    plant : object with continuous ``a``, ``b``, ``c`` (e.g. :class:`flexctl.plants.PZT`) or a tuple
-        Single-input, asymptotically stable; discretised by exact ZOH at ``dt``.
-    x0, xf : array (n,)
-        Physical initial and final states; for ``order > 0`` both must be rest states.
-    u_max : float
-        Actuator limit ``|u| <= u_max`` (eq. 5), in the plant's input units, > 0.
-    dt : float
-        Sample period, s, > 0.
+    {plant_to_dt}
     n_steps : int
         Input length ``N`` (``k_r``), >= 1.
     order : int, optional
@@ -387,9 +402,7 @@ def energy_optimal(plant, x0, xf, u_max: float, dt: float, n_steps: int, order: 
     TypeError
         ``plant`` or ``track`` of the wrong form.
     """
-    model = RobustModel(plant, dt, order, method)
-    z0 = model.augmented_state(x0, "x0")
-    zf = model.augmented_state(xf, "xf")
+    model, z0, zf = _augmented(plant, dt, order, method, x0, xf)
     return energy_optimal_states(model, z0, zf, u_max, n_steps, _track(track), np.asarray(x0, float))
 
 
@@ -410,6 +423,7 @@ def energy_optimal_states(model: RobustModel, z0, zf, u_max: float, n_steps: int
     return Design(sol.x, int(n_steps), float(np.linalg.norm(aeq @ sol.x - beq)), -1, model.order, model.method)
 
 
+@_shared_params
 def least_squares_residual(plant, x0, xf, u_max: float, dt: float, n_steps: int, order: int = 0,
                            method: str = "augment") -> tuple[float, np.ndarray]:
     """Eq. 6 with the actuator limit only: ``min ||z(N) - z_f||`` over ``|u| <= u_max``
@@ -417,14 +431,7 @@ def least_squares_residual(plant, x0, xf, u_max: float, dt: float, n_steps: int,
 
     Parameters
     ----------
-    plant : object with continuous ``a``, ``b``, ``c`` (e.g. :class:`flexctl.plants.PZT`) or a tuple
-        Single-input, asymptotically stable; discretised by exact ZOH at ``dt``.
-    x0, xf : array (n,)
-        Physical initial and final states; for ``order > 0`` both must be rest states.
-    u_max : float
-        Actuator limit ``|u| <= u_max`` (eq. 5), in the plant's input units, > 0.
-    dt : float
-        Sample period, s, > 0.
+    {plant_to_dt}
     n_steps : int
         Input length ``N``.
     order : int, optional
@@ -447,15 +454,12 @@ def least_squares_residual(plant, x0, xf, u_max: float, dt: float, n_steps: int,
     TypeError
         ``plant`` of the wrong form.
     """
-    model = RobustModel(plant, dt, order, method)
-    z0 = model.augmented_state(x0, "x0")
-    zf = model.augmented_state(xf, "xf")
+    model, z0, zf = _augmented(plant, dt, order, method, x0, xf)
     u_max = v.positive(u_max, "u_max")
-    aeq, beq = model.lifted(int(n_steps)), zf - model.power(int(n_steps)) @ z0
-    aeq, beq = _normalise(aeq, beq)
-    res = optimize.lsq_linear(aeq, beq, bounds=(-u_max, u_max), method="bvls", tol=1e-13)
-    u = res.x
-    return float(np.linalg.norm(model.lifted(int(n_steps)) @ u - (zf - model.power(int(n_steps)) @ z0))), u
+    lifted, target = model.lifted(int(n_steps)), zf - model.power(int(n_steps)) @ z0
+    aeq, beq = _normalise(lifted, target)
+    u = optimize.lsq_linear(aeq, beq, bounds=(-u_max, u_max), method="bvls", tol=1e-13).x
+    return float(np.linalg.norm(lifted @ u - target)), u
 
 
 def final_state_error(plant, u, dt: float, x0=None, u_after: float = 0.0) -> np.ndarray:
