@@ -29,6 +29,11 @@ struct Signature {
   void def_init(Cls& cls, F f, const Extra&... extra) const {
     def_init(cls, f, std::make_index_sequence<R>{}, std::make_index_sequence<K - R>{}, extra...);
   }
+  /// The same from a factory of the K arguments as an array, f(const py::handle*).
+  template <class Cls, class W>
+  void def_init(Cls& cls, W (*f)(const py::handle*)) const {
+    def_array_init(cls, f, std::make_index_sequence<R>{}, std::make_index_sequence<K - R>{});
+  }
   /// Cls's C-level constructor (FastInit) over `Make`, a factory taking K py::handle arguments.
   template <auto Make, class W>
   void install_fast(py::class_<W>& cls) const {
@@ -50,9 +55,36 @@ struct Signature {
   }
   template <auto Make, class W, std::size_t... I>
   static std::unique_ptr<W> call(PyObject* const* argv, std::index_sequence<I...>) {
-    return Make(py::handle(argv[I])...);
+    if constexpr (std::is_invocable_v<decltype(Make), const py::handle*>) {
+      const py::handle h[] = {py::handle(argv[I])...};
+      return Make(h);
+    } else {
+      return Make(py::handle(argv[I])...);
+    }
+  }
+  template <std::size_t>
+  using Arg = py::handle;
+  template <class Cls, class W, std::size_t... I, std::size_t... J>
+  void def_array_init(Cls& cls, W (*f)(const py::handle*), std::index_sequence<I...>, std::index_sequence<J...>) const {
+    using V = typename made<W>::type;
+    cls.def(
+        "__init__",
+        [f](py::detail::value_and_holder& v_h, Arg<I>... a, Arg<R + J>... b) {
+          const py::handle h[] = {a..., b...};
+          py::detail::initimpl::construct<py::class_<V>>(v_h, f(h), false);
+        },
+        py::detail::is_new_style_constructor(), py::arg(names[I])..., py::arg_v(names[R + J], defaults[J])...);
   }
 };
+
+/// S made from the K arguments of its Signature: S::Config::make(h), then adopted (the controller's
+/// keyword constructor, its FastInit included).
+template <class S>
+std::unique_ptr<S> adopting(const py::handle* h) {
+  auto s = std::make_unique<S>();
+  s->adopt(S::Config::make(h));
+  return s;
+}
 
 /// A float64 Config value of at most Cap entries, kept with the shape it was given (0-, 1- or 2-D), so that
 /// a Config reads back as it was written.

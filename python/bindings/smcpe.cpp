@@ -6,6 +6,7 @@
 #include "common.hpp"
 #include "declare.hpp"
 #include "docstrings.hpp"
+#include "fields.hpp"
 #include "flexctl/smcpe.hpp"
 #include "linear_plant.hpp"
 #include "sized.hpp"
@@ -22,74 +23,35 @@ constexpr int kM = C::Vector::RowsAtCompileTime;
 template <class C>
 constexpr int kN = C::Measured::ColsAtCompileTime;
 
-// The array fields in kFields order (dt, a float, is kept apart), with their shape rules.
-enum { kSurface, kP, kK, kEps, kB, kUMin, kUMax, kArrays };
-constexpr const char* kNames[kArrays] = {"surface", "P", "k", "eps", "B", "u_min", "u_max"};
-constexpr const char* kRules[kArrays] = {
-    "shape (N-1,) or (M, N-1) with M <= 3, N <= 4", "a scalar or shape (M,)", "a scalar or shape (M,)",
-    "a scalar or shape (M,)", "a scalar or a square (M, M) array with 1 <= M <= 3", "a scalar or shape (M,)",
-    "a scalar or shape (M,)"};
-bool shape_ok(int f, int nd, py::ssize_t r, py::ssize_t c) {
-  if (f == kSurface) return (nd == 1 && r < kMaxN) || (nd == 2 && r >= 1 && r <= kMaxM && c < kMaxN);
-  if (f == kB) return nd == 0 || (nd == 1 && r == 1) || (nd == 2 && r == c && r >= 1 && r <= kMaxM);
-  return nd == 0 || (nd == 1 && r >= 1 && r <= kMaxM);
+bool surface_ok(int nd, py::ssize_t r, py::ssize_t c) {
+  return (nd == 1 && r < kMaxN) || (nd == 2 && r >= 1 && r <= kMaxM && c < kMaxN);
 }
+bool square_ok(int nd, py::ssize_t r, py::ssize_t c) {
+  return nd == 0 || (nd == 1 && r == 1) || (nd == 2 && r == c && r >= 1 && r <= kMaxM);
+}
+bool per_m_ok(int nd, py::ssize_t r, py::ssize_t) { return nd == 0 || (nd == 1 && r >= 1 && r <= kMaxM); }
+constexpr const char* kPerM = "a scalar or shape (M,)";
 
-struct Config {
+struct Spec {
   static constexpr const char* kName = "Smcpe.Config";
-  using Value = Shaped<kMaxM * kMaxM>;
-  double dt = 0.0;
-  Value f[kArrays] = {{{}, 1, {0, 1}}, {}, {}, {{1.0}}, {{1.0}}, {{-1.0}}, {{1.0}}};  // the C++ defaults, M = N = 1
-
-  void set(int i, py::handle v) {
-    f[i].set(v, kNames[i], kRules[i], [i](int nd, py::ssize_t r, py::ssize_t c) { return shape_ok(i, nd, r, c); });
-  }
-  static Config defaults() { return Config{}; }
-  static Config make(py::handle dt, py::handle surface, py::handle P, py::handle k, py::handle eps, py::handle B,
-                     py::handle u_min, py::handle u_max) {
-    Config c;
-    c.dt = real(dt, "dt");
-    const py::handle v[kArrays] = {surface, P, k, eps, B, u_min, u_max};
-    for (int i = 0; i < kArrays; ++i) c.set(i, v[i]);
-    return c;
-  }
-  int m() const { return f[kB].nd == 2 ? static_cast<int>(f[kB].shape[0]) : 1; }
-  int n() const { return static_cast<int>(f[kSurface].shape[f[kSurface].nd - 1]) + 1; }
-  int which() const { return (m() - 1) * kMaxN + n() - 1; }
-
-  /// The cross-field shape checks (M from B, N from surface), then the typed core Config.
-  template <class Tag>
-  auto to_core(Tag) const {
-    using C = typename Tag::type;
-    constexpr int M = kM<C>, N = kN<C>;
-    const Value& s = f[kSurface];
-    if (s.nd == 2 && s.shape[0] != M)
-      raise_value("surface", "expected shape (N-1,) or (M, N-1) with M = " + std::to_string(M) + " (from B), got " +
-                                 shape_str(s.nd, s.shape));
-    for (int i : {kP, kK, kEps, kUMin, kUMax})
-      if (f[i].nd == 1 && f[i].shape[0] != M)
-        raise_value(kNames[i], "expected a scalar or shape (" + std::to_string(M) + ",) (M from B), got " +
-                                   shape_str(f[i].nd, f[i].shape));
-    typename C::Config c;
-    c.dt = dt;
-    for (int j = 0; j < M; ++j) {
-      for (int i = 0; i + 1 < N; ++i) c.surface(j, i) = s.v[(s.nd == 2 ? j * (N - 1) : 0) + i];
-      for (int i = 0; i < M; ++i) c.B(j, i) = f[kB].v[j * M + i];
-      c.P(j) = f[kP].at(j), c.k(j) = f[kK].at(j), c.eps(j) = f[kEps].at(j);
-      c.u_min(j) = f[kUMin].at(j), c.u_max(j) = f[kUMax].at(j);
-    }
-    return c;
-  }
-  template <class CC>
-  static Config from_core(const CC& c) {
-    Config k;
-    k.dt = c.dt;
-    k.f[kSurface] = Value::of(c.surface, 2), k.f[kB] = Value::of(c.B, 2);
-    k.f[kP] = Value::of(c.P, 1), k.f[kK] = Value::of(c.k, 1), k.f[kEps] = Value::of(c.eps, 1);
-    k.f[kUMin] = Value::of(c.u_min, 1), k.f[kUMax] = Value::of(c.u_max, 1);
-    return k;
-  }
+  static constexpr const char* kSizeFrom = "M from B, N - 1 from surface";
+  using Default = Any::Config;
+  static constexpr std::array<Field, 8> kFields{{
+      {"dt", Kind::Real, "Sample period, s."},
+      {"surface", Kind::Array, "shape (N-1,) or (M, N-1) with M <= 3, N <= 4", surface_ok, true},
+      {"P", Kind::Array, kPerM, per_m_ok},
+      {"k", Kind::Array, kPerM, per_m_ok},
+      {"eps", Kind::Array, kPerM, per_m_ok},
+      {"B", Kind::Array, "a scalar or a square (M, M) array with 1 <= M <= 3", square_ok, true},
+      {"u_min", Kind::Array, kPerM, per_m_ok},
+      {"u_max", Kind::Array, kPerM, per_m_ok},
+  }};
+  template <class C>
+  static auto members(C& c) { return std::tie(c.dt, c.surface, c.P, c.k, c.eps, c.B, c.u_min, c.u_max); }
 };
+using Config = Mirror<Spec>;
+/// The instantiation of a Config: M from B, N from surface.
+int instantiation(const Config& k) { return (static_cast<int>(k.f[5].rows()) - 1) * kMaxN + static_cast<int>(k.f[1].cols()); }
 
 /// (M, cols) C-order numpy -> Eigen (column-major); (cols,) accepted when M = 1.
 template <int M, int Cols, class Dst>
@@ -124,18 +86,13 @@ void step_row(C& c, const double* x, const double* xd, double* out) noexcept {
 class Smcpe : public SizedOver<kMaxM * kMaxN, SmcpeAt> {
  public:
   static constexpr const char* kName = "Smcpe";
-  static std::unique_ptr<Smcpe> make(py::handle dt, py::handle surface, py::handle P, py::handle k, py::handle eps,
-                                     py::handle B, py::handle u_min, py::handle u_max) {
-    auto s = std::make_unique<Smcpe>();
-    s->adopt(Config::make(dt, surface, P, k, eps, B, u_min, u_max));
-    return s;
-  }
+  using Config = flexctl_py::Config;
   static PyResult validate(py::handle c) {
     const Config& k = arg_of<Config>(c, "config");
-    return Sized::validate<Any>(k.which(), [&](auto tag) { return k.to_core(tag); });
+    return Sized::validate<Any>(instantiation(k), to_core_of(k));
   }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) { Sized::adopt<Any>(k.which(), [&](auto tag) { return k.to_core(tag); }); }
+  void adopt(const Config& k) { Sized::adopt<Any>(instantiation(k), to_core_of(k)); }
   Config config() const { return visit([](auto& c) { return Config::from_core(c.config()); }); }
   int m() const { return which() / kMaxN + 1; }
   int n() const { return which() % kMaxN + 1; }
@@ -213,17 +170,8 @@ void bind_smcpe(py::module_& m) {
   using S = Smcpe;
   const Signature<8, 8> sig{{"dt", "surface", "P", "k", "eps", "B", "u_min", "u_max"}, {}};
   auto cls = bind_class<S>(m, "Smcpe", doc::smcpe);
-  auto cfg = bind_class<C>(cls, "Config", doc::smcpe_config);
-  def_config_repr<Any>(cfg);
-  cfg.def(FLEXCTL_INIT(&C::defaults));
-  sig.def_init(cfg, &C::make);
-  def_real(cfg, "dt", &C::dt, "Sample period, s.");
-  for (int i = 0; i < kArrays; ++i)
-    cfg.def_property(
-        kNames[i], [i](py::handle h) { return self<C>(h).f[i].get(); },
-        [i](py::handle h, py::handle v) { self<C>(h).set(i, v); }, kRules[i]);
-
-  sig.def_init(cls, &S::make);
+  def_fields<Spec>(bind_class<C>(cls, "Config", doc::smcpe_config), sig);
+  sig.def_init(cls, &adopting<S>);
   def_contract(cls)
       .def("step", guard(&S::step), py::arg("x"), py::arg("xd"),
            "One step: x (M, N) measured derivatives 0..N-1, xd (M, N+1) desired 0..N; returns u, a new (M,) array.")
@@ -244,7 +192,7 @@ void bind_smcpe(py::module_& m) {
       .def_property_readonly("input_bound", FLEXCTL_CORE(S, c.input_bound()), "Largest |x^(N-1)| a step accepts.")
       .def_property_readonly("M", guard(&S::m), "Number of coordinates.")
       .def_property_readonly("N", guard(&S::n), "Order of each coordinate.");
-  sig.install_fast<&S::make>(cls);
+  sig.install_fast<&adopting<S>>(cls);
 }
 
 }  // namespace flexctl_py

@@ -1,0 +1,251 @@
+// The Python Config of a controller, declared as a field table (never included by the core).
+//
+// A Python Config holds each field as Python gave it (a float, an integer, one of a few names, or an
+// array in the shape given), so that it reads back as written and can be set before the sizes are
+// known. The core Config of the size in force is filled from it through the core Config's member list
+// (Spec::members(c), a std::tie in kFields order), each array checked against the member's compile-time
+// shape. A binding declares its fields once and writes no getter, setter, constructor or copy of its own.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common.hpp"
+
+namespace flexctl_py {
+
+/// How Python gives a field.
+enum class Kind : unsigned char {
+  Real,    ///< a float (real())
+  Count,   ///< an integer: a Python int saturates to int64, a numpy integer as index(); in [lo, hi] if given
+  Array,   ///< reals of 0-2 dimensions, kept in the shape given; `ok` says which shapes
+  Choice,  ///< one of `choices` (a str); the value is its index (`alias` stands for choice `alias_of`)
+};
+
+/// One field of a Python Config: its name (the core's kFields name, or a binding-only size such as `n`),
+/// how it is given, and its docstring (for an Array, the shapes it accepts: also the message when refused).
+struct Field {
+  const char* name;
+  Kind kind = Kind::Real;
+  const char* doc = "";
+  bool (*ok)(int nd, py::ssize_t rows, py::ssize_t cols) = nullptr;  ///< Array: accepted shapes (rows = cols = 1 for missing axes)
+  bool matrix = false;  ///< Array: a matrix (read back 2-D even with one column; a (cols,) array fills every row)
+  bool single = false;  ///< Array: a (1,) array fills every entry of a vector, as a scalar does
+  std::array<const char*, 3> choices{};  ///< Choice: the names, index = enum value
+  const char* alias = nullptr;           ///< Choice: another name, for choices[alias_of]
+  int alias_of = 0;
+  std::int64_t lo = std::numeric_limits<std::int64_t>::min(), hi = std::numeric_limits<std::int64_t>::max();
+  double init = 0.0;  ///< default of a binding-only field (one the core Config has no member for)
+};
+
+/// A field's value as Python gave it.
+struct Value {
+  std::vector<double> v = std::vector<double>(1, 0.0);  ///< row-major entries; v[0] of a Real
+  int nd = 0;
+  py::ssize_t shape[2] = {1, 1};
+  std::int64_t n = 0;  ///< Count, Choice
+
+  py::ssize_t size() const noexcept { return static_cast<py::ssize_t>(v.size()); }
+  /// Entry j, a single entry broadcast.
+  double at(py::ssize_t j) const noexcept { return v[static_cast<std::size_t>(size() == 1 ? 0 : j)]; }
+  py::ssize_t rows() const noexcept { return nd == 2 ? shape[0] : 1; }
+  py::ssize_t cols() const noexcept { return nd == 0 ? 1 : shape[nd - 1]; }
+
+  void set(py::handle obj, const Field& f) {
+    switch (f.kind) {
+      case Kind::Real: v.assign(1, real(obj, f.name)); return;
+      case Kind::Count: return set_count(obj, f);
+      case Kind::Choice: return set_choice(obj, f);
+      case Kind::Array: return set_array(obj, f);
+    }
+  }
+  py::object get(const Field& f) const {
+    if (f.kind == Kind::Count) return py::int_(n);
+    if (f.kind == Kind::Choice) return py::str(f.choices[static_cast<std::size_t>(n)]);
+    if (nd == 0) return py::float_(v[0]);
+    py::array a = new_f64(nd, shape);
+    std::copy(v.begin(), v.end(), data_of(a));
+    return std::move(a);
+  }
+
+  // From a core Config member: a scalar, an integer, an enum, a vector (1-D) or a matrix (2-D).
+  static Value of(double x, const Field&) { return Value{}.with(x); }
+  template <class I, std::enable_if_t<std::is_integral_v<I> || std::is_enum_v<I>, int> = 0>
+  static Value of(I x, const Field&) {
+    Value r;
+    r.n = static_cast<std::int64_t>(x);
+    return r;
+  }
+  template <class S, int R, int C, int O, int MR, int MC>
+  static Value of(const Eigen::Matrix<S, R, C, O, MR, MC>& m, const Field& f) {
+    Value r;
+    r.nd = C == 1 && !f.matrix ? 1 : 2;
+    r.shape[0] = R, r.shape[1] = C;
+    r.v.resize(static_cast<std::size_t>(R * C));
+    for (int i = 0; i < R; ++i)
+      for (int j = 0; j < C; ++j) r.v[static_cast<std::size_t>(i * C + j)] = m(i, j);
+    return r;
+  }
+  /// A default read back: a single entry as a scalar (as the keyword constructor's defaults are written).
+  Value scalar_if_single() const {
+    if (nd == 0 || size() != 1) return *this;
+    return Value{}.with(v[0]);
+  }
+
+  // Into a core Config member, checked against its shape (`from`: where its sizes come from).
+  void put(double& m, const Field&, const char*) const { m = v[0]; }
+  template <class I, std::enable_if_t<std::is_integral_v<I> || std::is_enum_v<I>, int> = 0>
+  void put(I& m, const Field&, const char*) const {
+    m = static_cast<I>(n);
+  }
+  /// A scalar (every entry); (C,) for every row, or a column (R,) when C = 1; (R, C).
+  template <class S, int R, int C, int O, int MR, int MC>
+  void put(Eigen::Matrix<S, R, C, O, MR, MC>& m, const Field& f, const char* from) const {
+    const bool row = nd == 1 && shape[0] == C && (f.matrix || f.single || R == 1), column = nd == 1 && C == 1 && shape[0] == R;
+    if (!(nd == 0 || row || column || (nd == 2 && shape[0] == R && shape[1] == C)))
+      raise_value(f.name, "expected " + std::string(C == 1 ? "a scalar or shape (" + std::to_string(R) + ",)"
+                                                           : shape_str(2, std::array<py::ssize_t, 2>{R, C}.data())) +
+                              " (" + from + "), got shape " + shape_str(nd, shape));
+    for (int i = 0; i < R; ++i)
+      for (int j = 0; j < C; ++j) m(i, j) = nd == 0 ? v[0] : v[static_cast<std::size_t>(column ? i : row ? j : i * C + j)];
+  }
+
+ private:
+  Value with(double x) && {
+    v.assign(1, x);
+    return std::move(*this);
+  }
+  void set_count(py::handle obj, const Field& f) {
+    std::int64_t c = 0;
+    PyObject* o = obj.ptr();
+    if (PyLong_Check(o) && !PyBool_Check(o)) {
+      int overflow = 0;
+      c = PyLong_AsLongLongAndOverflow(o, &overflow);
+      if (c == -1 && PyErr_Occurred()) throw py::error_already_set();
+      if (overflow) c = overflow > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+    } else {
+      c = index(obj, f.name);
+    }
+    if (c < f.lo || c > f.hi)
+      raise_value(f.name, "expected " + std::to_string(f.lo) + " <= " + f.name + " <= " + std::to_string(f.hi) + " (" +
+                              f.doc + "), got " + std::to_string(c));
+    n = c;
+  }
+  void set_choice(py::handle obj, const Field& f) {
+    std::string names = std::string("'") + f.choices[0] + "'";
+    int k = 1;
+    for (; k < 3 && f.choices[k]; ++k) names += std::string(k + 1 < 3 && f.choices[k + 1] ? ", '" : " or '") + f.choices[k] + "'";
+    if (!PyUnicode_Check(obj.ptr())) raise_type(f.name, ("expected " + names).c_str(), obj);
+    const std::string s = py::str(obj);
+    for (int i = 0; i < k; ++i)
+      if (s == f.choices[i]) return void(n = i);
+    if (f.alias && s == f.alias) return void(n = f.alias_of);
+    raise_value(f.name, "must be " + names + ", got '" + s + "'");
+  }
+  void set_array(py::handle obj, const Field& f) {
+    const RealArray a = real_array(obj, f.name);
+    if (a.ndim > 2 || (f.ok && !f.ok(a.ndim, a.ndim > 0 ? a.shape[0] : 1, a.ndim > 1 ? a.shape[1] : 1)))
+      raise_value(f.name, std::string("expected ") + f.doc + ", got shape " + shape_str(a.ndim, a.shape));
+    nd = a.ndim;
+    shape[0] = shape[1] = 1;
+    std::copy(a.shape, a.shape + a.ndim, shape);
+    v.assign(a.data, a.data + a.size);
+  }
+};
+
+/// The Python Config of a controller from Spec: `kName`, `kFields` (std::array<Field, K>), `kSizeFrom`
+/// (where the sizes come from, said when an array does not fit them), `Default` (the core Config whose
+/// values are the Python defaults) and `members(c)` (a std::tie of the core Config's members for the
+/// first fields, in order; the fields after them are binding-only).
+template <class Spec>
+struct Mirror {
+  static constexpr const char* kName = Spec::kName;
+  static constexpr int K = static_cast<int>(Spec::kFields.size());
+  std::array<Value, K> f;
+
+  Mirror() {
+    for (int i = 0; i < K; ++i) f[i].v[0] = Spec::kFields[i].init, f[i].n = static_cast<std::int64_t>(Spec::kFields[i].init);
+  }
+  static Mirror defaults() {
+    Mirror k = from_core(typename Spec::Default{});
+    for (Value& v : k.f) v = v.scalar_if_single();
+    return k;
+  }
+  /// From K Python objects in kFields order.
+  static Mirror make(const py::handle* h) {
+    Mirror k = defaults();
+    for (int i = 0; i < K; ++i) k.set(i, h[i]);
+    return k;
+  }
+  void set(int i, py::handle v) { f[i].set(v, Spec::kFields[i]); }
+  py::object get(int i) const { return f[i].get(Spec::kFields[i]); }
+
+  /// The core Config CC filled from the fields (ValueError naming the first that does not fit CC's sizes).
+  template <class CC>
+  CC to_core() const {
+    CC c;
+    each(Spec::members(c), [&](auto& m, int i) { f[i].put(m, Spec::kFields[i], Spec::kSizeFrom); });
+    return c;
+  }
+  /// The fields read back from a core Config (binding-only fields left at their defaults).
+  template <class CC>
+  static Mirror from_core(const CC& c) {
+    Mirror k;
+    each(Spec::members(c), [&](const auto& m, int i) { k.f[i] = Value::of(m, Spec::kFields[i]); });
+    return k;
+  }
+
+ private:
+  template <class Tuple, class F>
+  static void each(Tuple&& t, F&& fn) {
+    std::apply([&](auto&... m) {
+      int i = 0;
+      (fn(m, i++), ...);
+    }, t);
+  }
+};
+
+/// to_core for Sized::adopt / Sized::validate: tag<Core> -> Core::Config from the Mirror k.
+template <class M>
+auto to_core_of(const M& k) {
+  return [&k](auto tag) { return k.template to_core<typename decltype(tag)::type::Config>(); };
+}
+
+/// Spec's fields as read/write properties of cls (Mirror<Spec>), and __init__(defaults) plus
+/// __init__(fields...) from sig (a Signature over the same names).
+template <class Spec, class Sig>
+py::class_<Mirror<Spec>> def_fields(py::class_<Mirror<Spec>> cls, const Sig& sig) {
+  using M = Mirror<Spec>;
+  cls.def(FLEXCTL_INIT(&M::defaults));
+  sig.def_init(cls, &M::make);
+  cls.def("__repr__", [](py::handle h) {
+    const M& k = self<M>(h);
+    std::string out = std::string(M::kName) + "(";
+    for (int i = 0; i < M::K; ++i)
+      out += (i ? ", " : "") + std::string(Spec::kFields[i].name) + "=" + py::repr(k.get(i)).template cast<std::string>();
+    return out + ")";
+  });
+  for (int i = 0; i < M::K; ++i) {
+    const Field& f = Spec::kFields[i];
+    auto set = [i](py::handle h, py::handle v) { self<M>(h).set(i, v); };
+    if (f.kind == Kind::Real)  // typed getters: the stub says float / int / str
+      cls.def_property(f.name, [i](py::handle h) { return self<M>(h).f[i].v[0]; }, set, f.doc);
+    else if (f.kind == Kind::Count)
+      cls.def_property(f.name, [i](py::handle h) { return self<M>(h).f[i].n; }, set, f.doc);
+    else if (f.kind == Kind::Choice)
+      cls.def_property(f.name, [i](py::handle h) { return std::string(py::str(self<M>(h).get(i))); }, set, f.doc);
+    else
+      cls.def_property(f.name, [i](py::handle h) { return self<M>(h).get(i); }, set, f.doc);
+  }
+  return cls;
+}
+
+}  // namespace flexctl_py
