@@ -46,6 +46,12 @@ struct Field {
   double init = 0.0;  ///< default of a binding-only field (one the core Config has no member for)
 };
 
+/// Field i of Core::kFields as a Python Config field: its name, and its rule as the docstring.
+template <class Core>
+constexpr Field core_field(int i, Kind kind = Kind::Real) {
+  return Field{Core::kFields[static_cast<std::size_t>(i)].name, kind, Core::kFields[static_cast<std::size_t>(i)].rule};
+}
+
 /// A field's value as Python gave it.
 struct Value {
   std::vector<double> v = std::vector<double>(1, 0.0);  ///< row-major entries; v[0] of a Real

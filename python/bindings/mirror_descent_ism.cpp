@@ -9,6 +9,7 @@
 #include "common.hpp"
 #include "declare.hpp"
 #include "docstrings.hpp"
+#include "fields.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
 #include "sized.hpp"
 
@@ -18,43 +19,27 @@ namespace {
 constexpr int kMaxN = 3;
 using Any = flexctl::MirrorDescentIsm<double, 1>;  // kFields is the same for every N
 using CC = flexctl::MirrorDescentIsmConfig<double>;
-struct Real { const char* name; double CC::*m; };
-constexpr Real kReals[] = {{"dt", &CC::dt}, {"radius", &CC::radius}, {"theta", &CC::theta}, {"c0", &CC::c0},
-                           {"c1", &CC::c1}, {"c2", &CC::c2}, {"rho", &CC::rho}, {"eps", &CC::eps},
-                           {"boundary", &CC::boundary}, {"u_min", &CC::u_min}, {"u_max", &CC::u_max}};
 constexpr const char* kInputs[] = {"x1", "x2", "x1_ref", "x2_ref", "x2_ref_dot"};
 constexpr const char* kBatch[] = {"X1", "X2", "X1R", "X2R", "X2RD"};
+constexpr Field real(int i) { return core_field<Any>(i); }
 
-struct Config {
+struct Spec {
   static constexpr const char* kName = "MirrorDescentIsm.Config";
-  CC c;
-  int n = 3;
-
-  static Config defaults() { return Config{}; }
-  static Config make(py::handle dt, py::handle radius, py::handle theta, py::handle c0, py::handle c1, py::handle c2,
-                     py::handle rho, py::handle loss, py::handle eps, py::handle boundary, py::handle u_min,
-                     py::handle u_max, py::handle n) {
-    Config k;
-    const py::handle v[] = {dt, radius, theta, c0, c1, c2, rho, eps, boundary, u_min, u_max};
-    for (int f = 0; f < 11; ++f) k.c.*kReals[f].m = real(v[f], kReals[f].name);
-    k.set_loss(loss);
-    k.set_n(n);
-    return k;
-  }
-  const char* loss() const { return c.loss == flexctl::Loss::Eps ? "eps" : "l1"; }
-  void set_loss(py::handle v) {
-    if (!PyUnicode_Check(v.ptr())) raise_type("loss", "expected 'l1' or 'eps'", v);
-    const std::string s = py::str(v);
-    if (s != "l1" && s != "eps") raise_value("loss", "must be 'l1' or 'eps', got '" + s + "'");
-    c.loss = s == "eps" ? flexctl::Loss::Eps : flexctl::Loss::L1;
-  }
-  int get_n() const { return n; }
-  void set_n(py::handle v) {
-    const std::int64_t m = index(v, "n");
-    if (m < 1 || m > kMaxN) raise_value("n", "expected 1 <= n <= 3 (the sizes _core instantiates), got " + std::to_string(m));
-    n = static_cast<int>(m);
+  static constexpr const char* kSizeFrom = "";
+  using Default = CC;
+  static constexpr std::array<Field, 13> kFields{{
+      real(0), real(1), real(2), real(3), real(4), real(5), real(6),
+      {"loss", Kind::Choice, "'l1' or 'eps' (eq. 8).", nullptr, false, false, {"l1", "eps"}},
+      real(8), real(9), real(10), real(11),
+      {"n", Kind::Count, "the sizes _core instantiates", nullptr, false, false, {}, nullptr, 0, 1, kMaxN, 3.0},
+  }};
+  template <class C>
+  static auto members(C& c) {
+    return std::tie(c.dt, c.radius, c.theta, c.c0, c.c1, c.c2, c.rho, c.loss, c.eps, c.boundary, c.u_min, c.u_max);
   }
 };
+using Config = Mirror<Spec>;
+constexpr int kNField = 12;
 
 template <int I>
 using CoreAt = flexctl::MirrorDescentIsm<double, I + 1>;
@@ -64,19 +49,19 @@ constexpr int kN = V::RowsAtCompileTime;
 class Ism : public SizedOver<kMaxN, CoreAt> {
  public:
   static constexpr const char* kName = "MirrorDescentIsm";
-  static std::unique_ptr<Ism> make(py::handle dt, py::handle r, py::handle th, py::handle c0, py::handle c1,
-                                   py::handle c2, py::handle rho, py::handle loss, py::handle eps, py::handle b,
-                                   py::handle lo, py::handle hi, py::handle n) {
-    auto s = std::make_unique<Ism>();
-    s->adopt(Config::make(dt, r, th, c0, c1, c2, rho, loss, eps, b, lo, hi, n));
-    return s;
+  using Config = flexctl_py::Config;
+  static PyResult validate(py::handle c) {
+    return result_of<Any>(Any::validate(arg_of<Config>(c, "config").to_core<CC>()));
   }
-  static PyResult validate(py::handle c) { return result_of<Any>(Any::validate(arg_of<Config>(c, "config").c)); }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) { Sized::adopt<Any>(k.n - 1, [&](auto) { return k.c; }); }
+  void adopt(const Config& k) { Sized::adopt<Any>(static_cast<int>(k.f[kNField].n) - 1, to_core_of(k)); }
   int n() const { return which() + 1; }
-  Config config() const { return Config{visit([](auto& c) { return c.config(); }), n()}; }
-  const char* loss() const { return Config{visit([](auto& c) { return c.config(); }), 1}.loss(); }
+  Config config() const {
+    Config k = Config::from_core(visit([](auto& c) { return c.config(); }));
+    k.f[kNField].n = n();
+    return k;
+  }
+  std::string loss() const { return py::str(config().get(7)); }
   py::array step(py::handle x1, py::handle x2, py::handle x1r, py::handle x2r, py::handle x2rd) {
     const py::handle in[5] = {x1, x2, x1r, x2r, x2rd};
     return visit([&](auto& c) {
@@ -114,25 +99,12 @@ void bind_mirror_descent_ism(py::module_& m) {
   using C = Config;
   using S = Ism;
   auto cls = bind_class<S>(m, "MirrorDescentIsm", doc::mirror_descent_ism);
-  auto cfg = bind_class<C>(cls, "Config", doc::mirror_descent_ism_config);
-  def_config_repr<Any>(cfg);
-  py::object repr = cfg.attr("__repr__");  // n is not a core field: appended, so that the repr pastes back
-  py::delattr(cfg, "__repr__");            // (a second def() would only add an overload)
-  cfg.def("__repr__", [repr](py::handle h) {
-    std::string r = py::str(repr(h));
-    return r.insert(r.size() - 1, ", n=" + std::to_string(self<C>(h).n));
-  });
   const Signature<7, 13> sig{{"dt", "radius", "theta", "c0", "c1", "c2", "rho", "loss", "eps", "boundary", "u_min",
                               "u_max", "n"},
                              {py::str("l1"), py::float_(0.0), py::float_(0.0), py::float_(-kInf), py::float_(kInf),
                               py::int_(3)}};
-  cfg.def(FLEXCTL_INIT(&C::defaults));
-  sig.def_init(cfg, &C::make);
-  cfg.def_property("loss", guard(&C::loss), guard(&C::set_loss), "'l1' or 'eps' (eq. 8).")
-      .def_property("n", guard(&C::get_n), guard(&C::set_n), "Number of coordinates, 1..3.");
-  for (const Real& f : kReals) def_real(cfg, f.name, &C::c, f.m, Any::kFields[&f - kReals + (&f - kReals >= 7)].rule);
-
-  sig.def_init(cls, &S::make);
+  def_fields<Spec>(bind_class<C>(cls, "Config", doc::mirror_descent_ism_config), sig);
+  sig.def_init(cls, &adopting<S>);
   def_contract(cls)
       .def("step", guard(&S::step), py::arg("x1"), py::arg("x2"), py::arg("x1_ref"), py::arg("x2_ref"),
            py::arg("x2_ref_dot"), "One step on (n,) arrays; returns u, a new (n,) array.")
@@ -150,7 +122,7 @@ void bind_mirror_descent_ism(py::module_& m) {
                              "Status.OutOfRange (field radius) when the first step had ||eta|| > radius (eq. 19).")
       .def_property_readonly("input_bound", FLEXCTL_CORE(S, c.input_bound()), "Largest |input| a step accepts.")
       .def_property_readonly("n", guard(&S::n), "Number of coordinates.");
-  sig.install_fast<&S::make>(cls);
+  sig.install_fast<&adopting<S>>(cls);
 }
 
 }  // namespace flexctl_py

@@ -10,6 +10,7 @@
 #include "common.hpp"
 #include "declare.hpp"
 #include "docstrings.hpp"
+#include "fields.hpp"
 #include "flexctl/repetitive_learning_smc.hpp"
 #include "sized.hpp"
 
@@ -23,108 +24,52 @@ template <int I>
 using CoreAt = flexctl::RepetitiveLearningSmc<double, I + 1, kMaxShapes, kMaxGrid>;
 using Any = CoreAt<0>;  // kFields is the same for every Axes
 
-// The per-axis fields, in kFields order (Lambda .. integral_limit).
-enum { kLambda, kGamma, kQ, kK, kKL, kDelta, kUMin, kUMax, kIntegralLimit, kPerAxis };
-constexpr int kFirstAxisField = Any::kLambda;
-const char* axis_name(int i) { return Any::kFields[static_cast<std::size_t>(kFirstAxisField + i)].name; }
-constexpr const char* kAxisRule = "a scalar or shape (Axes,) with 1 <= Axes <= 3";
-
-/// n_shapes / alpha: any Python or numpy integer; a negative Python int reaches the core (OutOfRange
-/// there, as in the reference), a huge one saturates (TooLong / OutOfRange); float and bool: TypeError.
-std::int64_t count_of(py::handle obj, const char* name) {
-  PyObject* o = obj.ptr();
-  if (PyLong_Check(o) && !PyBool_Check(o)) {
-    int overflow = 0;
-    const long long v = PyLong_AsLongLongAndOverflow(o, &overflow);
-    if (v == -1 && PyErr_Occurred()) throw py::error_already_set();
-    if (overflow) return overflow > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
-    return v;
-  }
-  return index(obj, name);
+bool per_axis_ok(int nd, py::ssize_t n, py::ssize_t) { return nd == 0 || (nd == 1 && n >= 1 && n <= kMaxAxes); }
+constexpr Field kPerAxis{"", Kind::Array, "a scalar or shape (Axes,) with 1 <= Axes <= 3", per_axis_ok, false, true};
+constexpr Field per_axis(const char* name) {
+  Field f = kPerAxis;
+  f.name = name;
+  return f;
 }
 
-struct Config {
+struct Spec {
   static constexpr const char* kName = "RepetitiveLearningSmc.Config";
-  using Value = Shaped<kMaxAxes>;
-  double dt = 0.0, period = 0.0, kernel_slope = 1.0;
-  std::int64_t n_shapes = 2, alpha = 1;
-  Value f[kPerAxis] = {{}, {}, {}, {}, {}, {{1.0}}, {{-1.0}}, {{1.0}}, {{std::numeric_limits<double>::infinity()}}};
-
-  void set(int i, py::handle v) {
-    f[i].set(v, axis_name(i), kAxisRule, [](int nd, py::ssize_t n, py::ssize_t) { return nd == 0 || (nd == 1 && n >= 1); });
-  }
-  static Config defaults() { return Config{}; }
-  static Config make(py::handle dt, py::handle period, py::handle n_shapes, py::handle alpha, py::handle kernel_slope,
-                     py::handle Lambda, py::handle Gamma, py::handle Q, py::handle K, py::handle K_L, py::handle delta,
-                     py::handle u_min, py::handle u_max, py::handle integral_limit) {
-    Config c;
-    c.dt = real(dt, "dt");
-    c.period = real(period, "period");
-    c.n_shapes = count_of(n_shapes, "n_shapes");
-    c.alpha = count_of(alpha, "alpha");
-    c.kernel_slope = real(kernel_slope, "kernel_slope");
-    const py::handle v[kPerAxis] = {Lambda, Gamma, Q, K, K_L, delta, u_min, u_max, integral_limit};
-    for (int i = 0; i < kPerAxis; ++i) c.set(i, v[i]);
-    return c;
-  }
-  /// Axes = the longest per-axis parameter.
-  int axes() const {
-    py::ssize_t m = 1;
-    for (const Value& p : f) m = std::max(m, p.size());
-    return static_cast<int>(m);
-  }
-
-  /// The cross-field length check (the first field of another length than Axes), then the core Config.
-  template <class Tag>
-  auto to_core(Tag) const {
-    using CC = typename Tag::type::Config;
-    constexpr int A = Tag::type::Vector::RowsAtCompileTime;
-    for (int i = 0; i < kPerAxis; ++i)
-      if (f[i].nd == 1 && f[i].size() != A && f[i].size() != 1)
-        raise_value(axis_name(i), "expected a scalar or shape (" + std::to_string(A) +
-                                      ",) (Axes from the longest per-axis parameter), got shape (" +
-                                      std::to_string(f[i].size()) + ",)");
-    CC c;
-    c.dt = dt, c.period = period, c.n_shapes = n_shapes, c.alpha = alpha, c.kernel_slope = kernel_slope;
-    for (int i = 0; i < kPerAxis; ++i)
-      for (int a = 0; a < A; ++a) (c.*axis_field<CC>(i))(a) = f[i].at(a);
-    return c;
-  }
-  template <class CC>
-  static Config from_core(const CC& c) {
-    Config k;
-    k.dt = c.dt, k.period = c.period, k.n_shapes = c.n_shapes, k.alpha = c.alpha, k.kernel_slope = c.kernel_slope;
-    for (int i = 0; i < kPerAxis; ++i) k.f[i] = Value::of(c.*axis_field<CC>(i), 1);
-    return k;
-  }
-  /// The per-axis member i of a core Config, in kFields order.
-  template <class CC>
-  static auto axis_field(int i) {
-    constexpr decltype(&CC::Lambda) m[kPerAxis] = {&CC::Lambda, &CC::Gamma, &CC::Q, &CC::K, &CC::K_L, &CC::delta,
-                                                   &CC::u_min, &CC::u_max, &CC::integral_limit};
-    return m[i];
+  static constexpr const char* kSizeFrom = "Axes from the longest per-axis parameter";
+  using Default = Any::Config;
+  static constexpr std::array<Field, 14> kFields{{
+      {"dt", Kind::Real, "Sample period, s."},
+      {"period", Kind::Real, "Period T of the reference, s (a whole number of steps)."},
+      {"n_shapes", Kind::Count, "Number N of hat shape functions over one period (eq. 44), 2..512."},
+      {"alpha", Kind::Count, "Learning every alpha steps, grid spacing alpha dt (eq. 43, 45); P / alpha <= 8192."},
+      {"kernel_slope", Kind::Real, "Slope m of the triangular kernel, span 2/m (eq. 40-42)."},
+      per_axis("Lambda"), per_axis("Gamma"), per_axis("Q"), per_axis("K"), per_axis("K_L"), per_axis("delta"),
+      per_axis("u_min"), per_axis("u_max"), per_axis("integral_limit"),
+  }};
+  template <class C>
+  static auto members(C& c) {
+    return std::tie(c.dt, c.period, c.n_shapes, c.alpha, c.kernel_slope, c.Lambda, c.Gamma, c.Q, c.K, c.K_L, c.delta,
+                    c.u_min, c.u_max, c.integral_limit);
   }
 };
+using Config = Mirror<Spec>;
+/// Axes = the longest per-axis parameter.
+int axes_in(const Config& k) {
+  py::ssize_t m = 1;
+  for (int i = 5; i < Config::K; ++i) m = std::max(m, k.f[i].size());
+  return static_cast<int>(m);
+}
 
 class Smc : public SizedOver<kMaxAxes, CoreAt> {
  public:
   static constexpr const char* kName = "RepetitiveLearningSmc";
 
-  static std::unique_ptr<Smc> make(py::handle dt, py::handle period, py::handle n_shapes, py::handle alpha,
-                                   py::handle kernel_slope, py::handle Lambda, py::handle Gamma, py::handle Q,
-                                   py::handle K, py::handle K_L, py::handle delta, py::handle u_min, py::handle u_max,
-                                   py::handle integral_limit) {
-    auto s = std::make_unique<Smc>();
-    s->adopt(Config::make(dt, period, n_shapes, alpha, kernel_slope, Lambda, Gamma, Q, K, K_L, delta, u_min, u_max,
-                          integral_limit));
-    return s;
-  }
+  using Config = flexctl_py::Config;
   static PyResult validate(py::handle c) {
     const Config& k = arg_of<Config>(c, "config");
-    return Sized::validate<Any>(k.axes() - 1, [&](auto tag) { return k.to_core(tag); });
+    return Sized::validate<Any>(axes_in(k) - 1, to_core_of(k));
   }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) { Sized::adopt<Any>(k.axes() - 1, [&](auto tag) { return k.to_core(tag); }); }
+  void adopt(const Config& k) { Sized::adopt<Any>(axes_in(k) - 1, to_core_of(k)); }
   Config config() const { return visit([](auto& c) { return Config::from_core(c.config()); }); }
   int axes() const { return which() + 1; }
 
@@ -182,31 +127,13 @@ void bind_repetitive_learning_smc(py::module_& m) {
   using C = Config;
   using S = Smc;
   auto cls = bind_class<S>(m, "RepetitiveLearningSmc", doc::repetitive_learning_smc);
-  auto cfg = bind_class<C>(cls, "Config", doc::repetitive_learning_smc_config);
-  def_config_repr<Any>(cfg);
   const Signature<13, 14> sig{{"dt", "period", "n_shapes", "alpha", "kernel_slope", "Lambda", "Gamma", "Q", "K", "K_L",
                                "delta", "u_min", "u_max", "integral_limit"},
                               {py::float_(std::numeric_limits<double>::infinity())}};
-  cfg.def(FLEXCTL_INIT(&C::defaults));
-  sig.def_init(cfg, &C::make);
-  def_real(cfg, "dt", &C::dt, "Sample period, s.");
-  def_real(cfg, "period", &C::period, "Period T of the reference, s (a whole number of steps).");
-  def_real(cfg, "kernel_slope", &C::kernel_slope, "Slope m of the triangular kernel, span 2/m (eq. 40-42).");
-  cfg.def_property(
-      "n_shapes", [](py::handle h) { return self<C>(h).n_shapes; },
-      [](py::handle h, py::handle v) { self<C>(h).n_shapes = count_of(v, "n_shapes"); },
-      "Number N of hat shape functions over one period (eq. 44), 2..512.");
-  cfg.def_property(
-      "alpha", [](py::handle h) { return self<C>(h).alpha; },
-      [](py::handle h, py::handle v) { self<C>(h).alpha = count_of(v, "alpha"); },
-      "Learning every alpha steps, grid spacing alpha dt (eq. 43, 45); P / alpha <= 8192.");
-  for (int i = 0; i < kPerAxis; ++i)
-    cfg.def_property(
-        axis_name(i), [i](py::handle h) { return self<C>(h).f[i].get(); },
-        [i](py::handle h, py::handle v) { self<C>(h).set(i, v); }, kAxisRule);
-  cfg.def_property_readonly("axes", guard(&C::axes), "Axes = the longest per-axis parameter.");
-
-  sig.def_init(cls, &S::make);
+  def_fields<Spec>(bind_class<C>(cls, "Config", doc::repetitive_learning_smc_config), sig)
+      .def_property_readonly("axes", [](py::handle h) { return axes_in(self<C>(h)); },
+                             "Axes = the longest per-axis parameter.");
+  sig.def_init(cls, &adopting<S>);
   def_contract(cls, "then reset(): learning forgotten")
       .def("step", guard(&S::step), py::arg("e"), py::arg("e_dot"),
            "One step with e = q - q_d and e_dot, (Axes,) each (scalars when Axes = 1); returns u, a new (Axes,) array.")
@@ -230,7 +157,7 @@ void bind_repetitive_learning_smc(py::module_& m) {
       .def_property_readonly("support_points", FLEXCTL_CORE(S, c.support_points()),
                              "Grid points with K_j > 0 around a learning point (the trapezoid's support).")
       .def_property_readonly("axes", guard(&S::axes), "Number of axes.");
-  sig.install_fast<&S::make>(cls);
+  sig.install_fast<&adopting<S>>(cls);
 }
 
 }  // namespace flexctl_py
