@@ -193,10 +193,10 @@ py::class_<S>& def_contract(py::class_<S>& cls, const char* then = "then reset()
   cls.def_static("validate", &S::validate, py::arg("config"),
                  "Check a Config without raising for bad values (ValueError only for a shape the Config cannot "
                  "hold); returns a Result.")
-      .def("configure", guard(&S::configure), py::arg("config"),
+      .def("configure", [](py::handle h, py::handle c) { self<S>(h).configure(c); }, py::arg("config"),
            (std::string("Adopt a Config (") + then + "); ValueError naming the field, the old one kept, when rejected.")
                .c_str())
-      .def_property_readonly("config", guard(&S::config), "A copy of the Config in force.")
+      .def_property_readonly("config", [](py::handle h) { return self<S>(h).config(); }, "A copy of the Config in force.")
       .def_property_readonly("configured", [](py::handle h) { return self<S>(h).configured(); },
                              "True once a Config was accepted.");
   if constexpr (Fault)

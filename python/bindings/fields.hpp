@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 
 #include "common.hpp"
+#include "declare.hpp"
 
 namespace flexctl_py {
 
@@ -224,6 +225,29 @@ template <class M>
 auto to_core_of(const M& k) {
   return [&k](auto tag) { return k.template to_core<typename decltype(tag)::type::Config>(); };
 }
+
+/// The keyword signature of Spec's fields, in order, the first R required (the others take `defaults`).
+template <class Spec, int R, std::size_t D = Spec::kFields.size() - R>
+auto signature_of(std::array<py::object, D> defaults = {}) {
+  constexpr int K = static_cast<int>(Spec::kFields.size());
+  Signature<R, K> sig{{}, std::move(defaults)};
+  for (int i = 0; i < K; ++i) sig.names[static_cast<std::size_t>(i)] = Spec::kFields[static_cast<std::size_t>(i)].name;
+  return sig;
+}
+
+/// The contract members of a controller over a Mirror Config, on top of Base (a Sized or Single):
+/// validate, configure, adopt and config, the instantiation for a Config being Index(k).
+template <class Base, class Spec, class Any, int (*Index)(const Mirror<Spec>&)>
+struct Tuned : Base {
+  using Config = Mirror<Spec>;
+  static PyResult validate(py::handle c) {
+    const Config& k = arg_of<Config>(c, "config");
+    return Base::template validate<Any>(Index(k), to_core_of(k));
+  }
+  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
+  void adopt(const Config& k) { Base::template adopt<Any>(Index(k), to_core_of(k)); }
+  Config config() const { return this->visit([](auto& c) { return Config::from_core(c.config()); }); }
+};
 
 /// Spec's fields as read/write properties of cls (Mirror<Spec>), and __init__(defaults) plus
 /// __init__(fields...) from sig (a Signature over the same names).

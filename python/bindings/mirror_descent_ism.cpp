@@ -40,24 +40,19 @@ struct Spec {
 };
 using Config = Mirror<Spec>;
 constexpr int kNField = 12;
+int n_index(const Config& k) { return static_cast<int>(k.f[kNField].n) - 1; }
 
 template <int I>
 using CoreAt = flexctl::MirrorDescentIsm<double, I + 1>;
 template <class V>
 constexpr int kN = V::RowsAtCompileTime;
 
-class Ism : public SizedOver<kMaxN, CoreAt> {
+class Ism : public Tuned<SizedOver<kMaxN, CoreAt>, Spec, Any, &n_index> {
  public:
   static constexpr const char* kName = "MirrorDescentIsm";
-  using Config = flexctl_py::Config;
-  static PyResult validate(py::handle c) {
-    return result_of<Any>(Any::validate(arg_of<Config>(c, "config").to_core<CC>()));
-  }
-  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) { Sized::adopt<Any>(static_cast<int>(k.f[kNField].n) - 1, to_core_of(k)); }
   int n() const { return which() + 1; }
   Config config() const {
-    Config k = Config::from_core(visit([](auto& c) { return c.config(); }));
+    Config k = Tuned::config();
     k.f[kNField].n = n();
     return k;
   }
@@ -99,10 +94,8 @@ void bind_mirror_descent_ism(py::module_& m) {
   using C = Config;
   using S = Ism;
   auto cls = bind_class<S>(m, "MirrorDescentIsm", doc::mirror_descent_ism);
-  const Signature<7, 13> sig{{"dt", "radius", "theta", "c0", "c1", "c2", "rho", "loss", "eps", "boundary", "u_min",
-                              "u_max", "n"},
-                             {py::str("l1"), py::float_(0.0), py::float_(0.0), py::float_(-kInf), py::float_(kInf),
-                              py::int_(3)}};
+  const auto sig = signature_of<Spec, 7>({py::str("l1"), py::float_(0.0), py::float_(0.0), py::float_(-kInf),
+                                           py::float_(kInf), py::int_(3)});
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::mirror_descent_ism_config), sig);
   sig.def_init(cls, &adopting<S>);
   def_contract(cls)

@@ -52,25 +52,17 @@ struct Spec {
   }
 };
 using Config = Mirror<Spec>;
-/// Axes = the longest per-axis parameter.
-int axes_in(const Config& k) {
+/// The instantiation: Axes - 1, Axes = the longest per-axis parameter.
+int axes_index(const Config& k) {
   py::ssize_t m = 1;
   for (int i = 5; i < Config::K; ++i) m = std::max(m, k.f[i].size());
-  return static_cast<int>(m);
+  return static_cast<int>(m) - 1;
 }
 
-class Smc : public SizedOver<kMaxAxes, CoreAt> {
+class Smc : public Tuned<SizedOver<kMaxAxes, CoreAt>, Spec, Any, &axes_index> {
  public:
   static constexpr const char* kName = "RepetitiveLearningSmc";
 
-  using Config = flexctl_py::Config;
-  static PyResult validate(py::handle c) {
-    const Config& k = arg_of<Config>(c, "config");
-    return Sized::validate<Any>(axes_in(k) - 1, to_core_of(k));
-  }
-  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) { Sized::adopt<Any>(axes_in(k) - 1, to_core_of(k)); }
-  Config config() const { return visit([](auto& c) { return Config::from_core(c.config()); }); }
   int axes() const { return which() + 1; }
 
   py::array step(py::handle e, py::handle e_dot) {
@@ -127,11 +119,9 @@ void bind_repetitive_learning_smc(py::module_& m) {
   using C = Config;
   using S = Smc;
   auto cls = bind_class<S>(m, "RepetitiveLearningSmc", doc::repetitive_learning_smc);
-  const Signature<13, 14> sig{{"dt", "period", "n_shapes", "alpha", "kernel_slope", "Lambda", "Gamma", "Q", "K", "K_L",
-                               "delta", "u_min", "u_max", "integral_limit"},
-                              {py::float_(std::numeric_limits<double>::infinity())}};
+  const auto sig = signature_of<Spec, 13>({py::float_(std::numeric_limits<double>::infinity())});
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::repetitive_learning_smc_config), sig)
-      .def_property_readonly("axes", [](py::handle h) { return axes_in(self<C>(h)); },
+      .def_property_readonly("axes", [](py::handle h) { return axes_index(self<C>(h)) + 1; },
                              "Axes = the longest per-axis parameter.");
   sig.def_init(cls, &adopting<S>);
   def_contract(cls, "then reset(): learning forgotten")

@@ -83,17 +83,9 @@ void step_row(C& c, const double* x, const double* xd, double* out) noexcept {
   for (int j = 0; j < M; ++j) out[j] = u(j);
 }
 
-class Smcpe : public SizedOver<kMaxM * kMaxN, SmcpeAt> {
+class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instantiation> {
  public:
   static constexpr const char* kName = "Smcpe";
-  using Config = flexctl_py::Config;
-  static PyResult validate(py::handle c) {
-    const Config& k = arg_of<Config>(c, "config");
-    return Sized::validate<Any>(instantiation(k), to_core_of(k));
-  }
-  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) { Sized::adopt<Any>(instantiation(k), to_core_of(k)); }
-  Config config() const { return visit([](auto& c) { return Config::from_core(c.config()); }); }
   int m() const { return which() / kMaxN + 1; }
   int n() const { return which() % kMaxN + 1; }
 
@@ -168,7 +160,7 @@ class Smcpe : public SizedOver<kMaxM * kMaxN, SmcpeAt> {
 void bind_smcpe(py::module_& m) {
   using C = Config;
   using S = Smcpe;
-  const Signature<8, 8> sig{{"dt", "surface", "P", "k", "eps", "B", "u_min", "u_max"}, {}};
+  const auto sig = signature_of<Spec, 8>();
   auto cls = bind_class<S>(m, "Smcpe", doc::smcpe);
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::smcpe_config), sig);
   sig.def_init(cls, &adopting<S>);
