@@ -135,29 +135,35 @@ inline void vector_arg(py::handle obj, const char* name, int n, double* dst, boo
 }
 
 /// The time-first records of a batch run(): array i of shape (T, n[i]), or (T,) when n[i] == 1 and flat_ok;
-/// T from the first array. ValueError naming the first array that does not fit.
+/// with rows[i] > 0, (T, rows[i], n[i]) too (and then (T, n[i]) only when rows[i] == 1); T from the first
+/// array. ValueError naming the first array that does not fit.
 template <int K>
 struct Records {
   RealArray a[K];
   py::ssize_t T = 0;
+  static constexpr int kFlat[K] = {};
 
-  Records(const py::handle (&obj)[K], const char* const (&name)[K], const int (&n)[K], bool flat_ok = true) {
+  Records(const py::handle (&obj)[K], const char* const (&name)[K], const int (&n)[K], bool flat_ok = true,
+          const int (&rows)[K] = kFlat) {
     for (int i = 0; i < K; ++i) {
       a[i] = real_array(obj[i], name[i]);
       const RealArray& r = a[i];
-      const bool fits = (r.ndim == 2 && r.shape[1] == n[i]) || (flat_ok && n[i] == 1 && r.ndim == 1);
+      const bool fits = (r.ndim == 2 && r.shape[1] == n[i] && rows[i] <= 1) ||
+                        (r.ndim == 3 && rows[i] > 0 && r.shape[1] == rows[i] && r.shape[2] == n[i]) ||
+                        (flat_ok && n[i] == 1 && rows[i] <= 1 && r.ndim == 1);
       if (fits && (i == 0 || r.shape[0] == T)) {
         T = r.shape[0];
         continue;
       }
-      const std::string t = i == 0 ? "T" : std::to_string(T);
-      raise_value(name[i], "expected shape (" + t + ", " + std::to_string(n[i]) + ")" +
-                               (flat_ok && n[i] == 1 ? " or (" + t + ",)" : "") +
+      const std::string t = i == 0 ? "T" : std::to_string(T), cols = std::to_string(n[i]);
+      raise_value(name[i], "expected shape (" + t + ", " + (rows[i] > 0 ? std::to_string(rows[i]) + ", " : "") + cols + ")" +
+                               (rows[i] == 1 ? " or (" + t + ", " + cols + ")" : "") +
+                               (flat_ok && n[i] == 1 && rows[i] <= 1 ? " or (" + t + ",)" : "") +
                                (i == 0 ? std::string() : std::string(" (T from ") + name[0] + ")") + ", got " +
                                shape_str(r.ndim, r.shape));
     }
   }
-  /// Row t of array i (n[i] values).
+  /// Row t of array i (n values: the product of its trailing dimensions).
   const double* row(int i, py::ssize_t t, int n) const noexcept { return a[i].data + t * n; }
 };
 

@@ -63,16 +63,6 @@ void load(py::handle obj, const char* name, Dst& dst) {
   dst = Eigen::Map<const Eigen::Matrix<double, M, Cols, (Cols == 1 && M > 1) ? Eigen::ColMajor : Eigen::RowMajor>>(a.data);
 }
 
-/// XD of a batch: (T, M, N+1), or (T, N+1) when M = 1 and `ndim` is 2; T < 0: any length.
-template <int M, int N>
-py::ssize_t check_desired(const RealArray& b, int ndim, py::ssize_t T) {
-  if (!(b.ndim == ndim && (T < 0 || b.shape[0] == T) && b.shape[ndim - 1] == N + 1 && (ndim == 2 || b.shape[1] == M)))
-    raise_value("XD", "expected shape (" + (T < 0 ? std::string("T") : std::to_string(T)) + ", " + std::to_string(M) +
-                          ", " + std::to_string(N + 1) + ")" + (M == 1 && T < 0 ? " or (T, " + std::to_string(N + 1) + ")" : "") +
-                          ", got " + shape_str(b.ndim, b.shape));
-  return b.shape[0];
-}
-
 /// One step on row-major x (M, N) and xd (M, N+1), u into out (M,): the body of every batch.
 template <class C>
 void step_row(C& c, const double* x, const double* xd, double* out) noexcept {
@@ -101,16 +91,11 @@ class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instan
   py::array run(py::handle x, py::handle xd) {
     return visit([&](auto& c) {
       constexpr int M = kM<std::decay_t<decltype(c)>>, N = kN<std::decay_t<decltype(c)>>;
-      const RealArray a = real_array(x, "X"), b = real_array(xd, "XD");
-      const py::ssize_t T = a.ndim > 0 ? a.shape[0] : 0;
-      if (!((a.ndim == 3 && a.shape[1] == M && a.shape[2] == N) || (M == 1 && a.ndim == 2 && a.shape[1] == N)))
-        raise_value("X", "expected shape (T, " + std::to_string(M) + ", " + std::to_string(N) + "), got " +
-                             shape_str(a.ndim, a.shape));
-      check_desired<M, N>(b, a.ndim, T);
-      py::array out = new_f64(T, M);
+      const Records<2> r({x, xd}, {"X", "XD"}, {N, N + 1}, false, {M, M});
+      py::array out = new_f64(r.T, M);
       double* po = data_of(out);
-      batch(*this, T * M * N, [&] {
-        for (py::ssize_t t = 0; t < T; ++t) step_row(c, a.data + t * M * N, b.data + t * M * (N + 1), po + t * M);
+      batch(*this, r.T * M * N, [&] {
+        for (py::ssize_t t = 0; t < r.T; ++t) step_row(c, r.row(0, t, M * N), r.row(1, t, M * (N + 1)), po + t * M);
       });
       return out;
     });
@@ -119,23 +104,19 @@ class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instan
     const LinearPlant p = LinearPlant::make(m(), m() * n(), "M*N rows in (M, N) order", A, B, C, x0, bound);
     return visit([&](auto& c) {
       constexpr int M = kM<std::decay_t<decltype(c)>>, N = kN<std::decay_t<decltype(c)>>;
-      const RealArray b = real_array(XD, "XD");
-      const py::ssize_t T = check_desired<M, N>(b, M == 1 && b.ndim == 2 ? 2 : 3, -1);
+      const Records<1> r({XD}, {"XD"}, {N + 1}, false, {M});
       // y = C x_k has row j*N+i = x_j^(i): the row-major (M, N) of step_row
-      return p.run<M, M * N>(*this, T, [&](const double* y, py::ssize_t k, double* u) {
-        step_row(c, y, b.data + k * M * (N + 1), u);
+      return p.run<M, M * N>(*this, r.T, [&](const double* y, py::ssize_t k, double* u) {
+        step_row(c, y, r.row(0, k, M * (N + 1)), u);
       });
     });
   }
   void set_input_matrix(py::handle b) {
     raise_if_rejected<Any>(visit([&](auto& c) {
-      constexpr int M = kM<std::decay_t<decltype(c)>>;
       typename std::decay_t<decltype(c)>::Matrix bm;
-      const RealArray a = real_array(b, "B");
-      if (M == 1 && a.size == 1 && a.ndim <= 2)
-        bm(0, 0) = a.data[0];
-      else
-        load<M, M>(b, "B", bm);
+      Value v;  // B's own rule, then the M in force
+      v.set(b, Spec::kFields[5]);
+      v.put(bm, Spec::kFields[5], "M in force");
       return c.set_input_matrix(bm);
     }));
   }
