@@ -165,6 +165,17 @@ struct Records {
   }
   /// Row t of array i (n values: the product of its trailing dimensions).
   const double* row(int i, py::ssize_t t, int n) const noexcept { return a[i].data + t * n; }
+  /// The batch itself: out[t] = the first n_out entries of step(t) (the core's output vector), for t < T,
+  /// into a new (T, n_out) array; the GIL released when long (w marked busy).
+  template <class W, class Step>
+  py::array run(W& w, int n_out, Step&& step) const {
+    py::array out = new_f64(T, n_out);
+    double* o = data_of(out);
+    batch(w, T * n_out, [&] {
+      for (py::ssize_t t = 0; t < T; ++t) std::copy_n(step(t).data(), n_out, o + t * n_out);
+    });
+    return out;
+  }
 };
 
 /// A core value as Python sees it: a fixed-size Eigen vector becomes a new float64 array, the rest is

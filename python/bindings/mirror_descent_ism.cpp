@@ -71,16 +71,10 @@ class Ism : public Tuned<SizedOver<kMaxN, CoreAt>, Spec, Any, &n_index> {
       using V = typename std::decay_t<decltype(c)>::Vector;
       constexpr int N = kN<V>;
       const Records<5> r({x1, x2, x1r, x2r, x2rd}, kBatch, {N, N, N, N, N}, false);
-      py::array out = new_f64(r.T, N);
-      double* po = data_of(out);
-      batch(*this, r.T * N, [&] {
-        for (py::ssize_t t = 0; t < r.T; ++t) {
-          const V& u = c.step(V::Map(r.row(0, t, N)), V::Map(r.row(1, t, N)), V::Map(r.row(2, t, N)),
-                              V::Map(r.row(3, t, N)), V::Map(r.row(4, t, N)));
-          std::copy_n(u.data(), N, po + t * N);
-        }
+      return r.run(*this, N, [&](py::ssize_t t) -> const V& {
+        return c.step(V::Map(r.row(0, t, N)), V::Map(r.row(1, t, N)), V::Map(r.row(2, t, N)), V::Map(r.row(3, t, N)),
+                      V::Map(r.row(4, t, N)));
       });
-      return out;
     });
   }
   void reset() { visit([](auto& c) { c.reset(); }); }

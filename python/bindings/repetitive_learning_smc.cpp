@@ -79,15 +79,7 @@ class Smc : public Tuned<SizedOver<kMaxAxes, CoreAt>, Spec, Any, &axes_index> {
       using V = typename std::decay_t<decltype(c)>::Vector;
       constexpr int A = V::RowsAtCompileTime;
       const Records<2> r({E, EDOT}, {"E", "EDOT"}, {A, A});
-      py::array out = new_f64(r.T, A);
-      double* po = data_of(out);
-      batch(*this, r.T * A, [&] {
-        for (py::ssize_t t = 0; t < r.T; ++t) {
-          const V& u = c.step(V::Map(r.row(0, t, A)), V::Map(r.row(1, t, A)));
-          std::copy_n(u.data(), A, po + t * A);
-        }
-      });
-      return out;
+      return r.run(*this, A, [&](py::ssize_t t) -> const V& { return c.step(V::Map(r.row(0, t, A)), V::Map(r.row(1, t, A))); });
     });
   }
   void reset(py::handle keep) {

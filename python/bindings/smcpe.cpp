@@ -1,5 +1,6 @@
 // Binding of flexctl::Smcpe<double, M, N> for M = 1..3, N = 1..4, chosen at configure() from the
 // shapes of B and surface.
+#include <algorithm>
 #include <limits>
 #include <string>
 
@@ -63,14 +64,13 @@ void load(py::handle obj, const char* name, Dst& dst) {
   dst = Eigen::Map<const Eigen::Matrix<double, M, Cols, (Cols == 1 && M > 1) ? Eigen::ColMajor : Eigen::RowMajor>>(a.data);
 }
 
-/// One step on row-major x (M, N) and xd (M, N+1), u into out (M,): the body of every batch.
+/// One step on row-major x (M, N) and xd (M, N+1): the body of every batch.
 template <class C>
-void step_row(C& c, const double* x, const double* xd, double* out) noexcept {
+const typename C::Vector& step_row(C& c, const double* x, const double* xd) noexcept {
   constexpr int M = kM<C>, N = kN<C>;
   using RowX = Eigen::Matrix<double, M, N, (N == 1 && M > 1) ? Eigen::ColMajor : Eigen::RowMajor>;
   using RowXD = Eigen::Matrix<double, M, N + 1, Eigen::RowMajor>;
-  const typename C::Vector& u = c.step(Eigen::Map<const RowX>(x), Eigen::Map<const RowXD>(xd));
-  for (int j = 0; j < M; ++j) out[j] = u(j);
+  return c.step(Eigen::Map<const RowX>(x), Eigen::Map<const RowXD>(xd));
 }
 
 class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instantiation> {
@@ -92,12 +92,9 @@ class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instan
     return visit([&](auto& c) {
       constexpr int M = kM<std::decay_t<decltype(c)>>, N = kN<std::decay_t<decltype(c)>>;
       const Records<2> r({x, xd}, {"X", "XD"}, {N, N + 1}, false, {M, M});
-      py::array out = new_f64(r.T, M);
-      double* po = data_of(out);
-      batch(*this, r.T * M * N, [&] {
-        for (py::ssize_t t = 0; t < r.T; ++t) step_row(c, r.row(0, t, M * N), r.row(1, t, M * (N + 1)), po + t * M);
+      return r.run(*this, M, [&](py::ssize_t t) -> decltype(auto) {
+        return step_row(c, r.row(0, t, M * N), r.row(1, t, M * (N + 1)));
       });
-      return out;
     });
   }
   py::tuple run_linear_plant(py::handle A, py::handle B, py::handle C, py::handle XD, py::handle x0, py::handle bound) {
@@ -107,7 +104,8 @@ class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instan
       const Records<1> r({XD}, {"XD"}, {N + 1}, false, {M});
       // y = C x_k has row j*N+i = x_j^(i): the row-major (M, N) of step_row
       return p.run<M, M * N>(*this, r.T, [&](const double* y, py::ssize_t k, double* u) {
-        step_row(c, y, r.row(0, k, M * (N + 1)), u);
+        const auto& v = step_row(c, y, r.row(0, k, M * (N + 1)));
+        std::copy_n(v.data(), M, u);
       });
     });
   }
