@@ -86,45 +86,6 @@ std::unique_ptr<S> adopting(const py::handle* h) {
   return s;
 }
 
-/// A float64 Config value of at most Cap entries, kept with the shape it was given (0-, 1- or 2-D), so that
-/// a Config reads back as it was written.
-template <int Cap>
-struct Shaped {
-  std::array<double, Cap> v{};
-  int nd = 0;
-  py::ssize_t shape[2] = {1, 1};
-
-  py::ssize_t size() const noexcept { return nd == 0 ? 1 : nd == 1 ? shape[0] : shape[0] * shape[1]; }
-  /// Entry j, a scalar (or a single entry) broadcast.
-  double at(py::ssize_t j) const noexcept { return v[static_cast<std::size_t>(size() == 1 ? 0 : j)]; }
-  py::object get() const {
-    if (nd == 0) return py::float_(v[0]);
-    py::array a = new_f64(nd, shape);
-    std::copy(v.begin(), v.begin() + size(), data_of(a));
-    return std::move(a);
-  }
-  /// From obj when ok(nd, rows, cols) (rows = cols = 1 for missing axes); else ValueError naming `name`.
-  template <class Ok>
-  void set(py::handle obj, const char* name, const char* rule, Ok&& ok) {
-    const RealArray a = real_array(obj, name);
-    if (a.ndim > 2 || a.size > Cap || !ok(a.ndim, a.ndim > 0 ? a.shape[0] : 1, a.ndim > 1 ? a.shape[1] : 1))
-      raise_value(name, std::string("expected ") + rule + ", got shape " + shape_str(a.ndim, a.shape));
-    nd = a.ndim;
-    std::copy(a.shape, a.shape + a.ndim, shape);
-    std::copy(a.data, a.data + a.size, v.begin());
-  }
-  /// The shape of a core vector or matrix of r x c entries read back (row-major).
-  template <class M>
-  static Shaped of(const M& m, int ndim) {
-    Shaped s;
-    s.nd = ndim;
-    s.shape[0] = m.rows(), s.shape[1] = m.cols();
-    for (int i = 0; i < m.rows(); ++i)
-      for (int j = 0; j < m.cols(); ++j) s.v[static_cast<std::size_t>(i * m.cols() + j)] = m(i, j);
-    return s;
-  }
-};
-
 /// A vector argument of n reals: shape (n,), or a scalar too when n == 1 and scalar_ok.
 inline void vector_arg(py::handle obj, const char* name, int n, double* dst, bool scalar_ok = true) {
   const RealArray a = real_array(obj, name);
