@@ -1,4 +1,4 @@
-"""Shared fixtures: the repository root and the once-per-session C++ builds.
+"""Shared fixtures: the repository root and the once-per-session C++ builds; the slow tier (SLOW, marker ``slow``).
 
 The C++ builds (the test binary with the embedded flags, the native bench, the firmware loop for the host and
 the Cortex-M4F, the CMake package with its consumers and exported headers, the examples, and the test binary
@@ -162,9 +162,87 @@ def _builds_of(item) -> list[str]:
     return [n for n in BUILDS if n in names]
 
 
+# The slow tier (``python -m pytest -m slow``; ``python -m pytest`` deselects it, pyproject's addopts): every test
+# that needs a C++ build of BUILDS (found by _builds_of), the long contract runs of CONTRACT_LONG, and SLOW, by
+# module, function or one parametrisation (its id). What stays is the developer loop: every registry row's contract
+# (invalid configurations, statuses, determinism), fault semantics and core == reference per core class, the closed
+# forms and the hypothesis tests.
+SLOW = [
+    # each demo, run once through the command line (tests/_demo_cache.py): 3-20 s a demo
+    "test_demos.py::test_shaping_demo_numbers",
+    "test_demos.py::test_learning_robot_demo_numbers",
+    "test_demos.py::test_plot_written",
+    "test_demos.py::test_hysteresis_demo_numbers",
+    "test_demos.py::test_mirror_descent_arm_claims",
+    "test_demos.py::test_plot_without_extension_reports_the_file_written",
+    "test_calibrate_cli.py::test_calibrate_demo_closes_the_loop",
+    "test_reproductions.py",
+    "test_stm.py",
+    # calibrate end to end on a 200 000-sample record and with its figure
+    "test_calibrate_cli.py::test_psd_mode_reads_a_broadband_record",
+    "test_calibrate_cli.py::test_plot_is_written",
+    # mypy's stubtest and a mypy run over the stub: 8-10 s each, mypy's start-up
+    "test_stubs.py::test_stubtest_finds_no_inconsistency",
+    "test_stubs.py::test_stub_types_check_real_code",
+    # bench/threads.py --quick, a bench run in a subprocess
+    "test_sweep_executors.py::test_bench_threads_runs",
+    # long core == reference runs (8 shapes x 1e4 steps; 1e4 steps an example); the contract and the short
+    # hypothesis runs keep core == reference in the fast tier
+    "test_smcpe.py::test_cpp_equals_reference_long_random_run",
+    "test_mirror_descent_core.py::test_core_equals_reference_over_long_runs",
+    # 1.5e4 closed-loop steps through a Python-loop controller at three stiffnesses (test_faults_match and the
+    # reference-loop tests keep that equality in the fast tier)
+    "test_closed_loop.py::test_two_mass_equals_python_loop",
+    # 100 hypothesis examples near the float range (the contract's huge-value runs of smcpe_1x1 stay)
+    "test_smcpe.py::test_cpp_equals_reference_at_the_edge_of_the_float_range",
+    # the EI family's defining properties at vtol 0.02 and 0.1 (12 root findings each; vtol 0.05 stays)
+    *(f"test_shaping.py::test_ei_family_defining_properties[{vtol}-{zeta}]"
+      for vtol in (0.02, 0.1) for zeta in (0.0, 0.02, 0.1, 0.2)),
+    # a second spelling of a refusal already checked, each a fresh interpreter
+    "test_demos.py::test_bad_plot_target_fails_before_the_demo_runs[{tmp}/out.PNGX-unsupported file type]",
+    "test_demos.py::test_bad_plot_target_fails_before_the_demo_runs[   -empty]",
+    # matplotlib drawing and writing each figure (the argument checks of flexctl.plot stay)
+    "test_plot.py::test_each_function_writes_a_png",
+    "test_plot.py::test_residual_curves_and_bands_are_shapings",
+]
+# test_contract's long runs (fault semantics over >= 1e5 steps, core == reference over 3000 steps with faults, the
+# one-huge-value replays): the first REGISTRY row of each core class in the fast tier, its other shapes slow
+CONTRACT_LONG = ("test_fault_semantics", "test_core_equals_reference",
+                 "test_one_huge_value_never_makes_a_moderate_input_fault")
+
+
+def _is_slow(item) -> bool:
+    module, name = item.path.name, getattr(item, "originalname", item.name)
+    if _builds_of(item) or not {module, f"{module}::{name}", f"{module}::{item.name}"}.isdisjoint(SLOW):
+        return True
+    if module == "test_contract.py" and name in CONTRACT_LONG:
+        import contract
+
+        row = item.callspec.params["row"]
+        return row is not next(r for r in contract.REGISTRY if r.core is row.core)
+    return False
+
+
+def _check_slow(items) -> None:
+    """Every entry of SLOW names a test module, and a function of it (when that module was collected)."""
+    modules = {item.path.name: item.module for item in items if getattr(item, "module", None) is not None}
+    for entry in SLOW:
+        module, _, name = entry.partition("::")
+        if not (ROOT / "tests" / module).is_file() or (
+                name and module in modules and not hasattr(modules[module], name.split("[")[0])):
+            raise pytest.UsageError(f"tests/conftest.py SLOW names no test: {entry}")
+
+
+@pytest.hookimpl(tryfirst=True)  # before the mark plugin's -m deselection reads the markers
 def pytest_collection_modifyitems(session, config, items):
     """Tests that need a C++ build run last, in the order the builds finish (BUILDS order), so the pure-Python
-    tests run while the background thread compiles; the order within each group is kept."""
+    tests run while the background thread compiles; the order within each group is kept. Every test of SLOW
+    is marked ``slow`` (deselected by default: pyproject's addopts)."""
+    _check_slow(items)
+    for item in items:
+        if _is_slow(item):
+            item.add_marker(pytest.mark.slow)
+
     def rank(item):
         b = _builds_of(item)
         return max(list(BUILDS).index(n) + 1 for n in b) if b else 0
@@ -172,6 +250,8 @@ def pytest_collection_modifyitems(session, config, items):
 
 
 def pytest_collection_finish(session):
+    if session.config.option.collectonly:
+        return  # nothing runs: no build
     _WANTED_RUNS.update(r for item in session.items for r in RUNS if r in getattr(item, "fixturenames", ()))
     needed = {n for item in session.items for n in _builds_of(item)}
     for name in BUILDS:  # in this order: the order in which the tests need them
