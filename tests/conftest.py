@@ -184,8 +184,13 @@ SLOW = [
     # mypy's stubtest and a mypy run over the stub: 8-10 s each, mypy's start-up
     "test_stubs.py::test_stubtest_finds_no_inconsistency",
     "test_stubs.py::test_stub_types_check_real_code",
-    # bench/threads.py --quick, a bench run in a subprocess
+    # bench/threads.py --quick, a bench run in a subprocess; a local dask cluster's start-up (the thread and
+    # process executors stay); two fresh interpreters importing flexctl in either order
     "test_sweep_executors.py::test_bench_threads_runs",
+    "test_sweep_executors.py::test_dask_executor_gives_the_serial_table",
+    "test_recommend.py::test_reexported_from_shaping_and_importable_first",
+    # 3300 steps of the hub-beam's integrator through a Python callback (the plant's other tests stay)
+    "test_hub_beam.py::test_simulate_closed_loop_matches_open_loop",
     # long core == reference runs (8 shapes x 1e4 steps; 1e4 steps an example); the contract and the short
     # hypothesis runs keep core == reference in the fast tier
     "test_smcpe.py::test_cpp_equals_reference_long_random_run",
