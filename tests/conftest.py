@@ -241,8 +241,8 @@ def _check_slow(items) -> None:
 @pytest.hookimpl(tryfirst=True)  # before the mark plugin's -m deselection reads the markers
 def pytest_collection_modifyitems(session, config, items):
     """Tests that need a C++ build run last, in the order the builds finish (BUILDS order), so the pure-Python
-    tests run while the background thread compiles; the order within each group is kept. Every test of SLOW
-    is marked ``slow`` (deselected by default: pyproject's addopts)."""
+    tests run while the background thread compiles; the order within each group is kept. Every test of the slow
+    tier (_is_slow) is marked ``slow``, which pyproject's addopts deselect by default."""
     _check_slow(items)
     for item in items:
         if _is_slow(item):
