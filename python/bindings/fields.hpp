@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <tuple>
 #include <type_traits>
@@ -44,6 +45,14 @@ struct Field {
   int alias_of = 0;
   std::int64_t lo = std::numeric_limits<std::int64_t>::min(), hi = std::numeric_limits<std::int64_t>::max();
   double init = 0.0;  ///< default of a binding-only field (one the core Config has no member for)
+  char one_d = 0;     ///< Array: a 1-D (n,) array kept 2-D, as the column (n, 1) ('c') or the row (1, n) ('r')
+
+  /// This field with one_d = how (a constant expression: for a kFields entry).
+  constexpr Field kept_2d(char how) const {
+    Field g = *this;
+    g.one_d = how;
+    return g;
+  }
 };
 
 /// A field's value as Python gave it.
@@ -158,6 +167,24 @@ struct Value {
     shape[0] = shape[1] = 1;
     std::copy(a.shape, a.shape + a.ndim, shape);
     v.assign(a.data, a.data + a.size);
+    if (nd == 1 && f.one_d) as_2d(f.one_d);
+  }
+
+ public:
+  /// Into / from a proxy of core members (Counted, Padded: a member whose Python shape is not its type's).
+  template <class P, class = typename P::FieldProxy>
+  void put(const P& m, const Field& f, const char* from) const {
+    m.put_from(*this, f, from);
+  }
+  template <class P, class = typename P::FieldProxy>
+  static Value of(const P& m, const Field& f) {
+    return m.value(f);
+  }
+
+ private:
+  void as_2d(char how) {
+    nd = 2;
+    if (how == 'r') std::swap(shape[0], shape[1]);
   }
 };
 
@@ -211,6 +238,15 @@ struct Mirror {
       (fn(m, i++), ...);
     }, t);
   }
+
+ public:
+  /// to_core() on the heap: a core Config too large for the stack (a long CommandTable).
+  template <class CC>
+  std::unique_ptr<CC> to_new_core() const {
+    auto c = std::make_unique<CC>();
+    each(Spec::members(*c), [&](auto& m, int i) { f[i].put(m, Spec::kFields[i], Spec::kSizeFrom); });
+    return c;
+  }
 };
 
 /// to_core for Sized::adopt / Sized::validate: tag<Core> -> Core::Config from the Mirror k.
@@ -246,6 +282,100 @@ py::class_<Mirror<Spec>> def_fields(py::class_<Mirror<Spec>> cls, const Sig& sig
       cls.def_property(f.name, [i](py::handle h) { return self<M>(h).get(i); }, set, f.doc);
   }
   return cls;
+}
+
+/// to_core_of(k) with the core Config on the heap (Mirror::to_new_core).
+template <class M>
+auto to_new_core_of(const M& k) {
+  return [&k](auto tag) { return k.template to_new_core<typename decltype(tag)::type::Config>(); };
+}
+
+/// The first `n` entries of a core std::array in use, `n` another member of the core Config (for
+/// Spec::members: counted(c.amplitudes, c.count)): a field of any length up to the array's capacity.
+/// Scalar entries make a 1-D field (n,), std::array rows of W a 2-D field (n, W). With `same_as` (the
+/// field that sets n, put before this one) n is not set but checked: as many entries as that field.
+template <class A, class N>
+struct Counted {
+  using FieldProxy = void;
+  A& a;
+  N& n;
+  const char* same_as = nullptr;
+
+  void put_from(const Value& x, const Field& f, const char*) const {
+    constexpr py::ssize_t cap = static_cast<py::ssize_t>(std::tuple_size<A>::value), w = kWidth;
+    const py::ssize_t rows = x.nd == 0 ? 1 : x.shape[0];
+    if (rows > cap)
+      raise_value(f.name, "at most " + std::to_string(cap) + " entries (the capacity of _core), got " + std::to_string(rows));
+    if (x.size() != rows * w)
+      raise_value(f.name, "expected " + std::to_string(w) + " columns, got shape " + shape_str(x.nd, x.shape));
+    if (same_as && rows != static_cast<py::ssize_t>(n))
+      raise_value(f.name, std::string("must have the same length as ") + same_as + " (" + std::to_string(rows) +
+                              " != " + std::to_string(n) + ")");
+    n = static_cast<N>(rows);
+    for (py::ssize_t i = 0; i < rows; ++i)
+      for (int j = 0; j < kWidth; ++j) entry(a[static_cast<std::size_t>(i)], j) = x.v[static_cast<std::size_t>(i * w + j)];
+  }
+  Value value(const Field&) const {
+    Value r;
+    r.nd = kRows ? 2 : 1;
+    r.shape[0] = static_cast<py::ssize_t>(n), r.shape[1] = kWidth;
+    r.v.resize(static_cast<std::size_t>(n) * kWidth);
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
+      for (int j = 0; j < kWidth; ++j) r.v[i * kWidth + static_cast<std::size_t>(j)] = entry(a[i], j);
+    return r;
+  }
+
+ private:
+  using E = std::remove_const_t<typename A::value_type>;
+  static constexpr bool kRows = !std::is_arithmetic_v<E>;
+  template <class T>
+  struct width : std::integral_constant<int, 1> {};
+  template <class T, std::size_t W>
+  struct width<std::array<T, W>> : std::integral_constant<int, static_cast<int>(W)> {};
+  static constexpr int kWidth = width<E>::value;
+  template <class T>
+  static auto& entry(T& e, [[maybe_unused]] int j) {
+    if constexpr (kRows)
+      return e[static_cast<std::size_t>(j)];
+    else
+      return e;
+  }
+};
+template <class A, class N>
+Counted<A, N> counted(A& a, N& n, const char* same_as = nullptr) {
+  return {a, n, same_as};
+}
+
+/// A core matrix of a bounded capacity (one instantiation for several sizes): the field fills its leading
+/// rows x cols block, the rest is 0; it reads back whole (leading() takes the block of the sizes in force).
+template <class M>
+struct Padded {
+  using FieldProxy = void;
+  M& m;
+
+  void put_from(const Value& x, const Field& f, const char* from) const {
+    const py::ssize_t r = x.rows(), c = x.cols();
+    if (r > m.rows() || c > m.cols())
+      raise_value(f.name, "expected at most " + std::to_string(m.rows()) + " x " + std::to_string(m.cols()) + " (" +
+                              from + "), got shape " + shape_str(x.nd, x.shape));
+    m.setZero();
+    for (py::ssize_t i = 0; i < r; ++i)
+      for (py::ssize_t j = 0; j < c; ++j) m(i, j) = x.v[static_cast<std::size_t>(i * c + j)];
+  }
+  Value value(const Field& f) const { return Value::of(m, f); }
+};
+template <class M>
+Padded<M> padded(M& m) {
+  return {m};
+}
+/// The leading r x c block of a 2-D value (a Padded matrix read back at the sizes in force).
+inline Value leading(const Value& x, py::ssize_t r, py::ssize_t c) {
+  Value b;
+  b.nd = 2, b.shape[0] = r, b.shape[1] = c;
+  b.v.resize(static_cast<std::size_t>(r * c));
+  for (py::ssize_t i = 0; i < r; ++i)
+    for (py::ssize_t j = 0; j < c; ++j) b.v[static_cast<std::size_t>(i * c + j)] = x.v[static_cast<std::size_t>(i * x.cols() + j)];
+  return b;
 }
 
 }  // namespace flexctl_py

@@ -6,6 +6,7 @@
 #include "common.hpp"
 #include "declare.hpp"
 #include "docstrings.hpp"
+#include "fields.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "sized.hpp"
 
@@ -17,88 +18,65 @@ namespace {
 constexpr int kMaxImpulses = 128;
 constexpr int kCapacity = 1 << 16;
 using Core = flexctl::ImpulseShaper<double, kMaxImpulses, kCapacity>;
-using Array = std::array<double, kMaxImpulses>;
+
+bool impulses_ok(int nd, py::ssize_t r, py::ssize_t) { return nd == 1 && r >= 1; }  // <= 128: at to_core
+
+struct Spec {  // count = len(amplitudes); times must have as many
+  static constexpr const char* kName = "ImpulseShaper.Config";
+  static constexpr const char* kSizeFrom = "count from amplitudes";
+  using Default = Core::Config;
+  static constexpr std::array<Field, 6> kFields{{
+      {"amplitudes", Kind::Array, "a 1-D array of 1 to 128 amplitudes A_i", impulses_ok},
+      {"times", Kind::Array, "a 1-D array of the impulse times t_i, s, as many as amplitudes", impulses_ok},
+      {"dt", Kind::Real, "Sample period, s."},
+      {"rounding", Kind::Choice, "'split' or 'nearest'.", nullptr, false, false, {"split", "nearest"}, "round", 1},
+      {"y_min", Kind::Real, "Lower output limit."},
+      {"y_max", Kind::Real, "Upper output limit."},
+  }};
+  template <class C>
+  static auto members(C& c) {
+    return std::tuple_cat(std::make_tuple(counted(c.amplitudes, c.count), counted(c.times, c.count, "amplitudes")),
+                          std::tie(c.dt, c.rounding, c.y_min, c.y_max));
+  }
+};
+using Config = Mirror<Spec>;
 
 /// An object with `amplitudes` and `times` (flexctl.shaping.Shaper). Loads without conversion
 /// only when both attributes exist, so ImpulseShaper(amplitudes, times, dt) picks the other overload.
 struct ShaperArg {
   py::handle obj;
 };
-
-struct Config {
-  static constexpr const char* kName = "ImpulseShaper.Config";
-  Core::Config c;
-  int n_times = 0;  // len(times): must equal c.count = len(amplitudes)
-
-  static int load(py::handle v, const char* name, Array& dst) {
-    const RealArray a = real_array(v, name);
-    if (a.ndim != 1) raise_value(name, "expected a 1-D array, got shape " + shape_str(a.ndim, a.shape));
-    if (a.size > kMaxImpulses)
-      raise_value(name, "at most " + std::to_string(kMaxImpulses) + " impulses (capacity of flexctl._core."
-                        "ImpulseShaper), got " + std::to_string(a.size));
-    dst.fill(0.0);
-    std::copy(a.data, a.data + a.size, dst.begin());
-    return static_cast<int>(a.size);
-  }
-  static py::array get(const Array& src, int n) {
-    py::array a = new_f64(n);
-    std::copy(src.begin(), src.begin() + n, data_of(a));
-    return a;
-  }
-  py::array amplitudes() const { return get(c.amplitudes, c.count); }
-  void set_amplitudes(py::handle v) { c.count = load(v, "amplitudes", c.amplitudes); }
-  py::array times() const { return get(c.times, n_times); }
-  void set_times(py::handle v) { n_times = load(v, "times", c.times); }
-  int count() const { return c.count; }
-  const char* rounding() const { return c.rounding == flexctl::DelayRounding::Nearest ? "nearest" : "split"; }
-  void set_rounding(py::handle v) {
-    if (!PyUnicode_Check(v.ptr())) raise_type("rounding", "expected 'split' or 'nearest'", v);
-    const std::string r = py::str(v);
-    if (r != "split" && r != "nearest" && r != "round") raise_value("rounding", "must be 'split' or 'nearest', got '" + r + "'");
-    c.rounding = r == "split" ? flexctl::DelayRounding::Split : flexctl::DelayRounding::Nearest;
-  }
-  /// The binding-level shape checks (the core checks the values).
-  const Core::Config& checked() const {
-    if (c.count < 1) raise_value("amplitudes", "at least one impulse is required");
-    if (n_times != c.count)
-      raise_value("times", "must have the same length as amplitudes (" + std::to_string(n_times) + " != " +
-                               std::to_string(c.count) + ")");
-    return c;
-  }
-
-  static Config defaults() { return Config{}; }
-  static Config make(py::handle a, py::handle t, py::handle dt, py::handle rounding, py::handle lo, py::handle hi) {
-    Config k;
-    k.set_amplitudes(a), k.set_times(t), k.set_rounding(rounding);
-    k.c.dt = real(dt, "dt"), k.c.y_min = real(lo, "y_min"), k.c.y_max = real(hi, "y_max");
-    return k;
-  }
-  static Config from_shaper(ShaperArg s, py::handle dt, py::handle rounding, py::handle lo, py::handle hi) {
-    if (!py::hasattr(s.obj, "amplitudes") || !py::hasattr(s.obj, "times"))
-      raise_type("shaper", "expected an object with 'amplitudes' and 'times' (flexctl.shaping.Shaper)", s.obj);
-    return make(s.obj.attr("amplitudes"), s.obj.attr("times"), dt, rounding, lo, hi);
+Config config_from_shaper(ShaperArg s, py::handle dt, py::handle rounding, py::handle lo, py::handle hi) {
+  if (!py::hasattr(s.obj, "amplitudes") || !py::hasattr(s.obj, "times"))
+    raise_type("shaper", "expected an object with 'amplitudes' and 'times' (flexctl.shaping.Shaper)", s.obj);
+  const py::object a = s.obj.attr("amplitudes"), t = s.obj.attr("times");
+  const py::handle h[] = {a, t, dt, rounding, lo, hi};
+  return Config::make(h);
+}
+/// The Config's two forms, (shaper, ...) before (amplitudes, ...) (def_fields's signature).
+struct Forms {
+  const Signature<2, 5>& shaper;
+  const Signature<3, 6>& arrays;
+  template <class Cls, class F>
+  void def_init(Cls& cls, F make) const {
+    shaper.def_init(cls, &config_from_shaper);
+    arrays.def_init(cls, make);
   }
 };
 
 class Shaper : public Sized<Core> {  // ~1 MiB of history: on the heap
  public:
   static constexpr const char* kName = "ImpulseShaper";
-  static std::unique_ptr<Shaper> from(const Config& c) {
-    auto s = std::make_unique<Shaper>();
-    s->adopt(c);
-    return s;
-  }
-  static std::unique_ptr<Shaper> make(py::handle a, py::handle t, py::handle dt, py::handle r, py::handle lo,
-                                      py::handle hi) {
-    return from(Config::make(a, t, dt, r, lo, hi));
-  }
-  static std::unique_ptr<Shaper> from_shaper(ShaperArg s, py::handle dt, py::handle r, py::handle lo, py::handle hi) {
-    return from(Config::from_shaper(s, dt, r, lo, hi));
+  using Config = flexctl_py::Config;
+  static std::unique_ptr<Shaper> from(ShaperArg s, py::handle dt, py::handle r, py::handle lo, py::handle hi) {
+    auto p = std::make_unique<Shaper>();
+    p->adopt(config_from_shaper(s, dt, r, lo, hi));
+    return p;
   }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  static PyResult validate(py::handle c) { return result_of<Core>(Core::validate(arg_of<Config>(c, "config").checked())); }
-  void adopt(const Config& c) { Sized::adopt<Core>(0, [&](auto) -> const Core::Config& { return c.checked(); }); }
-  Config config() const { return Config{core().config(), core().config().count}; }
+  static PyResult validate(py::handle c) { return Sized::validate<Core>(0, to_core_of(arg_of<Config>(c, "config"))); }
+  void adopt(const Config& k) { Sized::adopt<Core>(0, to_core_of(k)); }
+  Config config() const { return Config::from_core(core().config()); }
   double step(py::handle x) { return core().step(real(x, "x")); }
   py::array run(py::handle x) {
     const RealArray in = real_array(x, "x");
@@ -155,25 +133,17 @@ void bind_impulse_shaper(py::module_& m) {
   using C = Config;
   using S = Shaper;
   auto cls = bind_class<S>(m, "ImpulseShaper", doc::impulse_shaper);
-  auto cfg = bind_class<C>(cls, "Config", doc::impulse_shaper_config);
+  const Signature<2, 5> shaper{{"shaper", "dt", "rounding", "y_min", "y_max"},
+                               {py::str("split"), py::float_(kLowest), py::float_(kMax)}};
+  const Signature<3, 6> arrays{{"amplitudes", "times", "dt", "rounding", "y_min", "y_max"},
+                               {py::str("split"), py::float_(kLowest), py::float_(kMax)}};
+  auto cfg = def_fields<Spec>(bind_class<C>(cls, "Config", doc::impulse_shaper_config), Forms{shaper, arrays});
+  cfg.def_property_readonly("count", [](py::handle h) { return self<C>(h).f[0].size(); }, "Number of impulses, len(amplitudes).");
+  py::delattr(cfg, "__repr__");  // the repr of the core's fields: count included
   def_config_repr<Core>(cfg);
-  const Signature<2, 5> from_shaper{{"shaper", "dt", "rounding", "y_min", "y_max"},
-                                    {py::str("split"), py::float_(kLowest), py::float_(kMax)}};
-  const Signature<3, 6> from_arrays{{"amplitudes", "times", "dt", "rounding", "y_min", "y_max"},
-                                    {py::str("split"), py::float_(kLowest), py::float_(kMax)}};
-  cfg.def(FLEXCTL_INIT(&C::defaults));
-  from_shaper.def_init(cfg, &C::from_shaper);
-  from_arrays.def_init(cfg, &C::make);
-  cfg.def_property("amplitudes", guard(&C::amplitudes), guard(&C::set_amplitudes), "Impulse amplitudes A_i.")
-      .def_property("times", guard(&C::times), guard(&C::set_times), "Impulse times t_i, s.")
-      .def_property_readonly("count", guard(&C::count), "Number of impulses, len(amplitudes).")
-      .def_property("rounding", guard(&C::rounding), guard(&C::set_rounding), "'split' or 'nearest'.");
-  def_real(cfg, "dt", &C::c, &Core::Config::dt, "Sample period, s.");
-  def_real(cfg, "y_min", &C::c, &Core::Config::y_min, "Lower output limit.");
-  def_real(cfg, "y_max", &C::c, &Core::Config::y_max, "Upper output limit.");
 
-  from_shaper.def_init(cls, &S::from_shaper);
-  from_arrays.def_init(cls, &S::make);
+  shaper.def_init(cls, &S::from);
+  arrays.def_init(cls, &adopting<S>);
   def_contract(cls, "then reset(0)", "True when the last input was not stored.")
       .def("step", guard(&S::step), py::arg("x"), "Push one sample, return the shaped sample (a float).")
       .def("run", guard(&S::run), py::arg("x"), "Shape a 1-D array (bit for bit n step() calls); the state carries over.")
