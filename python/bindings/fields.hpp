@@ -134,6 +134,16 @@ struct Value {
       for (int j = 0; j < C; ++j) m(i, j) = nd == 0 ? v[0] : v[static_cast<std::size_t>(column ? i : row ? j : i * C + j)];
   }
 
+  /// Into / from a proxy of core members (Counted, Padded: a member whose Python shape is not its type's).
+  template <class P, class = typename P::FieldProxy>
+  void put(const P& m, const Field& f, const char* from) const {
+    m.put_from(*this, f, from);
+  }
+  template <class P, class = typename P::FieldProxy>
+  static Value of(const P& m, const Field& f) {
+    return m.value(f);
+  }
+
  private:
   Value with(double x) && {
     v.assign(1, x);
@@ -177,18 +187,6 @@ struct Value {
     if (nd == 1 && f.one_d) as_2d(f.one_d);
   }
 
- public:
-  /// Into / from a proxy of core members (Counted, Padded: a member whose Python shape is not its type's).
-  template <class P, class = typename P::FieldProxy>
-  void put(const P& m, const Field& f, const char* from) const {
-    m.put_from(*this, f, from);
-  }
-  template <class P, class = typename P::FieldProxy>
-  static Value of(const P& m, const Field& f) {
-    return m.value(f);
-  }
-
- private:
   void as_2d(char how) {
     nd = 2;
     if (how == 'r') std::swap(shape[0], shape[1]);
@@ -226,7 +224,14 @@ struct Mirror {
   template <class CC>
   CC to_core() const {
     CC c;
-    each(Spec::members(c), [&](auto& m, int i) { f[i].put(m, Spec::kFields[i], Spec::kSizeFrom); });
+    fill(c);
+    return c;
+  }
+  /// to_core() on the heap: a core Config too large for the stack (a long CommandTable).
+  template <class CC>
+  std::unique_ptr<CC> to_new_core() const {
+    auto c = std::make_unique<CC>();
+    fill(*c);
     return c;
   }
   /// The fields read back from a core Config (binding-only fields left at their defaults).
@@ -238,21 +243,16 @@ struct Mirror {
   }
 
  private:
+  template <class CC>
+  void fill(CC& c) const {
+    each(Spec::members(c), [&](auto& m, int i) { f[i].put(m, Spec::kFields[i], Spec::kSizeFrom); });
+  }
   template <class Tuple, class F>
   static void each(Tuple&& t, F&& fn) {
     std::apply([&](auto&... m) {
       int i = 0;
       (fn(m, i++), ...);
     }, t);
-  }
-
- public:
-  /// to_core() on the heap: a core Config too large for the stack (a long CommandTable).
-  template <class CC>
-  std::unique_ptr<CC> to_new_core() const {
-    auto c = std::make_unique<CC>();
-    each(Spec::members(*c), [&](auto& m, int i) { f[i].put(m, Spec::kFields[i], Spec::kSizeFrom); });
-    return c;
   }
 };
 
