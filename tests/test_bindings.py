@@ -260,8 +260,13 @@ def test_rejection_message_is_the_cores(cls, kw, field):
 
 
 def test_binding_level_shape_checks_name_the_python_parameter():
-    with pytest.raises(ValueError, match="^amplitudes: at most 128"):
+    with pytest.raises(ValueError, match="^amplitudes: expected a 1-D array of 1 to 128"):
         IS(np.ones(129), np.zeros(129), 1e-3)
+    cfg = IS.Config([1.0], [0.0], 1e-3)  # refused when set (a long array is not copied first), the old value kept
+    for name in ("amplitudes", "times"):
+        with pytest.raises(ValueError, match=f"^{name}: expected a 1-D array of 1 to 128"):
+            setattr(cfg, name, np.ones(129))
+    assert cfg.count == 1 and cfg.times.tolist() == [0.0]
     with pytest.raises(ValueError, match="^times: must have the same length"):
         IS([1.0, 1.0], [0.0], 1e-3)
     with pytest.raises(ValueError, match="^B: .*M <= 3"):

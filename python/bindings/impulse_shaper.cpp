@@ -19,7 +19,7 @@ constexpr int kMaxImpulses = 128;
 constexpr int kCapacity = 1 << 16;
 using Core = flexctl::ImpulseShaper<double, kMaxImpulses, kCapacity>;
 
-bool impulses_ok(int nd, py::ssize_t r, py::ssize_t) { return nd == 1 && r >= 1; }  // <= 128: at to_core
+bool impulses_ok(int nd, py::ssize_t r, py::ssize_t) { return nd == 1 && r >= 1 && r <= kMaxImpulses; }
 
 struct Spec {  // count = len(amplitudes); times must have as many
   static constexpr const char* kName = "ImpulseShaper.Config";
@@ -27,7 +27,7 @@ struct Spec {  // count = len(amplitudes); times must have as many
   using Default = Core::Config;
   static constexpr std::array<Field, 6> kFields{{
       {"amplitudes", Kind::Array, "a 1-D array of 1 to 128 amplitudes A_i", impulses_ok},
-      {"times", Kind::Array, "a 1-D array of the impulse times t_i, s, as many as amplitudes", impulses_ok},
+      {"times", Kind::Array, "a 1-D array of 1 to 128 impulse times t_i, s, as many as amplitudes", impulses_ok},
       {"dt", Kind::Real, "Sample period, s."},
       {"rounding", Kind::Choice, "'split' or 'nearest'.", nullptr, false, false, {"split", "nearest"}, "round", 1},
       {"y_min", Kind::Real, "Lower output limit."},
