@@ -98,13 +98,6 @@ class Shaper : public Sized<Core> {  // ~1 MiB of history: on the heap
     for (int j = 0; j < n; ++j) d.mutable_at(j) = core().tap_delay(j), data_of(w)[j] = core().tap_weight(j);
     return py::make_tuple(d, w);
   }
- private:
-  Core& core() {
-    return visit([](Core& c) -> Core& { return c; });
-  }
-  const Core& core() const {
-    return visit([](const Core& c) -> const Core& { return c; });
-  }
 };
 
 constexpr double kLowest = std::numeric_limits<double>::lowest();

@@ -89,12 +89,6 @@ class Preisach : public Sized<Core> {  // 128 KiB of table: on the heap
   py::array memory() const {
     return vector_of(core().memory_length(), [](const Core& c, int k) { return c.memory(k); }, core());
   }
-  Core& core() {
-    return visit([](Core& c) -> Core& { return c; });
-  }
-  const Core& core() const {
-    return visit([](const Core& c) -> const Core& { return c; });
-  }
 };
 
 struct CniaConfig {

@@ -39,6 +39,15 @@ class Sized : public Bound {
   decltype(auto) visit(F&& f) const {
     return std::visit([&](const auto& p) -> decltype(auto) { return f(std::as_const(*p)); }, cores_);
   }
+  /// The core of a Sized with a single instantiation (after the constructor's adopt()).
+  template <int N = kCount, class = std::enable_if_t<N == 1>>
+  CoreAt<0>& core() noexcept {
+    return *std::get<0>(cores_);
+  }
+  template <int N = kCount, class = std::enable_if_t<N == 1>>
+  const CoreAt<0>& core() const noexcept {
+    return *std::get<0>(cores_);
+  }
   /// Index of the instantiation in force.
   int which() const noexcept { return static_cast<int>(cores_.index()); }
   bool configured() const noexcept {
