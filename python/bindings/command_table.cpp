@@ -89,7 +89,7 @@ void bind_command_table(py::module_& m) {
   using C = Config;
   using T = Table;
   auto cls = bind_class<T>(m, "CommandTable", doc::command_table);
-  const Signature<2, 3> sig{{"table", "dt", "end"}, {py::str("hold")}};
+  const auto sig = signature_of<Spec, 2>({py::str("hold")});
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::command_table_config), sig)
       .def_property_readonly("rows", [](py::handle h) { return self<C>(h).f[0].rows(); }, "T.")
       .def_property_readonly("width", [](py::handle h) { return self<C>(h).f[0].cols(); }, "W.");

@@ -128,8 +128,7 @@ void bind_impulse_shaper(py::module_& m) {
   auto cls = bind_class<S>(m, "ImpulseShaper", doc::impulse_shaper);
   const Signature<2, 5> shaper{{"shaper", "dt", "rounding", "y_min", "y_max"},
                                {py::str("split"), py::float_(kLowest), py::float_(kMax)}};
-  const Signature<3, 6> arrays{{"amplitudes", "times", "dt", "rounding", "y_min", "y_max"},
-                               {py::str("split"), py::float_(kLowest), py::float_(kMax)}};
+  const auto arrays = signature_of<Spec, 3>({py::str("split"), py::float_(kLowest), py::float_(kMax)});
   auto cfg = def_fields<Spec>(bind_class<C>(cls, "Config", doc::impulse_shaper_config), Forms{shaper, arrays});
   cfg.def_property_readonly("count", [](py::handle h) { return self<C>(h).f[0].size(); }, "Number of impulses, len(amplitudes).");
   py::delattr(cfg, "__repr__");  // the repr of the core's fields: count included

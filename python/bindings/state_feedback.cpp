@@ -143,27 +143,21 @@ class Feedback : public SizedOver<kMaxX + 1, CoreAt> {
   }
   py::array run(py::handle Y, py::handle XR, py::handle UFF) {
     const Records<3> r({Y, XR, UFF}, {"Y", "XR", "UFF"}, {ny_, nx_, nu_});
-    py::array res = new_f64(r.T, nu_);
-    double* o = data_of(res);
-    visit([&](auto& c) {
+    return visit([&](auto& c) {
       using Core = std::decay_t<decltype(c)>;
       // an exact instantiation: row lengths known at compile time
       constexpr bool exact = !std::is_same_v<Core, Any>;
       const int nx = exact ? Core::State::RowsAtCompileTime : nx_, nu = exact ? 1 : nu_, ny = exact ? 1 : ny_;
-      batch(*this, r.T * nx, [&] {
-        typename Core::Output yv = Core::Output::Zero();
-        typename Core::State xv = Core::State::Zero();
-        typename Core::Input uv = Core::Input::Zero();
-        for (py::ssize_t t = 0; t < r.T; ++t) {
-          std::copy_n(r.row(0, t, ny), ny, yv.data());
-          std::copy_n(r.row(1, t, nx), nx, xv.data());
-          std::copy_n(r.row(2, t, nu), nu, uv.data());
-          const auto& u = c.step(yv, xv, uv);
-          std::copy(u.data(), u.data() + nu, o + t * nu);
-        }
+      typename Core::Output yv = Core::Output::Zero();
+      typename Core::State xv = Core::State::Zero();
+      typename Core::Input uv = Core::Input::Zero();
+      return r.run(*this, nu, [&](py::ssize_t t) -> decltype(auto) {
+        std::copy_n(r.row(0, t, ny), ny, yv.data());
+        std::copy_n(r.row(1, t, nx), nx, xv.data());
+        std::copy_n(r.row(2, t, nu), nu, uv.data());
+        return c.step(yv, xv, uv);
       });
     });
-    return res;
   }
   void reset(py::handle x0) {
     if (x0.is_none()) return visit([](auto& c) { c.reset(); });
@@ -193,7 +187,7 @@ void bind_state_feedback(py::module_& m) {
   using C = Config;
   using S = Feedback;
   auto cls = bind_class<S>(m, "StateFeedback", doc::state_feedback);
-  const Signature<5, 7> sig{{"A", "B", "C", "K", "L", "u_min", "u_max"}, {py::float_(-kInf), py::float_(kInf)}};
+  const auto sig = signature_of<Spec, 5>({py::float_(-kInf), py::float_(kInf)});
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::state_feedback_config), sig)
       .def_property_readonly("nx", [](py::handle h) { return sizes_of(self<C>(h)).nx; }, "States (from A).")
       .def_property_readonly("nu", [](py::handle h) { return sizes_of(self<C>(h)).nu; }, "Inputs (from B).")
