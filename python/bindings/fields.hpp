@@ -70,8 +70,6 @@ struct Value {
   std::int64_t n = 0;  ///< Count, Choice
 
   py::ssize_t size() const noexcept { return static_cast<py::ssize_t>(v.size()); }
-  /// Entry j, a single entry broadcast.
-  double at(py::ssize_t j) const noexcept { return v[static_cast<std::size_t>(size() == 1 ? 0 : j)]; }
   py::ssize_t rows() const noexcept { return nd == 2 ? shape[0] : 1; }
   py::ssize_t cols() const noexcept { return nd == 0 ? 1 : shape[nd - 1]; }
 
