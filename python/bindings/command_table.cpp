@@ -43,18 +43,13 @@ struct Spec {
 };
 using Config = Mirror<Spec>;
 
-class Table : public SizedOver<kMaxW, CoreAt> {
+/// The instantiation: W - 1, W from the table.
+int width_index(const Config& k) { return static_cast<int>(k.f[0].cols()) - 1; }
+
+class Table : public Tuned<SizedOver<kMaxW, CoreAt>, Spec, Any, &width_index, true> {  // a table of up to 4 MiB
  public:
   static constexpr const char* kName = "CommandTable";
-  using Config = flexctl_py::Config;
-  static PyResult validate(py::handle c) {
-    const Config& k = arg_of<Config>(c, "config");
-    return Sized::validate<Any>(static_cast<int>(k.f[0].cols()) - 1, to_new_core_of(k));
-  }
-  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) { Sized::adopt<Any>(static_cast<int>(k.f[0].cols()) - 1, to_new_core_of(k)); }
   int width() const { return which() + 1; }
-  Config config() const { return visit([](auto& c) { return Config::from_core(c.config()); }); }
   py::array step() {
     return visit([](auto& c) {
       constexpr int W = kWidth<std::decay_t<decltype(c)>>;

@@ -260,6 +260,12 @@ auto to_core_of(const M& k) {
   return [&k](auto tag) { return k.template to_core<typename decltype(tag)::type::Config>(); };
 }
 
+/// to_core_of(k) with the core Config on the heap (Mirror::to_new_core).
+template <class M>
+auto to_new_core_of(const M& k) {
+  return [&k](auto tag) { return k.template to_new_core<typename decltype(tag)::type::Config>(); };
+}
+
 /// The keyword signature of Spec's fields, in order, the first R required (the others take `defaults`).
 template <class Spec, int R, std::size_t D = Spec::kFields.size() - R>
 auto signature_of(std::array<py::object, D> defaults = {}) {
@@ -269,18 +275,34 @@ auto signature_of(std::array<py::object, D> defaults = {}) {
   return sig;
 }
 
+/// The instantiation of a binding with a single one (the default Index of Tuned).
+template <class Spec>
+int only_instance(const Mirror<Spec>&) {
+  return 0;
+}
+
 /// The contract members of a controller over a Mirror Config, on top of Base (a Sized or Single):
-/// validate, configure, adopt and config, the instantiation for a Config being Index(k).
-template <class Base, class Spec, class Any, int (*Index)(const Mirror<Spec>&)>
+/// validate, configure, adopt and config, the instantiation for a Config being Index(k); with Heap the
+/// core Config is made on the heap (to_new_core_of: a Config too large for the stack).
+template <class Base, class Spec, class Any, int (*Index)(const Mirror<Spec>&) = &only_instance<Spec>,
+          bool Heap = false>
 struct Tuned : Base {
   using Config = Mirror<Spec>;
   static PyResult validate(py::handle c) {
     const Config& k = arg_of<Config>(c, "config");
-    return Base::template validate<Any>(Index(k), to_core_of(k));
+    return Base::template validate<Any>(Index(k), core_of(k));
   }
   void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  void adopt(const Config& k) { Base::template adopt<Any>(Index(k), to_core_of(k)); }
+  void adopt(const Config& k) { Base::template adopt<Any>(Index(k), core_of(k)); }
   Config config() const { return this->visit([](auto& c) { return Config::from_core(c.config()); }); }
+
+ private:
+  static auto core_of(const Config& k) {
+    if constexpr (Heap)
+      return to_new_core_of(k);
+    else
+      return to_core_of(k);
+  }
 };
 
 /// Spec's fields as read/write properties of cls (Mirror<Spec>), and __init__(defaults) plus
@@ -312,11 +334,6 @@ py::class_<Mirror<Spec>> def_fields(py::class_<Mirror<Spec>> cls, const Sig& sig
   return cls;
 }
 
-/// to_core_of(k) with the core Config on the heap (Mirror::to_new_core).
-template <class M>
-auto to_new_core_of(const M& k) {
-  return [&k](auto tag) { return k.template to_new_core<typename decltype(tag)::type::Config>(); };
-}
 
 /// The first `n` entries of a core std::array in use, `n` another member of the core Config (for
 /// Spec::members: counted(c.amplitudes, c.count)): a field of any length up to the array's capacity.

@@ -64,19 +64,14 @@ struct Forms {
   }
 };
 
-class Shaper : public Sized<Core> {  // ~1 MiB of history: on the heap
+class Shaper : public Tuned<Sized<Core>, Spec, Core> {  // ~1 MiB of history: on the heap
  public:
   static constexpr const char* kName = "ImpulseShaper";
-  using Config = flexctl_py::Config;
   static std::unique_ptr<Shaper> from(ShaperArg s, py::handle dt, py::handle r, py::handle lo, py::handle hi) {
     auto p = std::make_unique<Shaper>();
     p->adopt(config_from_shaper(s, dt, r, lo, hi));
     return p;
   }
-  void configure(py::handle c) { adopt(arg_of<Config>(c, "config")); }
-  static PyResult validate(py::handle c) { return Sized::validate<Core>(0, to_core_of(arg_of<Config>(c, "config"))); }
-  void adopt(const Config& k) { Sized::adopt<Core>(0, to_core_of(k)); }
-  Config config() const { return Config::from_core(core().config()); }
   double step(py::handle x) { return core().step(real(x, "x")); }
   py::array run(py::handle x) {
     const RealArray in = real_array(x, "x");
