@@ -12,4 +12,15 @@ add_subdirectory(cpp)
 file(GLOB FLEXCTL_BINDINGS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/bindings/*.cpp)
 pybind11_add_module(_core MODULE ${FLEXCTL_BINDINGS})
 target_link_libraries(_core PRIVATE flexctl::flexctl)
+# No fused multiply-add: the core and the Python references make the same roundings, hence the same discrete
+# decisions (merge, branch, saturation), on every CPU (GCC contracts by default where the ISA has FMA).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(_core PRIVATE -ffp-contract=off)
+endif()
+# The extension under ASan + UBSan (tests/test_sanitizers.py runs Python against it with libasan preloaded).
+option(FLEXCTL_SANITIZE_MODULE "Build _core with ASan + UBSan" OFF)
+if(FLEXCTL_SANITIZE_MODULE)
+  target_compile_options(_core PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(_core PRIVATE -fsanitize=address,undefined)
+endif()
 install(TARGETS _core DESTINATION flexctl)

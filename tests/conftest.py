@@ -113,6 +113,11 @@ BUILDS = {
     "asan_build": lambda d: _devtools.cmake_build(
         ROOT / "cpp", d, {"FLEXCTL_BUILD_TESTS": "ON", "FLEXCTL_SANITIZE": "ON",
                           "CMAKE_CXX_FLAGS_RELEASE": "-Og -DNDEBUG"}, targets=["flexctl_tests"]),
+    # the extension itself under ASan + UBSan (-Og, as asan_build), for the call-back and odd-argument tests
+    "asan_module_build": lambda d: _devtools.cmake_build(
+        ROOT, d, {"FLEXCTL_SANITIZE_MODULE": "ON", "CMAKE_CXX_FLAGS_RELEASE": "-Og -DNDEBUG",
+                  "SKBUILD_PROJECT_NAME": "flexctl", "SKBUILD_PROJECT_VERSION": _devtools.version(),
+                  "pybind11_DIR": _devtools.pybind11_cmake_dir()}, targets=["_core"]),
 }
 # fixture -> (its build, the long single-threaded run it makes of that build). When a collected test asks for the
 # fixture, the background thread runs it right after the build, before the build counts as done (so nothing else
@@ -154,7 +159,7 @@ def _start(name: str) -> concurrent.futures.Future:
 
 
 # fixtures that ask for a build through request.getfixturevalue (after a check of their own)
-_INDIRECT = {"sanitize_build": "asan_build"}
+_INDIRECT = {"sanitize_build": "asan_build", "sanitize_module_build": "asan_module_build"}
 
 
 def _builds_of(item) -> list[str]:

@@ -438,7 +438,7 @@ PREISACH = Row(
     limits=lambda cfg: (-cfg["everett"][-1, 0], cfg["everett"][-1, 0]),
     inputs=preisach_inputs,
     poison=scalar_poison,
-    method_args={"apply": (0.5,), "step": (0.5,), "trial": (0.5,), "run": (np.zeros(4),), "reset": ()},
+    method_args={"apply": (0.5,), "step": (0.5,), "trial": (0.5,), "run": (np.zeros(4),), "reset": (0.0,)},
 )
 
 CNIA_TABLE = everett_table(testing.rng(802), 24, span=2.0)
@@ -478,7 +478,7 @@ CNIA = Row(
     limits=lambda cfg: (CNIA_MODEL["u_min"], CNIA_MODEL["u_max"]),
     inputs=cnia_inputs,
     poison=scalar_poison,
-    method_args={"step": (0.0,), "run": (np.zeros(4),), "reset": ()},
+    method_args={"step": (0.0,), "run": (np.zeros(4),), "reset": (0.0,)},
     factory=cnia_make,
 )
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+import sys
 
 import pytest
 
@@ -53,3 +54,46 @@ def test_cpp_tests_clean_under_asan_ubsan(sanitize_build):
     for name in ("determinism_two_instances_bitwise", "soak_trajectory_counter", "soak_shaper_ring_buffer",
                  "soak_fault_count_saturates"):
         assert f"[ ok ] {name}" in out
+
+
+@pytest.fixture(scope="module")
+def sanitize_module_build(tmp_path_factory, request):
+    """_core built with ASan + UBSan (conftest.BUILDS["asan_module_build"]), after the same runtime check."""
+    ok, log = _sanitizer_runtime_links(tmp_path_factory.mktemp("asan-module-probe"))
+    if not ok:
+        pytest.fail("the ASan/UBSan runtime is not installed: `g++ -fsanitize=address,undefined` does not link.\n" + log)
+    return request.getfixturevalue("asan_module_build")
+
+
+# the Python tests that call the bindings in the oddest ways: arguments whose conversion calls back into the
+# object, odd argument types and shapes, objects without __init__, NaN/Inf bursts
+ASAN_MODULES = ("test_reentrant_conversion.py", "test_bindings.py", "test_fault_safety.py")
+
+
+def test_python_bindings_clean_under_asan_ubsan(sanitize_module_build, tmp_path, root):
+    """The flexctl package with the sanitized _core in place of its own, and those tests run against it in a
+    child Python with libasan preloaded (the interpreter itself is not instrumented; PYTHONMALLOC=malloc puts
+    its objects where ASan sees them). Leak checking is off: CPython keeps its interned objects to the end."""
+    import flexctl
+
+    cxx = os.environ.get("CXX") or shutil.which("g++") or "g++"
+    libasan = subprocess.run([cxx, "-print-file-name=libasan.so"], capture_output=True, text=True).stdout.strip()
+    assert os.path.isabs(libasan), libasan
+    pkg = tmp_path / "pkg" / "flexctl"
+    shutil.copytree(os.path.dirname(flexctl.__file__), pkg, ignore=shutil.ignore_patterns("_core*.so", "__pycache__"))
+    built = sorted(sanitize_module_build.glob("_core*.so"))
+    assert built, list(sanitize_module_build.iterdir())
+    shutil.copy2(built[0], pkg / built[0].name)
+    env = dict(os.environ, LD_PRELOAD=libasan, PYTHONMALLOC="malloc", PYTHONPATH=str(pkg.parent),
+               ASAN_OPTIONS="detect_leaks=0:abort_on_error=1", UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1")
+    cmd = [sys.executable, "-c", "import flexctl._core as c, sys; print(c.__file__)"]
+    where = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert where.returncode == 0 and where.stdout.strip().startswith(str(pkg)), where.stdout + where.stderr
+    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=-m 'not slow'",
+           *(str(root / "tests" / m) for m in ASAN_MODULES)]
+    proc = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                          timeout=1800)
+    out = proc.stdout
+    assert "AddressSanitizer" not in out and "runtime error" not in out, out[-8000:]
+    assert proc.returncode == 0, out[-8000:]
+    assert " passed" in out and " failed" not in out, out[-3000:]

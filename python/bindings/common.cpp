@@ -54,6 +54,8 @@ py::array as_ndarray(py::handle obj, const char* name) {
   PyObject* a = g.api->PyArray_FromAny_(obj.ptr(), nullptr, 0, 0, 0, nullptr);
   if (!a) {
     py::error_already_set err;  // e.g. a ragged nested list
+    // what the object's own conversion code raised (an __array__ calling back into a busy object, ...) is its own
+    if (!err.matches(PyExc_TypeError) && !err.matches(PyExc_ValueError)) throw err;
     throw py::type_error(std::string(name) + ": " + kReal + " (" + err.what() + ")");
   }
   return py::reinterpret_steal<py::array>(a);
@@ -141,6 +143,15 @@ IndexArray index_array(py::handle obj, const char* name) {
     }
   }
   return v;
+}
+
+void RealArray::check_unchanged(const char* name) const {
+  if (!keep || !PyObject_TypeCheck(keep.ptr(), globals().api->PyArray_Type_)) return;
+  const auto* a = py::detail::array_proxy(keep.ptr());
+  py::ssize_t n = 1;
+  for (int i = 0; i < a->nd; ++i) n *= a->dimensions[i];
+  if (a->data != reinterpret_cast<const char*>(data) || n != size)
+    raise_value(name, "the array was resized while the call's other arguments were converted");
 }
 
 std::string message_of(const PyResult& r) {

@@ -19,6 +19,7 @@
 #include <pybind11/pybind11.h>
 
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -63,6 +64,7 @@ PyTypeObject* metaclass();
   throw py::value_error(std::string(name) + ": " + what);
 }
 inline std::string shape_str(int nd, const py::ssize_t* shape) {
+  if (nd > 64) return "(an array of " + std::to_string(nd) + " dimensions)";
   std::string s = "(";
   for (int i = 0; i < nd; ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
   return s + (nd == 1 ? ",)" : ")");
@@ -70,18 +72,24 @@ inline std::string shape_str(int nd, const py::ssize_t* shape) {
 
 // -- converters ----------------------------------------------------------------------------------
 
-/// A read-only C-contiguous float64 view. Fast path (a float64, aligned, native-order,
-/// C-contiguous ndarray): points into the caller's array, `keep` stays empty. Otherwise
+/// A read-only C-contiguous float64 view, its shape copied (a conversion run later may reshape the
+/// array in place, which frees numpy's own copy of the shape). Fast path (a float64, aligned,
+/// native-order, C-contiguous ndarray): points into the caller's array, which `keep` pins. Otherwise
 /// `keep` owns the converted copy.
 struct RealArray {
+  static constexpr int kMaxDims = 64;  // numpy's NPY_MAXDIMS (32 before numpy 2)
   const double* data = nullptr;
-  const py::ssize_t* shape = nullptr;
+  py::ssize_t shape[kMaxDims];
   py::ssize_t size = 1;
   int ndim = 0;
   py::object keep;
 
   bool is(py::ssize_t n0) const noexcept { return ndim == 1 && shape[0] == n0; }
   bool is(py::ssize_t n0, py::ssize_t n1) const noexcept { return ndim == 2 && shape[0] == n0 && shape[1] == n1; }
+  /// ValueError naming `name` unless the array still holds `data` with `size` entries: a view taken before
+  /// a later argument's conversion ran Python (which may have resized the array under it), checked once
+  /// every argument of the call is converted.
+  void check_unchanged(const char* name) const;
 };
 
 namespace detail {
@@ -98,9 +106,8 @@ inline void fill_view(PyObject* o, RealArray& v) noexcept {
   const auto* a = py::detail::array_proxy(o);
   v.data = reinterpret_cast<const double*>(a->data);
   v.ndim = a->nd;
-  v.shape = a->dimensions;
   v.size = 1;
-  for (int i = 0; i < a->nd; ++i) v.size *= a->dimensions[i];
+  for (int i = 0; i < a->nd && i < RealArray::kMaxDims; ++i) v.size *= (v.shape[i] = a->dimensions[i]);
 }
 /// Objects that numpy would read as numbers but that are not real numbers to us.
 inline bool never_real(PyObject* o) noexcept {
@@ -119,6 +126,7 @@ inline RealArray real_array(py::handle obj, const char* name) {
   if (detail::fast_f64(obj.ptr(), 0)) {
     RealArray v;
     detail::fill_view(obj.ptr(), v);
+    v.keep = py::reinterpret_borrow<py::object>(obj);
     return v;
   }
   return detail::real_array_slow(obj, name);
@@ -177,7 +185,8 @@ inline py::array new_f64(py::ssize_t n0, py::ssize_t n1) {
 inline double* data_of(const py::array& a) noexcept {
   return reinterpret_cast<double*>(py::detail::array_proxy(a.ptr())->data);
 }
-/// A writable float64 C-contiguous array of exactly n elements (the `out` of step_into).
+/// A writable float64 C-contiguous array of exactly n elements (the `out` of step_into): taken after every
+/// other argument is converted (no Python runs between it and the write).
 inline double* out_array(py::handle obj, const char* name, py::ssize_t n) {
   if (!detail::fast_f64(obj.ptr(), npy_api::NPY_ARRAY_WRITEABLE_))
     raise_type(name, "expected a writable C-contiguous float64 numpy array", obj);
@@ -214,9 +223,14 @@ inline void raise_if_rejected(flexctl::Result r) {
 // unconstructed memory. So every bound method takes `self` as a handle and finds the C++ object
 // itself: TypeError unless self is an initialised instance of the class.
 
-/// Base of every bound controller: `busy` while a batch runs without the GIL.
+/// Base of every bound controller: `busy` while a batch runs without the GIL; `calls`, the calls that
+/// hold it (a Lease): a method that converts arguments or changes the state holds its object from before
+/// the first argument is read until its result is made, so that Python run by a conversion
+/// (`__array__`, `__float__`, `__index__`, a buffer export) cannot reconfigure, reset or run the object
+/// under a call that already chose its core instance and sizes: that call-back raises instead.
 struct Bound {
   bool busy = false;
+  int calls = 0;
 };
 
 /// The Python type of W (set by bind_class<W>()).
@@ -228,7 +242,14 @@ PyTypeObject*& type_slot() {
 template <class W, class... Extra>
 py::class_<W> bind_class(py::handle scope, const char* name, const char* doc) {
   py::class_<W> cls(scope, name, doc, py::metaclass(reinterpret_cast<PyObject*>(metaclass())));
-  type_slot<W>() = reinterpret_cast<PyTypeObject*>(cls.ptr());
+  auto* t = reinterpret_cast<PyTypeObject*>(cls.ptr());
+  type_slot<W>() = t;
+  if (PyType_Check(scope.ptr())) {  // a nested class (Smcpe.Config): C-level messages name it in full
+    const std::string full = std::string(reinterpret_cast<PyTypeObject*>(scope.ptr())->tp_name) + "." + name;
+    char* kept = new char[full.size() + 1];  // lives as long as the type (an extension's types are never freed)
+    std::memcpy(kept, full.c_str(), full.size() + 1);
+    t->tp_name = kept;
+  }
   return cls;
 }
 
@@ -268,20 +289,45 @@ W& self(py::handle h) {
   return *w;
 }
 
-/// A bound method or property getter/setter from a member function, guarded by self<W>().
+/// `self` of a call that converts arguments or changes the state: the object held (Bound::calls) until
+/// the Lease ends. RuntimeError "<Class>: in use ..." when another call holds it already: a conversion of
+/// one of that call's arguments called back into the object (or another thread did meanwhile).
+template <class W>
+class Lease {
+ public:
+  explicit Lease(py::handle h) : w_(self<W>(h)) {
+    if constexpr (std::is_base_of_v<Bound, W>) {
+      if (w_.calls > 0)
+        throw std::runtime_error(std::string(W::kName) +
+                                 ": in use by another call on this object (an argument's conversion called back into it)");
+      ++w_.calls;
+    }
+  }
+  ~Lease() {
+    if constexpr (std::is_base_of_v<Bound, W>) --w_.calls;
+  }
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+  W& operator*() const noexcept { return w_; }
+
+ private:
+  W& w_;
+};
+
+/// A bound method or property getter/setter from a member function: self<W>() for a getter (const, no
+/// argument: nothing it does runs Python), a Lease for the rest.
 template <class W, class R, class... A>
 auto guard(R (W::*f)(A...)) {
-  return [f](py::handle h, A... a) -> R { return (self<W>(h).*f)(std::forward<A>(a)...); };
+  return [f](py::handle h, A... a) -> R { return ((*Lease<W>(h)).*f)(std::forward<A>(a)...); };
 }
 template <class W, class R, class... A>
 auto guard(R (W::*f)(A...) const) {
-  return [f](py::handle h, A... a) -> R { return (self<W>(h).*f)(std::forward<A>(a)...); };
-}
-
-/// A read-only property forwarding to a const member function of the core (W::core()).
-template <class W, class Core, class R>
-auto core_getter(R (Core::*f)() const noexcept) {
-  return [f](py::handle h) { return (self<W>(h).core().*f)(); };
+  return [f](py::handle h, A... a) -> R {
+    if constexpr (sizeof...(A) == 0)
+      return (self<W>(h).*f)();
+    else
+      return ((*Lease<W>(h)).*f)(std::forward<A>(a)...);
+  };
 }
 
 /// A read/write float property over member `m` of the struct at `W::*core` (a core Config).
@@ -289,14 +335,14 @@ template <class W, class S>
 void def_real(py::class_<W>& cls, const char* name, S W::*core, double S::*m, const char* doc) {
   cls.def_property(
       name, [core, m](py::handle h) { return (self<W>(h).*core).*m; },
-      [core, m, name](py::handle h, py::handle v) { (self<W>(h).*core).*m = real(v, name); }, doc);
+      [core, m, name](py::handle h, py::handle v) { ((*Lease<W>(h)).*core).*m = real(v, name); }, doc);
 }
 
 template <class W>
 void def_real(py::class_<W>& cls, const char* name, double W::*m, const char* doc) {
   cls.def_property(
       name, [m](py::handle h) { return self<W>(h).*m; },
-      [m, name](py::handle h, py::handle v) { self<W>(h).*m = real(v, name); }, doc);
+      [m, name](py::handle h, py::handle v) { (*Lease<W>(h)).*m = real(v, name); }, doc);
 }
 
 /// Config.__repr__ from the core's own field list: "Smcpe.Config(dt=0.001, surface=array(...), ...)",
@@ -316,8 +362,10 @@ void def_config_repr(py::class_<W>& cls) {
   });
 }
 
-/// __init__ from a factory returning W or std::unique_ptr<W> (pybind11 ignores a second
-/// __init__ of an initialised object; retune with configure()).
+/// __init__ from a factory returning W or std::unique_ptr<W>. A second __init__ of an initialised object
+/// is ignored (retune with configure()): before the factory runs, and after it, when a conversion of one
+/// of its arguments initialised the object meanwhile (constructing over the holder in force would leak it
+/// under a call still running on it).
 template <class R>
 struct made { using type = R; };
 template <class W>
@@ -326,7 +374,10 @@ template <class R, class... A>
 auto init(R (*make)(A...)) {
   using W = typename made<R>::type;
   return [make](py::detail::value_and_holder& v_h, A... a) {
-    py::detail::initimpl::construct<py::class_<W>>(v_h, make(std::forward<A>(a)...), false);
+    if (v_h.holder_constructed()) return;
+    auto made = make(std::forward<A>(a)...);
+    if (v_h.holder_constructed()) return;
+    py::detail::initimpl::construct<py::class_<W>>(v_h, std::move(made), false);
   };
 }
 #define FLEXCTL_INIT(factory) "__init__", ::flexctl_py::init(factory), ::pybind11::detail::is_new_style_constructor()
@@ -334,7 +385,7 @@ auto init(R (*make)(A...)) {
 /// The constructor's C-level fast path: the class's tp_vectorcall (and tp_init, for subclasses and
 /// explicit __init__ calls) take positional/keyword arguments by name (no pybind11 dispatcher, no
 /// py::kwargs) and call the same factory as the bound __init__ (which stays, for introspection and
-/// super().__init__); tp_dealloc frees the objects it made without pybind11's layout lookups.
+/// super().__init__).
 /// Call install() after the last .def(): setting a type attribute resets the slots.
 template <class W, int K>
 struct FastInit {
@@ -365,14 +416,17 @@ struct FastInit {
       if (!argv[i] && !(argv[i] = defaults[i]))
         raise_type(W::kName, ("missing argument '" + std::string(py::str(names[i])) + "'").c_str());
   }
-  /// The holder set up directly; the instance is not entered in pybind11's registry of C++
-  /// pointers (nothing maps a W* back to its Python object; deallocation only deregisters
-  /// registered instances): saves a hash-map insert and erase per object.
+  /// The holder set up directly, and the instance entered in pybind11's registry of C++ pointers: an
+  /// unregistered instance is taken by pybind11's own __init__ for one an old-style constructor
+  /// preallocated, and freed under any call still running on it when __init__ is called again.
   static void construct(py::detail::value_and_holder v_h, PyObject* const* argv) {
     std::unique_ptr<W> w = make(argv);
+    if (v_h.holder_constructed()) return;  // a conversion ran __init__ on this object meanwhile: that one stands
     v_h.value_ptr() = w.get();
     new (std::addressof(v_h.holder<std::unique_ptr<W>>())) std::unique_ptr<W>(std::move(w));
     v_h.set_holder_constructed();
+    py::detail::register_instance(v_h.inst, v_h.value_ptr(), v_h.type);
+    v_h.set_instance_registered();
   }
   static void set_error() noexcept {
     try {
@@ -425,23 +479,6 @@ struct FastInit {
     }
     return -1;
   }
-  /// Objects of exactly this class made here: free the holder (no Python code runs in W's
-  /// destructor) and the object; anything else (subclasses, pybind11's own __init__ path,
-  /// keep_alive patients) goes to pybind11's tp_dealloc.
-  static void tp_dealloc(PyObject* self) noexcept {
-    auto* inst = reinterpret_cast<py::detail::instance*>(self);
-    if (Py_TYPE(self) != type || !inst->simple_layout || inst->simple_instance_registered || inst->has_patients ||
-        (!inst->simple_holder_constructed && inst->simple_value_holder[0])) {
-      py::detail::pybind11_object_dealloc(self);
-      return;
-    }
-    if (inst->simple_holder_constructed)
-      reinterpret_cast<std::unique_ptr<W>*>(&inst->simple_value_holder[1])->~unique_ptr<W>();
-    if (inst->weakrefs) PyObject_ClearWeakRefs(self);
-    type->tp_free(self);
-    Py_DECREF(type);
-  }
-
   /// names[i] with defaults[i] (a null handle: required).
   static void install(py::class_<W>& cls, Make f, const char* const (&name)[K], const py::object (&dflt)[K]) {
     make = f;
@@ -453,7 +490,6 @@ struct FastInit {
     type = reinterpret_cast<PyTypeObject*>(cls.ptr());
     type->tp_init = &tp_init;
     type->tp_vectorcall = &vectorcall;
-    type->tp_dealloc = &tp_dealloc;
   }
 };
 

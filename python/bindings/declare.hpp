@@ -70,8 +70,11 @@ struct Signature {
     cls.def(
         "__init__",
         [f](py::detail::value_and_holder& v_h, Arg<I>... a, Arg<R + J>... b) {
+          if (v_h.holder_constructed()) return;  // as init(): a second __init__ is ignored
           const py::handle h[] = {a..., b...};
-          py::detail::initimpl::construct<py::class_<V>>(v_h, f(h), false);
+          auto made = f(h);
+          if (v_h.holder_constructed()) return;
+          py::detail::initimpl::construct<py::class_<V>>(v_h, std::move(made), false);
         },
         py::detail::is_new_style_constructor(), py::arg(names[I])..., py::arg_v(names[R + J], defaults[J])...);
   }
@@ -123,6 +126,7 @@ struct Records {
                                (i == 0 ? std::string() : std::string(" (T from ") + name[0] + ")") + ", got " +
                                shape_str(r.ndim, r.shape));
     }
+    for (int i = 0; i < K; ++i) a[i].check_unchanged(name[i]);  // the views, once no more Python runs
   }
   /// Row t of array i (n values: the product of its trailing dimensions).
   const double* row(int i, py::ssize_t t, int n) const noexcept { return a[i].data + t * n; }
@@ -171,7 +175,7 @@ py::class_<S>& def_contract(py::class_<S>& cls, const char* then = "then reset()
   cls.def_static("validate", &S::validate, py::arg("config"),
                  "Check a Config without raising for bad values (ValueError only for a shape the Config cannot "
                  "hold); returns a Result.")
-      .def("configure", [](py::handle h, py::handle c) { self<S>(h).configure(c); }, py::arg("config"),
+      .def("configure", [](py::handle h, py::handle c) { (*Lease<S>(h)).configure(c); }, py::arg("config"),
            (std::string("Adopt a Config (") + then + "); ValueError naming the field, the old one kept, when rejected.")
                .c_str())
       .def_property_readonly("config", [](py::handle h) { return self<S>(h).config(); }, "A copy of the Config in force.")

@@ -54,6 +54,7 @@ struct LinearPlant {
   /// that is not finite or beyond the bound ends the run: the rest is NaN.
   template <int NU, int NY, class Step>
   py::tuple run(Bound& owner, py::ssize_t T, Step&& step) const {
+    a.check_unchanged("A"), b.check_unchanged("B"), c.check_unchanged("C");  // every argument converted by now
     py::array states = new_f64(T + 1, nx), inputs = new_f64(T, NU);
     double* xs = data_of(states);
     double* us = data_of(inputs);

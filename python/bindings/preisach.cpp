@@ -121,27 +121,34 @@ class Cnia : public Single<Inverse> {
   }
   void configure(py::handle c) {  // then reset(), the model's state included
     adopt(arg_of<CniaConfig>(c, "config"));
-    model().core().reset();
+    (*model()).core().reset();
   }
   static PyResult validate(py::handle c) { return result_of<Inverse>(Inverse::validate(arg_of<CniaConfig>(c, "config").c)); }
   void adopt(const CniaConfig& c) { raise_if_rejected<Inverse>(core_.configure(c.c)); }
   CniaConfig config() const { return CniaConfig{core_.config()}; }
-  double step(py::handle f) { return core_.step(model().core(), real(f, "f_d")); }
+  double step(py::handle f) {
+    const double fd = real(f, "f_d");
+    return core_.step((*model()).core(), fd);
+  }
   py::array run(py::handle f) {
-    Preisach& m = model();
-    m.busy = true;  // the model is written too: no other thread may use it meanwhile
-    struct Release { Preisach& m; ~Release() { m.busy = false; } } release{m};
-    return batch_1d(*this, f, "f_d", [this, &m](double v) { return core_.step(m.core(), v); });
+    const Lease<Preisach> m = model();  // held: no conversion of f_d may reconfigure it
+    struct Busy {  // the model is written too: no other thread may read it meanwhile
+      Preisach& m;
+      explicit Busy(Preisach& p) : m(p) { m.busy = true; }
+      ~Busy() { m.busy = false; }
+    } busy{*m};
+    return batch_1d(*this, f, "f_d", [this, &m](double v) { return core_.step((*m).core(), v); });
   }
   void reset(py::handle u0) {
-    model().reset(u0);
+    (*model()).reset(u0);
     core_.reset();
   }
-  double tolerance() { return core_.tolerance(model().core()); }
+  double tolerance() { return core_.tolerance(self<Preisach>(model_).core()); }
   py::object model_object() const { return model_; }
 
  private:
-  Preisach& model() const { return self<Preisach>(model_); }  // also refuses a model busy in a run()
+  /// The model, held for a call that writes it (refused while a run() or a call of its own holds it).
+  Lease<Preisach> model() const { return Lease<Preisach>(model_); }
   py::object model_;
 };
 

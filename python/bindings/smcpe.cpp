@@ -80,12 +80,12 @@ class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instan
   int n() const { return which() % kMaxN + 1; }
 
   py::array step(py::handle x, py::handle xd) {
-    py::array u = new_f64(m());
-    step_to(x, xd, data_of(u));
+    py::array u;
+    step_to(x, xd, [&] { return data_of(u = new_f64(m())); });
     return u;
   }
   py::handle step_into(py::handle out, py::handle x, py::handle xd) {
-    step_to(x, xd, out_array(out, "out", m()));
+    step_to(x, xd, [&] { return out_array(out, "out", m()); });
     return out.inc_ref();
   }
   py::array run(py::handle x, py::handle xd) {
@@ -121,13 +121,16 @@ class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instan
   void reset() { visit([](auto& c) { c.reset(); }); }
 
  private:
-  void step_to(py::handle x, py::handle xd, double* out) {
+  /// x and xd copied, then out() (the output array: taken once no more Python runs), then the step.
+  template <class Out>
+  void step_to(py::handle x, py::handle xd, Out&& out_of) {
     visit([&](auto& c) {
       using C = std::decay_t<decltype(c)>;
       typename C::Measured xm;
       typename C::Desired xdm;
       load<kM<C>, kN<C>>(x, "x", xm);
       load<kM<C>, kN<C> + 1>(xd, "xd", xdm);
+      double* out = out_of();
       const typename C::Vector& u = c.step(xm, xdm);
       for (int j = 0; j < kM<C>; ++j) out[j] = u(j);
     });

@@ -49,6 +49,20 @@ def cmake_build(source: Path, build: Path, options: dict[str, str] | None = None
     return build
 
 
+def version() -> str:
+    """flexctl's version, as the build reads it (pyproject: the regex over flexctl/__init__.py)."""
+    from flexctl import __version__
+
+    return __version__
+
+
+def pybind11_cmake_dir() -> str:
+    """pybind11's CMake package directory (pybind11 is in flexctl[test]: for builds of _core outside pip)."""
+    import pybind11
+
+    return pybind11.get_cmake_dir()
+
+
 def cmake_install(build: Path, prefix: Path) -> Path:
     """``cmake --install build --prefix prefix``; returns the prefix."""
     cmake = tool("cmake")
