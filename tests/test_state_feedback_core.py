@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import math
 import re
+from fractions import Fraction
 
 import numpy as np
 import pytest
 from scipy.signal import place_poles
 
+import _bounds
 from flexctl import _core
 from flexctl import _testing as testing
 from flexctl.plants._lti import zoh
@@ -111,21 +113,104 @@ def test_plant_follows_the_nominal_state_exactly_when_model_and_start_match():
         x = ad @ x + bd[:, 0] * u[0]
 
 
+def observer_error_against_the_closed_form(observer, plant, steps=40):
+    """Drive the two-mode loop (x(0) = 0, x_hat(0) = e0, u_ff random) with ``observer(y, u_ff) -> (u, x_hat)`` and
+    ``plant(x, u) -> x_next``; return, per step k, the computed error x - x_hat, the exact -(A - L C)^k e0 (A, L, C
+    the doubles of the test, M = A - L C formed exactly) and the bound (B) of tests/_bounds.py on their difference.
+
+    With the same u in the plant and the observer, the computed error obeys e(k+1) = M e(k) + r(k) exactly, with
+    r = dx - dxh - L dy the local roundings of the plant step, of the observer step and of y = C x:
+      |dx|  <= gamma(n + 1) (|A| |x| + |B| |u|)        (n products and one added product per row)
+      |dy|  <= gamma(n) |C| |x|
+      |dxh| <= gamma(n + nu + ny) (|A| |x_hat| + |B| |u|) + gamma(2 n + nu + ny + 1) |L| (|y| + |C| |x_hat|)
+               (n + nu + ny products per row, each L-product's factor r = y - C x_hat carrying gamma(n + 1))
+    in any order of summation, with or without FMA; the final subtraction x - x_hat adds gamma(1) |x - x_hat|.
+    The states (~1e5 here, modal velocities) are far larger than the error they differ by, and |M^p| has
+    entries up to ~1e6 for small p: that cancellation and condition growth, not a tuned factor, set the bound.
+    """
+    ad, bd, c = two_mode_model()
+    k, l = gains(ad, bd, c)
+    n, nu, ny = 4, 1, 1
+    e0 = np.array([0.02, -30.0, 0.01, 50.0])
+    x = np.zeros(4)
+    x_hat = e0.copy()
+    rec = _bounds.LinearRecursion(_bounds.exact(ad) - _bounds.exact(l) @ _bounds.exact(c), x - x_hat)
+    gen = testing.rng(9)
+    out = []
+    for _ in range(steps):
+        y = c @ x
+        u, x_hat_next = observer(y, gen.normal())
+        rho = (_bounds.gamma(n + 1) * _bounds.sum_of_products((ad, x), (bd, u))
+               + _bounds.gamma(n) * _bounds.sum_of_products((l, _bounds.sum_of_products((c, x))))
+               + _bounds.gamma(n + nu + ny) * _bounds.sum_of_products((ad, x_hat), (bd, u))
+               + _bounds.gamma(2 * n + nu + ny + 1)
+               * _bounds.sum_of_products((l, np.abs(y) + _bounds.sum_of_products((c, x_hat)))))
+        x, x_hat = plant(x, u), x_hat_next
+        got = x - x_hat
+        exact, bound = rec.step(rho)
+        out.append((got, exact, bound + _bounds.gamma(1) * np.abs(got)))
+    return out
+
+
 def test_observer_error_is_the_closed_form_power_of_a_minus_lc():
+    """The core's x - x_hat against the exact -(A - L C)^k e0, within the rounding bound of the loop."""
     ad, bd, c = two_mode_model()
     k, l = gains(ad, bd, c)
     sf = Core(ad, bd, c, k, l, u_min=-3.0, u_max=3.0)
     e0 = np.array([0.02, -30.0, 0.01, 50.0])
     sf.reset(e0)  # x_hat(0) = e0 while the plant starts at rest: error x - x_hat = -e0
-    x = np.zeros(4)
-    gen = testing.rng(9)
-    m = ad - l @ c
-    for i in range(40):
-        u = sf.step(c @ x, np.zeros(4), [gen.normal()])
-        x = ad @ x + bd[:, 0] * u[0]
-        expect = -np.linalg.matrix_power(m, i + 1) @ e0
-        np.testing.assert_allclose(x - sf.x_hat, expect, rtol=1e-9, atol=1e-9 * np.max(np.abs(e0)))
-    assert np.max(np.abs(x - sf.x_hat)) < 1e-6 * np.max(np.abs(e0))  # observer poles <= 0.36: converged
+
+    def observer(y, u_ff):
+        u = sf.step(y, np.zeros(4), [u_ff]).copy()
+        return u, sf.x_hat.copy()
+
+    steps = observer_error_against_the_closed_form(observer, lambda x, u: ad @ x + bd[:, 0] * u[0])
+    for got, exact, bound in steps:
+        assert np.all(_bounds.abs_diff(got, exact) <= bound)
+    # converged (observer poles <= 0.36): the exact error and the rounding bound are both far below 1e-6 |e0|
+    got, exact, bound = steps[-1]
+    assert np.max(np.abs(_bounds.to_float(exact)) + bound) < 1e-6 * np.max(np.abs(e0))
+
+
+def _fma(a: float, b: float, c: float) -> float:
+    """a b + c rounded once (the exact rational rounded to the nearest double): a fused multiply-add."""
+    return float(Fraction(a) * Fraction(b) + Fraction(c))
+
+
+def _fused_reversed(m, v, acc=None):
+    """m v with each row summed from the last index to the first, every product fused into the addition: an
+    evaluation order and rounding pattern other than this machine's BLAS and the core's index order."""
+    m = np.atleast_2d(m)
+    out = np.zeros(m.shape[0]) if acc is None else np.array(acc, dtype=float)
+    for i in range(m.shape[0]):
+        s = float(out[i])
+        for j in reversed(range(m.shape[1])):
+            s = _fma(float(m[i, j]), float(v[j]), s)
+        out[i] = s
+    return out
+
+
+def test_the_bound_covers_another_machines_rounding():
+    """The same loop evaluated as another CPU might (rows summed in reverse, every product fused: FMA) stays
+    within the same bound of the exact closed form: the bound is a property of the operations, not of this
+    machine's rounding."""
+    ad, bd, c = two_mode_model()
+    k, l = gains(ad, bd, c)
+    state = {"x_hat": np.array([0.02, -30.0, 0.01, 50.0])}
+
+    def observer(y, u_ff):
+        xh = state["x_hat"]
+        u = np.clip(_fused_reversed(-k, xh, [u_ff]), -3.0, 3.0)
+        r = _fused_reversed(-c, xh, y)
+        state["x_hat"] = _fused_reversed(l, r, _fused_reversed(bd, u, _fused_reversed(ad, xh)))
+        return u, state["x_hat"].copy()
+
+    def plant(x, u):
+        return _fused_reversed(bd, u, _fused_reversed(ad, x))
+
+    steps = observer_error_against_the_closed_form(observer, plant)
+    for got, exact, bound in steps:
+        assert np.all(_bounds.abs_diff(got, exact) <= bound)
 
 
 def test_observer_sees_the_clamped_input():

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from scipy.signal import place_poles
 
+import _bounds
 from flexctl import _testing as testing
 from flexctl._contract import COUNT_MAX, ConfigError
 from flexctl.reference import CommandTable, StateFeedback
@@ -30,6 +31,21 @@ def double_integrator(**kw) -> StateFeedback:
     args = dict(A=A2, B=B2, C=C2, K=[10.0, 5.0], L=[0.5, 2.0], u_min=-1.0, u_max=1.0)
     args.update(kw)
     return StateFeedback(**args)
+
+
+def plant_rounding(a, b, x, u):
+    """Bound on the rounding of the test's plant step a @ x + b @ u (n + nu products per row, any order or FMA:
+    tests/_bounds.py)."""
+    return _bounds.gamma(a.shape[1] + b.shape[1]) * _bounds.sum_of_products((a, x), (b, u))
+
+
+def observer_rounding(a, b, c, l_, x_hat, u, y):
+    """Bound on the rounding of one observer step A x_hat + B u + L (y - C x_hat) in any order (tests/_bounds.py):
+    n + nu + ny products per row, each L-product's factor y - C x_hat carrying gamma(n + 1) of its own."""
+    n, nu, ny = a.shape[1], b.shape[1], c.shape[0]
+    return (_bounds.gamma(n + nu + ny) * _bounds.sum_of_products((a, x_hat), (b, u))
+            + _bounds.gamma(2 * n + nu + ny + 1)
+            * _bounds.sum_of_products((l_, np.abs(y) + _bounds.sum_of_products((c, x_hat)))))
 
 
 def random_plant(gen, nx, nu, ny):
@@ -181,12 +197,18 @@ def test_observer_error_obeys_a_minus_lc_whatever_the_input():
     l_ = place_poles(a.T, c.T, [0.5, 0.4, 0.3, 0.2]).gain_matrix.T
     fb = StateFeedback(a, b, c, gen.normal(size=(2, 4)), l_, u_min=-0.3, u_max=0.3)  # saturating often
     x = gen.normal(size=4)
-    e0 = x - fb.x_hat
-    for k in range(1, 30):
-        u = fb.step(c @ x, gen.normal(size=4), gen.normal(size=2))
+    # exact (A - L C)^k e0 and the bound (B) of tests/_bounds.py: the same u enters plant and observer, so
+    # e(k+1) = (A - L C) e(k) + dx - dxh - L dy with the roundings of the plant, the observer and y = C x
+    rec = _bounds.LinearRecursion(_bounds.exact(a) - _bounds.exact(l_) @ _bounds.exact(c), x - fb.x_hat)
+    for _ in range(1, 30):
+        y, xh = c @ x, fb.x_hat.copy()
+        u = fb.step(y, gen.normal(size=4), gen.normal(size=2))
+        dy = _bounds.gamma(4) * _bounds.sum_of_products((c, x))
+        rho = plant_rounding(a, b, x, u) + _bounds.sum_of_products((l_, dy)) + observer_rounding(a, b, c, l_, xh, u, y)
         x = a @ x + b @ u
-        expected = np.linalg.matrix_power(a - l_ @ c, k) @ e0
-        np.testing.assert_allclose(x - fb.x_hat, expected, atol=1e-12)
+        exact, bound = rec.step(rho)
+        got = x - fb.x_hat
+        assert np.all(_bounds.abs_diff(got, exact) <= bound + _bounds.gamma(1) * np.abs(got))
 
 
 def test_place_poles_gain_gives_the_closed_loop_poles():
@@ -203,8 +225,16 @@ def test_place_poles_gain_gives_the_closed_loop_poles():
         u = fb.step_state(x, np.zeros(4), 0.0)
         x = a @ x + b @ u
         traj.append(x)
-    for i, xi in enumerate(traj):
-        np.testing.assert_allclose(xi, np.linalg.matrix_power(a - b @ k, i) @ x0, atol=1e-12)
+    # exact (A - B K)^i x0 and the bound (B): x(i+1) = (A - B K) x(i) + B du + dx, u = fl(-K x) with
+    # |du| <= gamma(n) |K| |x| and dx the plant's rounding
+    rec = _bounds.LinearRecursion(_bounds.exact(a) - _bounds.exact(b) @ _bounds.exact(k), x0)
+    for i in range(1, len(traj)):
+        xi = traj[i - 1]
+        u = -k @ xi
+        du = _bounds.gamma(4) * _bounds.sum_of_products((k, xi))
+        rho = plant_rounding(a, b, xi, u) + _bounds.sum_of_products((b, du))
+        exact, bound = rec.step(rho)
+        assert np.all(_bounds.abs_diff(traj[i], exact) <= bound)
     # the slowest pole sets the decay: |x(40)| ~ 0.6^40 |x0| up to the modal constant
     assert np.max(np.abs(traj[40])) <= 1e3 * 0.6**40 * np.max(np.abs(x0))
 
@@ -220,10 +250,20 @@ def test_separation_observer_form_has_the_poles_of_a_minus_bk_and_a_minus_lc():
     np.testing.assert_allclose(np.sort(np.linalg.eigvals(m).real), [0.05, 0.1, 0.2, 0.3, 0.4, 0.5], atol=1e-9)
     z0 = np.concatenate([gen.normal(size=3), np.zeros(3)])
     x = z0[:3].copy()
+    # exact M^i z0 (M formed exactly from the doubles a, b, c, K, L) and the bound (B): u = fl(-K x_hat) with
+    # |du| <= gamma(n) |K| |x_hat| enters both halves through B, y = fl(C x) through L
+    ea, eb, ec, ek, el = (_bounds.exact(v) for v in (a, b, c, k, l_))
+    rec = _bounds.LinearRecursion(np.block([[ea, -eb @ ek], [el @ ec, ea - eb @ ek - el @ ec]]), z0)
     for i in range(1, 25):
-        u = fb.step(c @ x, np.zeros(3), 0.0)
+        y, xh = c @ x, fb.x_hat.copy()
+        u = fb.step(y, np.zeros(3), 0.0)
+        du = _bounds.gamma(3) * _bounds.sum_of_products((b, _bounds.sum_of_products((k, xh))))
+        rho_x = plant_rounding(a, b, x, u) + du
+        rho_xh = observer_rounding(a, b, c, l_, xh, u, y) + du \
+            + _bounds.gamma(3) * _bounds.sum_of_products((l_, _bounds.sum_of_products((c, x))))
         x = a @ x + b @ u
-        np.testing.assert_allclose(np.concatenate([x, fb.x_hat]), np.linalg.matrix_power(m, i) @ z0, atol=1e-12)
+        exact, bound = rec.step(np.concatenate([rho_x, rho_xh]))
+        assert np.all(_bounds.abs_diff(np.concatenate([x, fb.x_hat]), exact) <= bound)
 
 
 def test_fig8_loop_with_a_command_table_tracks_the_nominal_state():
