@@ -247,3 +247,149 @@ def test_cnia_core_equals_reference(seed, g):
     ub = np.array([ref.step(v) for v in f])
     assert np.max(np.abs(ua - ub)) <= 1e-12
     assert abs(core_m.output - ref_m.output) <= 1e-12 * core_m.span
+
+
+# -- issue 20: core and reference take the same decisions -----------------------------------------------------------
+MERGE_TABLE = np.array([[0, 0, 0, 0], [3, 0, 0, 0], [8, 2, 0, 0], [14, 6, 1, 0]], float)
+MERGE_HISTORY = [11.2, -0.26, 3.3, 8.3, -3.74, -1.45]
+
+
+def _same_state(pc, pr, c=None, r=None, memory=True):
+    """Core and reference in the same state, to the bit (the rule of preisach_model.hpp's Decisions)."""
+    assert pc.output == pr.output and pc.input == pr.input and pc.merges == pr.merges
+    assert not memory or pc.memory.tobytes() == pr.memory.tobytes()
+    if c is not None:
+        assert (c.iterations, c.converged, c.saturated, c.fault) == (r.iterations, r.converged, r.saturated, r.fault)
+
+
+@pytest.mark.parametrize("target", [-2.79, -6.0])
+def test_cnia_after_a_merge_takes_the_reference_decision(target):
+    """max_memory = 2: the last reversal merges the innermost loop and its branch jumps past the target (no input
+    reaches it). Both commit u0 (y0 nearer the target, -2.79) or the double next to u0 (the merged branch's start
+    nearer, -6.0); before, they reached u 1-3 ulp apart on either side of the jump (outputs -1.45 and -6.56)."""
+    pc, pr = _core.Preisach(MERGE_TABLE, -1.0, 1.0, 2), reference.Preisach(MERGE_TABLE, -1.0, 1.0, 2)
+    c, r = _core.Cnia(pc, rel_eps=1e-6), reference.Cnia(pr, rel_eps=1e-6)
+    for f in MERGE_HISTORY:
+        assert c.step(f) == r.step(f)
+        _same_state(pc, pr, c, r)
+    u0, y0 = pr.input, pr.output
+    u1 = math.nextafter(u0, -math.inf)
+    assert pr.would_merge(u1) and pc.merges == 1
+    jump = pr.trial(u1)
+    assert jump < target < y0
+    assert c.step(target) == r.step(target)
+    _same_state(pc, pr, c, r)
+    assert not c.converged and not c.saturated and c.iterations == 2
+    nearer = u0 if y0 - target <= target - jump else u1
+    assert pc.input == nearer and pc.merges == (1 if nearer == u0 else 2)
+
+
+def test_a_total_above_half_the_largest_double_stays_exact():
+    """E_T > DBL_MAX / 2: the reference formed 2 P - E_T, overflowed and clamped to E_T (1.7e308 against the
+    core's 3.4e307 at u = 0.2). Scaling a table by a power of two scales every operation exactly, so the outputs
+    of the scaled table are the scaled outputs, bit for bit, in both."""
+    scale = 2.0**1020  # E_T = 14 2^1020 = 1.57e308
+    big = MERGE_TABLE * scale
+    assert big[3, 0] > np.finfo(float).max / 2
+    u = np.concatenate([[0.2], testing.rng(20).uniform(-1.2, 1.2, 500)])
+    small_out = reference.Preisach(MERGE_TABLE, -1.0, 1.0).run(u)
+    for impl in (_core.Preisach, reference.Preisach):
+        p = impl(big, -1.0, 1.0, 3)
+        q = impl(MERGE_TABLE, -1.0, 1.0, 3)
+        got = p.run(u)
+        assert got.tobytes() == (q.run(u) * scale).tobytes()
+        np.testing.assert_array_equal(q.run(u[:0]), [])
+    assert _core.Preisach(big, -1.0, 1.0).apply(0.2) == reference.Preisach(big, -1.0, 1.0).apply(0.2)
+    assert np.all(np.abs(small_out) <= 14.0)
+
+
+def test_a_total_at_the_top_of_the_range_is_refused_by_both():
+    top = MERGE_TABLE * (reference.preisach.TOTAL_MAX / 14.0)
+    top[3, 0] = math.nextafter(reference.preisach.TOTAL_MAX, math.inf)
+    for impl in (_core.Preisach, reference.Preisach):
+        with pytest.raises(ValueError, match=r"^everett: "):
+            impl(top, -1.0, 1.0)
+    top[3, 0] = reference.preisach.TOTAL_MAX
+    assert _core.Preisach(top, -1.0, 1.0).apply(1.0) == reference.Preisach(top, -1.0, 1.0).apply(1.0) == top[3, 0]
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+@pytest.mark.parametrize("at", [(0, 3), (1, 2), (0, 1)])
+def test_non_finite_entries_above_the_diagonal_are_refused(bad, at):
+    """Issue 20: a NaN the model never reads was accepted (and read back), then refused by flexctl.export."""
+    t = MERGE_TABLE.copy()
+    t[at] = bad
+    res = _core.Preisach.validate(_core.Preisach.Config(t, -1.0, 1.0))
+    assert not res and res.field == "everett" and res.status == _core.Status.NotFinite
+    for impl in (_core.Preisach, reference.Preisach):
+        with pytest.raises(ValueError, match=r"^everett: "):
+            impl(t, -1.0, 1.0)
+
+
+_LOWER = {g: np.tri(g, g, -1) for g in range(2, 19)}
+
+
+def _random_case(gen):
+    """A random valid table (sizes 2..18, some zero masses, a random magnitude), range and memory 1..4."""
+    g = int(gen.integers(2, 19))
+    m = gen.exponential(1.0, (g, g)) * _LOWER[g]
+    m[gen.random((g, g)) < gen.uniform(0.0, 0.6)] = 0.0
+    m[g - 1, 0] += 1.0  # E_T > 0
+    # E(i, j) = sum of m[p, q] over j <= q < p <= i (reference.preisach.everett_from_masses without its copies)
+    e = np.cumsum(np.cumsum(m, axis=0)[:, ::-1], axis=1)[:, ::-1] * 10.0 ** gen.uniform(-8.0, 8.0)
+    lo = float(gen.uniform(-3.0, 1.0))
+    return e, lo, lo + float(gen.exponential(2.0)) + 1e-3, int(gen.integers(1, 5))
+
+
+def _targets(gen, span, mm):
+    """Nested alternating targets (the memory fills after mm reversals and merges after), then targets just past
+    the output in either direction (into a merge's jump), with saturating ones mixed in."""
+    n = mm + 3
+    amp = np.sort(gen.uniform(0.05, 1.0, n))[::-1]
+    f = span * amp * np.where(np.arange(n) % 2 == 0, 1.0, -1.0) * gen.choice([-1.0, 1.0])
+    tail = gen.random(n) < 0.35
+    f[tail] = span * gen.uniform(-1.1, 1.1, int(tail.sum()))
+    return f
+
+
+def merge_fuzz(n_tables: int, seed: int) -> int:
+    """n_tables random tables, memories 1..4, random Cnia settings and histories: the core and the reference
+    refuse alike (memory 1) or agree to the bit on every output, input, memory and flag, merges included."""
+    gen = testing.rng(seed)
+    merges = gaps = 0
+    for _ in range(n_tables):
+        e, lo, hi, mm = _random_case(gen)
+        if mm == 1:
+            for impl in (_core.Preisach, reference.Preisach):
+                with pytest.raises(ValueError, match=r"^max_memory: "):
+                    impl(e, lo, hi, mm)
+            continue
+        pc, pr = _core.Preisach(e, lo, hi, mm), reference.Preisach(e, lo, hi, mm)
+        kw = dict(rel_eps=float(gen.choice([1e-12, 1e-6, 1e-3, 2e-3])),
+                  max_iterations=int(gen.choice([1, 2, 3, 8, 60])))
+        c, r = _core.Cnia(pc, **kw), reference.Cnia(pr, **kw)
+        for f in _targets(gen, pc.span, mm):
+            before, u0 = pr.merges, pr.input
+            u = c.step(f)
+            assert u == r.step(f)
+            _same_state(pc, pr, c, r, memory=False)
+            merges += pr.merges > before
+            # a jump past the target: u0 or its neighbour committed after the probe
+            gaps += (not r.converged and not r.saturated and r.iterations == 2
+                     and u in (u0, math.nextafter(u0, math.inf), math.nextafter(u0, -math.inf)))
+        _same_state(pc, pr)
+        for u in gen.uniform(lo - 0.1, hi + 0.1, 2):  # the model driven directly from that state
+            assert pc.apply(u) == pr.apply(u)
+        _same_state(pc, pr)
+    return merges, gaps
+
+
+def test_merge_and_branch_decisions_core_equals_reference():
+    merges, gaps = merge_fuzz(1500, seed=2001)
+    assert merges > 200 and gaps > 40  # it reaches the merges and the jumps it is about (303, 77: seeded)
+
+
+@pytest.mark.slow
+def test_merge_and_branch_decisions_core_equals_reference_1e5_tables():
+    merges, gaps = merge_fuzz(100_000, seed=2002)
+    assert merges > 15_000 and gaps > 3_000  # (19 993 and 5 749: seeded)

@@ -123,10 +123,20 @@ def test_cell_masses_and_tables_are_inverse():
 def test_entries_above_the_diagonal_are_never_read():
     gen = _testing.rng(3)
     e = random_table(gen, 7)
-    junk = e + np.triu(np.full((7, 7), np.nan), 1)
+    junk = e + np.triu(gen.uniform(-1e300, 1e300, (7, 7)), 1)  # finite junk: accepted, never read
     a, b = Preisach(e, -1.0, 1.0), Preisach(junk, -1.0, 1.0)
     u = random_inputs(gen, -1.0, 1.0, 300)
     np.testing.assert_array_equal(a.run(u), b.run(u))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_entries_are_refused_above_the_diagonal_too(bad):
+    """Issue 20: a NaN the model never reads was accepted, read back, and then refused by flexctl.export."""
+    e = random_table(_testing.rng(4), 7)
+    for i, j in [(0, 6), (2, 3), (5, 6)]:
+        t = e.copy()
+        t[i, j] = bad
+        _rejected(lambda: Preisach(t, -1.0, 1.0), "everett", "NotFinite")
 
 
 # -- relay grid == Everett formula on the nodes ----------------------------------------------------------------

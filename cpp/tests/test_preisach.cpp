@@ -340,10 +340,113 @@ FLEXCTL_TEST(preisach_rejected_configs) {
   expect(c, Status::OutOfRange, M::kMaxMemoryField);
   c.max_memory = 9;
   expect(c, Status::OutOfRange, M::kMaxMemoryField);
-  // entries above the diagonal are never read
+  // entries above the diagonal are never read, but must be finite (issue 20: a NaN there was accepted,
+  // read back and then refused by the export)
   c = good;
-  c.everett[2 * kG + 9] = std::nan("");
+  c.everett[2 * kG + 9] = 1e300;
   CHECK(M::validate(c).ok());
+  c.everett[2 * kG + 9] = std::nan("");
+  expect(c, Status::NotFinite, M::kEverett);
+  c.everett[2 * kG + 9] = -std::numeric_limits<double>::infinity();
+  expect(c, Status::NotFinite, M::kEverett);
+  c = good;
+  c.everett[0 * kG + kG - 1] = std::numeric_limits<double>::infinity();  // the far corner
+  expect(c, Status::NotFinite, M::kEverett);
+}
+
+// E_T above DBL_MAX / 2 (issue 20): the output stays exact, i.e. a table scaled by a power of two gives the
+// outputs scaled by it, bit for bit (every operation scales exactly while nothing overflows or goes
+// subnormal); E_T above max (1 - 2^-20) is refused.
+template <typename Scalar>
+void preisach_huge_tables_stay_exact(Scalar scale) {
+  using M = Model<Scalar>;
+  static M small, big;
+  auto c = table_of<M>(quadratic);  // E_T = 4.5
+  CHECK(small.configure(c).ok());
+  for (Scalar& e : c.everett) e *= scale;
+  CHECK(big.configure(c).ok());
+  CHECK(big.span() > std::numeric_limits<Scalar>::max() / 2);
+  flexctl_test::Rng r(2020);
+  for (int k = 0; k < 4000; ++k) {
+    const Scalar u = Scalar(r.uniform(kLo - 0.2, kHi + 0.2));
+    const Scalar ys = small.apply(u), yb = big.apply(u);
+    CHECK(yb == ys * scale);
+    CHECK(big.trial(u) == small.trial(u) * scale);
+  }
+  CHECK(big.merges() == small.merges() && big.memory_length() == small.memory_length());
+  // the largest accepted E_T, and the next value up
+  auto top = table_of<M>(linear);  // E(a, b) = 3 (a - b): all mass on the diagonal
+  const Scalar f = M::kTotalMax / top.everett[(kG - 1) * kG];
+  for (Scalar& e : top.everett) e *= f;
+  top.everett[(kG - 1) * kG] = M::kTotalMax;
+  CHECK(M::validate(top).ok());
+  top.everett[(kG - 1) * kG] = std::nextafter(M::kTotalMax, std::numeric_limits<Scalar>::infinity());
+  const flexctl::Result res = M::validate(top);
+  CHECK(res.status == Status::OutOfRange && res.field == M::kEverett);
+}
+
+FLEXCTL_TEST(preisach_huge_tables_stay_exact) {
+  preisach_huge_tables_stay_exact<double>(std::ldexp(1.0, 1021));  // E_T = 4.5 2^1021 = 1.0e308
+  preisach_huge_tables_stay_exact<float>(std::ldexp(1.0f, 125));   // E_T = 4.5 2^125 = 1.9e38
+}
+
+// would_merge(v) is the merge decision apply(v) takes: on random histories with a small memory, it is
+// true exactly when apply(v) counts a merge.
+FLEXCTL_TEST(preisach_would_merge_is_the_merge_of_apply) {
+  using M = Model<double, 4>;
+  static M m;
+  flexctl_test::Rng r(2021);
+  auto c = random_table<M>(r);
+  c.max_memory = 3;
+  CHECK(m.configure(c).ok());
+  int merges = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const double u = r.uniform(kLo - 0.3, kHi + 0.3);
+    const bool w = m.would_merge(u);
+    if (u != m.input()) CHECK(m.would_merge(u > m.input() ? m.u_max() + 1.0 : m.u_min() - 1.0) == w);  // the side only
+    const std::uint32_t before = m.merges();
+    (void)m.apply(u);
+    CHECK((m.merges() == before + 1) == w);
+    merges += w;
+  }
+  CHECK(merges > 100);
+  CHECK(!m.would_merge(std::nan("")) && !m.would_merge(m.input()));
+}
+
+// CNIA after a merge (issue 20): max_memory = 2; the reversal of the last step merges the innermost loop and
+// jumps past the target, so no input reaches it. The decision is exact: the committed u is u0 (the output
+// y0 is nearer the target than the merged branch's start) or the double next to u0 (when that is nearer).
+FLEXCTL_TEST(cnia_merge_gap_is_decided_exactly) {
+  using M = flexctl::PreisachModel<double, 4, 2>;
+  using C = flexctl::CniaInverse<double>;
+  static M m;
+  M::Config mc;
+  mc.grid = 4, mc.u_min = -1.0, mc.u_max = 1.0, mc.max_memory = 2;
+  const double e[4][4] = {{0, 0, 0, 0}, {3, 0, 0, 0}, {8, 2, 0, 0}, {14, 6, 1, 0}};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) mc.everett[i * 4 + j] = e[i][j];
+  C inv;
+  C::Config cc;
+  cc.rel_eps = 1e-6;
+  for (double target : {-2.79, -6.0}) {
+    CHECK(m.configure(mc).ok() && inv.configure(cc).ok());
+    for (double f : {11.2, -0.26, 3.3, 8.3, -3.74, -1.45}) {
+      (void)inv.step(m, f);
+      CHECK(inv.converged());
+    }
+    const double u0 = m.input(), y0 = m.output();
+    const double u1 = std::nextafter(u0, -std::numeric_limits<double>::infinity());
+    CHECK(m.would_merge(u1) && m.merges() == 1);
+    const double jump = m.trial(u1);  // the merged branch's start: far below y0
+    CHECK(jump < target && target < y0);
+    const double u = inv.step(m, target);
+    CHECK(!inv.converged() && !inv.saturated() && inv.iterations() == 2);
+    if (y0 - target <= target - jump) {
+      CHECK(u == u0 && m.output() == y0 && m.merges() == 1);
+    } else {
+      CHECK(u == u1 && m.output() == jump && m.merges() == 2);
+    }
+  }
 }
 
 template <typename Scalar>

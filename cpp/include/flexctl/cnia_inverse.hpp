@@ -17,19 +17,36 @@
 //   |y0 - f_d| <= tol:  u = u0 (no evaluation).
 //   f_d > y0:  [a, b] = [u0, u_max]; fb = trial(u_max) - f_d <= tol: u = u_max, saturated if fb < -tol.
 //   f_d < y0:  [a, b] = [u_min, u0]; fa = trial(u_min) - f_d >= -tol: u = u_min, saturated if fa > tol.
+//   a reversal that merges: the probe next to u0 below, then (if needed) Illinois from it;
 //   otherwise Illinois until |trial(c) - f_d| <= tol or max_iterations evaluations; u = the last c
 //   (with max_iterations = 1 that is the end just evaluated, u_max or u_min, not converged).
 //
 // A full memory merges its innermost loop at the next reversal (see PreisachModel), so the reversal
-// branch can start with a jump at u0: the root may then be missing from the bracket, and the search
-// ends at the cap with converged() false (the committed u is still the best the bracket allows).
+// branch starts with a jump at u0: every v on the far side of u0 sees the merged memory, u0 itself
+// the old one. A search bracketed by [u0, end] would then be drawn to the jump, and whether its last
+// point is u0 or the next double decides a third of the span on rounding noise. So the merge is
+// decided first, exactly: when model.would_merge(end) (a comparison of inputs, taken alike by every
+// implementation), the branch is probed at u1, the double adjacent to u0 towards the end (an exact
+// value), and
+//   |f(u1)| <= tol:             u = u1 (converged);
+//   f(u1) past f_d by > tol:    no input reaches f_d (the merge jumps over it): u = u1 if
+//                               |f(u1)| < |y0 - f_d| else u0 (the nearer output; u0 on a tie),
+//                               converged() false, saturated() false;
+//   otherwise:                  Illinois on [u1, end], where the branch is continuous and monotone.
+// The probe counts as an evaluation (after the end's); with max_iterations = 1 there is none.
+// Every decision of the search then compares residuals that differ by a finite amount from the
+// threshold they are compared with, except on ties within rounding: none is attracted to a point of
+// discontinuity. The arithmetic is that of the reference (flexctl.reference.Cnia), in the same order,
+// so with a bit-equal model the two commit the same u (IEEE binary64, no contraction).
 // Out-of-range f_d saturates at the range ends and raises saturated(); a non-finite f_d commits nothing,
 // returns the model's input and raises fault().
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "flexctl/numeric.hpp"
 #include "flexctl/status.hpp"
@@ -39,7 +56,7 @@ namespace flexctl {
 /// CNIA: the input that makes a Preisach model's output f_d, committed to that model.
 ///
 /// The model is passed to every step() (no pointer is stored); it needs input(), output(), span(),
-/// u_min(), u_max(), configured(), trial(v) and apply(v), as PreisachModel has.
+/// u_min(), u_max(), configured(), trial(v), would_merge(v) and apply(v), as PreisachModel has.
 ///
 /// @tparam Scalar float or double
 template <typename Scalar>
@@ -156,6 +173,7 @@ class CniaInverse {
     if ((d0 < Scalar(0) ? -d0 : d0) <= tol) return u0;
     Scalar a, fa, b, fb, c, fc;
     iterations_ = 1;
+    const int cap = config_.max_iterations;
     if (f_d > y0) {
       a = u0, fa = d0;
       b = model.u_max(), fb = model.trial(b) - f_d;
@@ -165,6 +183,18 @@ class CniaInverse {
         return b;
       }
       c = b, fc = fb;
+      if (model.would_merge(b) && iterations_ < cap) {  // the merged branch, probed next to u0
+        const Scalar u1 = adjacent(u0, true);
+        const Scalar f1 = model.trial(u1) - f_d;
+        ++iterations_;
+        c = u1, fc = f1;
+        if (f1 >= -tol) {  // the jump reaches the target, or passes it
+          if (f1 <= tol) return u1;
+          converged_ = false;
+          return f1 < -d0 ? u1 : u0;
+        }
+        a = u1, fa = f1;
+      }
     } else {
       a = model.u_min(), fa = model.trial(a) - f_d;
       b = u0, fb = d0;
@@ -174,10 +204,21 @@ class CniaInverse {
         return a;
       }
       c = a, fc = fa;
+      if (model.would_merge(a) && iterations_ < cap) {  // the mirror image
+        const Scalar u1 = adjacent(u0, false);
+        const Scalar f1 = model.trial(u1) - f_d;
+        ++iterations_;
+        c = u1, fc = f1;
+        if (f1 <= tol) {
+          if (f1 >= -tol) return u1;
+          converged_ = false;
+          return -f1 < d0 ? u1 : u0;
+        }
+        b = u1, fb = f1;
+      }
     }
     // Illinois: fa < 0 < fb, a < b. side: which end was replaced last (-1: a, +1: b).
     int side = 0;
-    const int cap = config_.max_iterations;
     while (iterations_ < cap) {
       c = (a * fb - b * fa) / (fb - fa);
       if (!(a < c && c < b)) c = a + (b - a) / Scalar(2);
@@ -196,6 +237,24 @@ class CniaInverse {
     }
     converged_ = (fc < Scalar(0) ? -fc : fc) <= tol;
     return c;
+  }
+
+  // The double (float) adjacent to a finite x towards +inf (up) or -inf, as C99 nextafter(x, +-inf)
+  // gives it (+-0 steps to +-denorm_min), from the bits (no libm).
+  static Scalar adjacent(Scalar x, bool up) noexcept {
+    static_assert(std::numeric_limits<Scalar>::is_iec559, "IEEE 754 floating point");
+    using Bits = std::conditional_t<sizeof(Scalar) == 8, std::uint64_t, std::uint32_t>;
+    static_assert(sizeof(Bits) == sizeof(Scalar), "a 32- or 64-bit Scalar");
+    if (x == Scalar(0)) return up ? std::numeric_limits<Scalar>::denorm_min() : -std::numeric_limits<Scalar>::denorm_min();
+    Bits bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    if ((x > Scalar(0)) == up) {
+      ++bits;  // away from zero
+    } else {
+      --bits;  // towards zero
+    }
+    std::memcpy(&x, &bits, sizeof bits);
+    return x;
   }
 
   // All-zero members until configure(): a static instance lands in .bss, not in .data.

@@ -19,14 +19,29 @@
 // y(alpha) - y(alpha, beta) = 2 E(alpha, beta) holds.
 //
 // Table. On the uniform grid u_i = u_min + i h, h = (u_max - u_min) / (G - 1), everett[i, j] =
-// E(u_i, u_j) for i >= j (row-major, row stride MaxGrid; entries above the diagonal are never read,
-// the diagonal must be 0). Between nodes E is bilinear on the square cells and linear on the diagonal
+// E(u_i, u_j) for i >= j (row-major, row stride MaxGrid; the values above the diagonal are never read
+// but must be finite like every entry of the G x G table, so that a configuration read back or
+// exported is a valid one; the diagonal must be 0). Between nodes E is bilinear on the square cells and linear on the diagonal
 // half-cells (whose diagonal vertices are 0); on the nodes the model is exact:
 //   x = (a - u_min) / h, i = min(floor(x), G - 2), fa = x - i   (b: y, j, fb)
 //   i > j:  (1-fa)(1-fb) E(i,j) + fa(1-fb) E(i+1,j) + (1-fa) fb E(i,j+1) + fa fb E(i+1,j+1)
 //   i == j: E(i+1,i) max(fa - fb, 0)
 // configure() requires every cell mass >= -64 eps E_T (a non-negative density: the Everett function
 // is then monotone and every branch of the operator non-decreasing in u).
+//
+// Range. The output is formed as y = P + (P - E_T), never as 2 P - E_T: P lies in [0, E_T] up to the
+// negative mass allowed above (G^2 / 2 cells of at most 64 eps E_T: below 2^-32 E_T) and rounding, so
+// no intermediate exceeds E_T (1 + 2^-30). configure() refuses E_T > max (1 - 2^-20) (max the largest
+// Scalar), so for every accepted table nothing overflows and the output is exact to rounding.
+//
+// Decisions. Every discrete decision of apply() (reversal, a merge of the innermost loop, each
+// wipe-out, the range ends) compares the input with the input before it and with stored extrema:
+// inputs, never computed quantities, so any two implementations given the same inputs take the same
+// decisions. The arithmetic is written in one fixed order (the interpolation's four products summed
+// left to right; the memory sums acc[k] in stack order; P + (P - E_T)); the reference
+// (flexctl.reference.Preisach) performs the same IEEE operations in the same order, so on binary64
+// without floating-point contraction (no fused multiply-add) the two outputs are equal to the bit.
+// would_merge(v) exposes the merge decision, for an inversion (see CniaInverse).
 //
 // Cost. acc[k] holds the sum of the memory terms up to stack entry k (acc[0] = 0, acc[odd k] =
 // acc[k-1] + E(s_k, s_{k-1}), acc[even k] = acc[k-1] - E(s_{k-1}, s_k)), written once when the entry is
@@ -62,7 +77,8 @@ class PreisachModel {
   /// The Config fields, in the order of Field; names are the members' (and Python's keywords).
   /// The table size `grid` is part of `everett` (its shape in Python) and reported as `everett`.
   static constexpr std::array<FieldInfo, 4> kFields{{
-      {"everett", "G x G with 2 <= G <= MaxGrid, finite, zero diagonal, E(u_max, u_min) > 0, cell masses >= 0"},
+      {"everett", "G x G with 2 <= G <= MaxGrid, every entry finite, zero diagonal, "
+                  "0 < E(u_max, u_min) <= max (1 - 2^-20), cell masses >= 0"},
       {"u_min", "finite, < u_max"},
       {"u_max", "finite, > u_min, (u_max - u_min) / (G - 1) finite and > 0"},
       {"max_memory", "2..MaxMemory"},
@@ -72,6 +88,9 @@ class PreisachModel {
 
   /// Number of stack entries: s_0 = u_min plus up to MaxMemory extrema.
   static constexpr int kStack = MaxMemory + 1;
+  /// Largest accepted E_T: max (1 - 2^-20), max the largest finite Scalar (see the header's Range).
+  static constexpr Scalar kTotalMax =
+      std::numeric_limits<Scalar>::max() * (Scalar(1) - Scalar(1) / Scalar(1024 * 1024));
 
   /// The model: Everett table on a uniform grid over [u_min, u_max].
   struct Config {
@@ -93,13 +112,15 @@ class PreisachModel {
     if (!is_finite(h)) return reject(Status::NotFinite, kUMax);
     if (!(h > Scalar(0))) return reject(Status::OutOfRange, kUMax);
     const int g = c.grid;
-    for (int i = 0; i < g; ++i)
-      for (int j = 0; j <= i; ++j)
+    for (int i = 0; i < g; ++i)  // the whole G x G table, above the diagonal too
+      for (int j = 0; j < g; ++j)
         if (!is_finite(at(c, i, j))) return reject(Status::NotFinite, kEverett);
     for (int i = 0; i < g; ++i)
       if (at(c, i, i) != Scalar(0)) return reject(Status::OutOfRange, kEverett);
     const Scalar total = at(c, g - 1, 0);
     if (!(total > Scalar(0))) return reject(Status::OutOfRange, kEverett);
+    // Headroom for P + (P - E_T) and the interpolation's sums (see the header): 2^-20 of the range.
+    if (total > kTotalMax) return reject(Status::OutOfRange, kEverett);
     // Rounding slack of a table computed from a density: 64 eps E_T.
     const Scalar tol = Scalar(64) * std::numeric_limits<Scalar>::epsilon() * total;
     for (int k = 0; k + 1 < g; ++k)  // diagonal half-cells
@@ -176,6 +197,16 @@ class PreisachModel {
 
   /// The controller contract's name for apply().
   Scalar step(Scalar v) noexcept { return apply(v); }
+
+  /// True when apply(v) would merge the innermost loop away: v (clamped) reverses the input with a
+  /// full memory (max_memory extrema stored) and the input has moved since the last extremum. A
+  /// comparison of inputs only (see the header's Decisions); false for a non-finite v or before
+  /// configure(). It depends on the direction of v from input() only, not on how far it goes.
+  bool would_merge(Scalar v) const noexcept {
+    if (!configured_ || !is_finite(v)) return false;
+    v = clamp(v, config_.u_min, config_.u_max);
+    return v != u_ && merges_on(reverses(v));
+  }
 
   /// The output apply(v) would return (bitwise), without changing the state; the held output
   /// for a non-finite v (or before configure()). A full memory merges in apply(), so trial()
@@ -275,6 +306,17 @@ class PreisachModel {
     pending_valid_ = false;
   }
 
+  // True when a (clamped) v != u reverses the direction of the input.
+  bool reverses(Scalar v) const noexcept {
+    const bool asc = ((length_ - 1) & 1) == 0;
+    return asc ? v < u_ : v > u_;
+  }
+  // The merge decision of a move that does (reversal) or does not reverse: a full memory, and an
+  // input that moved since the last extremum (else the reversal drops that extremum instead).
+  bool merges_on(bool reversal) const noexcept {
+    return reversal && u_ != s_[length_ - 1] && length_ - 1 == config_.max_memory;
+  }
+
   // The memory update of apply() (reversal, merge, wipe-out) on a virtual stack, and its output.
   Scalar evaluate(Scalar v, Move& m) const noexcept {
     v = clamp(v, config_.u_min, config_.u_max);
@@ -282,12 +324,11 @@ class PreisachModel {
     m.length = length_;
     if (v == u_) return y_;
     int len = length_;
-    const bool asc = ((len - 1) & 1) == 0;
-    const bool reversal = asc ? v < u_ : v > u_;
+    const bool reversal = reverses(v);
+    m.merged = merges_on(reversal);
     if (v == config_.u_max || v == config_.u_min) {
       // A range end wipes the whole memory out: the output is the saturation value (precomputed
       // with the very expression the general path ends with), in O(1) instead of O(memory).
-      m.merged = reversal && u_ != s_[len - 1] && len - 1 == config_.max_memory;
       m.length = 1;
       return v == config_.u_max ? y_top_ : -total_;
     }
@@ -295,10 +336,7 @@ class PreisachModel {
       if (u_ == s_[len - 1]) {
         --len;  // no movement since the last extremum: it is no extremum (len >= 2 here, see apply)
       } else {
-        if (len - 1 == config_.max_memory) {
-          len -= 2;  // the innermost loop (s_{L-2}, s_{L-1}) merged away
-          m.merged = true;
-        }
+        if (m.merged) len -= 2;  // the innermost loop (s_{L-2}, s_{L-1}) merged away
         // u becomes the newest extremum, at index len. Its memory sum depends on the state only:
         // computed once per state (an inversion tries many reversal inputs from one state).
         if (!pending_valid_) {

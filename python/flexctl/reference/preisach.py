@@ -21,6 +21,7 @@ keeps the staircase in a Python list and re-sums the whole Everett series on eve
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -28,6 +29,9 @@ from .. import _validate as v
 from .._contract import COUNT_MAX, Faults, reject
 
 _EPS = float(np.finfo(np.float64).eps)
+#: Largest accepted ``E_T``: ``max (1 - 2**-20)`` (the header preisach_model.hpp's ``kTotalMax``): with the output
+#: formed as ``P + (P - E_T)`` no intermediate of an accepted table can overflow (see :class:`Preisach`).
+TOTAL_MAX = sys.float_info.max * (1.0 - 2.0**-20)
 
 #: Capacities of the bound core (``_core.Preisach``): the largest grid and the longest memory.
 MAX_GRID = 128
@@ -39,8 +43,8 @@ FIELDS = ("everett", "u_min", "u_max", "max_memory")
 CNIA_FIELDS = ("eps", "rel_eps", "max_iterations")
 
 _RULES = {
-    "everett": (f"G x G with 2 <= G <= {MAX_GRID}; finite on and below the diagonal; zero diagonal; "
-                "E_T = everett[G-1, 0] > 0; every cell mass >= -64 eps_machine E_T"),
+    "everett": (f"G x G with 2 <= G <= {MAX_GRID}; every entry finite; zero diagonal; "
+                "0 < E_T = everett[G-1, 0] <= max (1 - 2^-20); every cell mass >= -64 eps_machine E_T"),
     "u_min": "finite, u_min < u_max",
     "u_max": "finite, u_min < u_max, (u_max - u_min)/(G - 1) finite and > 0",
     "max_memory": f"2 <= max_memory <= {MAX_MEMORY}",
@@ -108,14 +112,16 @@ def _validate_grid(e: np.ndarray) -> int:
 def _validate_table(e: np.ndarray) -> float:
     """The value checks of the ``everett`` field (made after the range checks); returns ``E_T``."""
     g = e.shape[0]
-    read = e[np.tril_indices(g)]
-    if not np.all(np.isfinite(read)):
+    if not np.all(np.isfinite(e)):  # above the diagonal too: never read, but read back and exported
         raise reject("everett", "NotFinite", _RULES["everett"])
     if np.any(np.diag(e) != 0.0):
         raise reject("everett", "OutOfRange", _RULES["everett"], "the diagonal must be exactly 0")
     e_t = float(e[g - 1, 0])
     if not (e_t > 0.0 and math.isfinite(e_t)):
         raise reject("everett", "OutOfRange", _RULES["everett"], f"E_T = everett[G-1, 0] = {e_t!r}")
+    if e_t > TOTAL_MAX:
+        raise reject("everett", "OutOfRange", _RULES["everett"],
+                     f"E_T = {e_t!r} leaves no headroom for rounding below the largest double")
     tol = 64.0 * _EPS * e_t
     m = cell_masses(e)[np.tril_indices(g, -1)]
     bad = ~(m >= -tol)  # NaN from an overflowing difference is rejected too
@@ -151,7 +157,7 @@ class Preisach(Faults):
     -------------
     On the uniform grid ``u_i = u_min + i h``, ``h = (u_max - u_min)/(G - 1)``, ``everett[i, j] = E(u_i, u_j)``
     (``i >= j``) is the mass of the density over the triangle ``u_j <= beta <= alpha <= u_i``; the diagonal is 0
-    and the entries above it are never read. Between the nodes ``E`` is interpolated, with
+    and the entries above it are never read (but must be finite, like every entry). Between the nodes ``E`` is interpolated, with
     ``x = (a - u_min)/h``, ``i = min(floor(x), G - 2)``, ``fa = x - i`` (the same for ``b``: ``j``, ``fb``):
 
     * ``i > j`` (a square cell): bilinear,
@@ -174,7 +180,21 @@ class Preisach(Faults):
         P = sum_{odd k, k+1 <= L-1} [E(s_k, s_(k-1)) - E(s_k, s_(k+1))]
             + E(u, s_(L-1))                                (ascending)
             + E(s_(L-1), s_(L-2)) - E(s_(L-1), u)          (descending)
-        y = 2 P - E_T                                      (clamped to [-E_T, E_T])
+        y = P + (P - E_T)                                  (clamped to [-E_T, E_T])
+
+    ``y`` is ``2 P - E_T`` formed without overflow: ``P`` lies in ``[0, E_T]`` up to the negative mass the
+    table check allows (below ``2**-32 E_T``) and rounding, so with ``E_T <= max (1 - 2**-20)`` (checked) no
+    intermediate overflows, up to the largest tables.
+
+    Decisions and arithmetic
+    ------------------------
+    Every discrete decision of :meth:`apply` (reversal, merge, wipe-out, the range ends) compares the input with
+    the previous input and the stored extrema, i.e. inputs, never computed values: the core
+    (``flexctl._core.Preisach``) takes the same decisions on the same inputs. The arithmetic is the core's, in
+    its order: ``x = (a - u_min) / h``, the four weighted table entries summed left to right, the series summed
+    in stack order from 0.0 (the core keeps these prefix sums per stack entry) and ``P + (P - E_T)``, so on
+    IEEE binary64 without floating-point contraction the two outputs are equal to the bit. :meth:`would_merge`
+    exposes the merge decision to :class:`Cnia`.
 
     :meth:`apply` clamps the input to ``[u_min, u_max]`` (not a fault), pushes the previous input as a new
     extremum on a reversal (or drops the last extremum if the input had not moved since it), and wipes out
@@ -218,6 +238,7 @@ class Preisach(Faults):
         if not 2 <= mm <= MAX_MEMORY:
             raise reject("max_memory", "OutOfRange", _RULES["max_memory"], f"got {mm}")
         self._e = np.tril(e, -1)
+        self._rows = self._e.tolist()  # the same doubles, read faster than numpy scalars
         self._g = g
         self._u_min, self._u_max, self._h = lo, hi, h
         self._e_t = e_t
@@ -253,13 +274,20 @@ class Preisach(Faults):
         return self._eval(a, b)
 
     def _eval(self, a: float, b: float) -> float:
-        e = self._e
-        ws = self._weights(a, b)
-        if len(ws) == 1:
-            r, c, w = ws[0]
-            return e[r, c] * w
-        (r0, c0, w0), (r1, c1, w1), (r2, c2, w2), (r3, c3, w3) = ws
-        return w0 * e[r0, c0] + w1 * e[r1, c1] + w2 * e[r2, c2] + w3 * e[r3, c3]
+        # _weights written out (the same operations in the same order), on the table as lists of Python floats
+        lo, h, top = self._u_min, self._h, self._g - 2
+        x = (a - lo) / h
+        i = min(math.floor(x), top)
+        fa = x - i
+        y = (b - lo) / h
+        j = min(math.floor(y), top)
+        fb = y - j
+        rows = self._rows
+        if i > j:
+            r0, r1 = rows[i], rows[i + 1]
+            return ((1.0 - fa) * (1.0 - fb) * r0[j] + fa * (1.0 - fb) * r1[j] + (1.0 - fa) * fb * r0[j + 1]
+                    + fa * fb * r1[j + 1])
+        return rows[i + 1][i] * max(fa - fb, 0.0)
 
     # -- the staircase ----------------------------------------------------------------------------------
     @staticmethod
@@ -307,7 +335,7 @@ class Preisach(Faults):
         p = 0.0
         for sign, a, b in self._terms(s, u):
             p += sign * self._eval(a, b)
-        y = 2.0 * p - self._e_t
+        y = p + (p - self._e_t)  # 2 P - E_T without overflow (the class docstring)
         return min(max(y, -self._e_t), self._e_t)
 
     def _clamp(self, w: float) -> float:
@@ -333,11 +361,29 @@ class Preisach(Faults):
 
     def trial(self, u) -> float:
         """The output :meth:`apply` would give for ``u`` (finite), without changing the state."""
-        w = v.real(u, "u")
+        w = u if type(u) is float and math.isfinite(u) else v.real(u, "u")
         s, uu, _ = self._advance(self._s, self._u, self._clamp(w))
         if s is self._s and uu == self._u:
             return self._y
         return self._output(s, uu)
+
+    def would_merge(self, u) -> bool:
+        """True when :meth:`apply` ``(u)`` would merge the innermost loop away.
+
+        That is a reversal (``u``, clamped, on the other side of :attr:`input` than the last move went) with
+        ``max_memory`` extrema stored, the input having moved since the last of them. Inputs are compared,
+        nothing computed; it depends only on the side of :attr:`input` that ``u`` lies on. False for a
+        non-finite ``u``.
+        """
+        w = v.real(u, "u")
+        if not math.isfinite(w):
+            return False
+        w = self._clamp(w)
+        s = self._s
+        if w == self._u or self._u == s[-1] or len(s) - 1 != self._max_memory:
+            return False
+        ascending = (len(s) - 1) % 2 == 0
+        return w < self._u if ascending else w > self._u
 
     def run(self, u) -> np.ndarray:
         """Repeated :meth:`apply` over a 1-D record; the state carries over."""
@@ -500,10 +546,22 @@ class Cnia(Faults):
     * Otherwise Illinois iterations until ``|trial(c) - f_d| <= tol`` or the cap; ``u`` is the last trial
       point (with ``max_iterations = 1`` that is the end point tried). :attr:`converged` tells which.
 
+    * A reversal with a full memory (``model.would_merge(end)``): every ``v`` past ``u0`` sees the merged memory,
+      ``u0`` the old one, so the branch jumps at ``u0``. After the end's trial the branch is probed at ``u1``,
+      the double adjacent to ``u0`` towards the end (``math.nextafter``, an exact value): ``|f(u1)| <= tol``
+      gives ``u = u1``; ``f(u1)`` past ``f_d`` by more than ``tol`` means no input reaches ``f_d`` (the jump
+      passes over it): ``u = u1`` if ``|f(u1)| < |y0 - f_d|`` else ``u0`` (the nearer output; ``u0`` on a tie),
+      ``converged = saturated = False``; otherwise Illinois runs on ``[u1, end]``, where the branch is
+      continuous and monotone. The probe counts as an iteration (there is none with ``max_iterations = 1``).
+
     ``u`` is then committed with ``model.apply(u)``; the returned ``u`` gives ``model.output`` =
-    ``Gamma(Gamma^-1(f_d))``. Caveat: when the model's memory is full, the trial of any reversal merges a loop
-    away, so the output can jump at ``v = u`` and the root may be missing from the bracket; the search then ends
-    at the cap with ``converged = False``.
+    ``Gamma(Gamma^-1(f_d))``.
+
+    Why the probe: a search bracketed by ``[u0, end]`` across the jump is drawn to it, and whether its last point
+    is ``u0`` or the next double (rounding noise) decides a third of the span. With the merge decided exactly
+    first, no decision of the search is attracted to a discontinuity: each compares a residual with a threshold
+    it differs from by a finite amount, except on ties within rounding. The arithmetic is the core's
+    (``flexctl._core.Cnia``) in the same order, so with bit-equal models the two commit the same ``u``.
 
     Parameters
     ----------
@@ -521,7 +579,7 @@ class Cnia(Faults):
     def __init__(self, model, eps=None, rel_eps=None, max_iterations=60):
         if eps is not None and rel_eps is not None:
             raise ValueError("eps: give eps or rel_eps, not both")
-        for name in ("output", "input", "trial", "apply", "span", "u_min", "u_max"):
+        for name in ("output", "input", "trial", "would_merge", "apply", "span", "u_min", "u_max"):
             if not hasattr(model, name):
                 raise TypeError(f"model: expected a Preisach model (with .{name}), got {type(model).__name__}")
         if eps is None and rel_eps is None:
@@ -570,6 +628,17 @@ class Cnia(Faults):
             if fb <= tol:
                 return b, 1, fb < -tol, abs(fb) <= tol
             c, fc = b, fb
+            iterations = 1
+            if m.would_merge(b) and iterations < self.max_iterations:  # the merged branch, next to u0
+                u1 = math.nextafter(u0, math.inf)
+                f1 = m.trial(u1) - f_d
+                iterations += 1
+                c, fc = u1, f1
+                if f1 >= -tol:  # the jump reaches the target, or passes it
+                    if f1 <= tol:
+                        return u1, iterations, False, True
+                    return (u1 if f1 < -(y0 - f_d) else u0), iterations, False, False
+                a, fa = u1, f1
         else:
             a = float(m.u_min)
             fa = m.trial(a) - f_d
@@ -577,7 +646,17 @@ class Cnia(Faults):
             if fa >= -tol:
                 return a, 1, fa > tol, abs(fa) <= tol
             c, fc = a, fa
-        iterations = 1
+            iterations = 1
+            if m.would_merge(a) and iterations < self.max_iterations:  # the mirror image
+                u1 = math.nextafter(u0, -math.inf)
+                f1 = m.trial(u1) - f_d
+                iterations += 1
+                c, fc = u1, f1
+                if f1 <= tol:
+                    if f1 >= -tol:
+                        return u1, iterations, False, True
+                    return (u1 if -f1 < y0 - f_d else u0), iterations, False, False
+                b, fb = u1, f1
         side = 0
         while iterations < self.max_iterations:
             den = fb - fa
