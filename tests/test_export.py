@@ -9,8 +9,11 @@ compiles tests/cpp_export/export_check.cpp against them as a firmware project wo
 from __future__ import annotations
 
 import math
+import re
+import shutil
 import struct
 import subprocess
+from pathlib import Path
 
 import _export_cases as cases
 import numpy as np
@@ -135,3 +138,123 @@ def test_python_none_and_enums_map_to_cpp():
     text = export.cpp(s, "s")
     assert "c.rounding = flexctl::DelayRounding::Nearest;" in text
     assert "constexpr int kTapDelays[kTapCount] = {0, 11};" in text
+
+
+def test_negative_zero_in_an_everett_table_keeps_its_bits():
+    """Issue 20: -0.0 entries of a Preisach table (below, on and above the diagonal) were dropped from the header,
+    so Config{}'s +0.0 stood for them; each is now written, as the literal of its own bits."""
+    e = np.array([[-0.0, -0.0, 0.0], [2.0, -0.0, -0.0], [3.0, 1.0, 0.0]])  # E_T = 3, every cell mass >= 0
+    p = _core.Preisach(e, -1.0, 1.0)
+    assert p.config.everett.tobytes() == e.tobytes()
+    for scalar in ("double", "float"):
+        text = export.cpp(p, "negzero", scalar=scalar)
+        zero = export.literal(-0.0, scalar)
+        assert zero.startswith("-") and math.copysign(1.0, float.fromhex(zero.rstrip("f"))) < 0
+        for k in np.flatnonzero((e.ravel() == 0.0) & np.signbit(e.ravel())):
+            assert f"c.everett[{k}] = {zero};" in text, (scalar, k)
+        for k in np.flatnonzero((e.ravel() == 0.0) & ~np.signbit(e.ravel())):
+            assert f"c.everett[{k}] =" not in text  # +0.0: Config{} already holds it
+    assert "c.grid = 3;" in export.cpp(p, "negzero")
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_a_table_export_would_refuse_is_refused_at_configuration(bad):
+    """Issue 20: NaN above the diagonal was accepted by the model and only refused by the export; now the model
+    refuses it (naming everett), so every configured model exports."""
+    e = np.array([[0.0, bad, 0.0], [2.0, 0.0, 0.0], [3.0, 1.0, 0.0]])
+    with pytest.raises(ValueError, match="^everett: "):
+        _core.Preisach(e, -1.0, 1.0)
+    e[0, 1] = 1e300  # finite junk above the diagonal is kept, and exported exactly
+    text = export.cpp(_core.Preisach(e, -1.0, 1.0), "junk")
+    assert f"c.everett[1] = {export.literal(1e300)};" in text
+
+
+# -- namespace names (issue 20): every accepted name compiles, under -std=c++17 and -std=gnu++17 -----------------
+
+#: The issue's names (NAN and INFINITY from <cmath>, main), every kind _name_problem refuses, names of the C and
+#: POSIX libraries declared where the header is used, and ordinary names that must stay accepted (some next to a
+#: refused one: too_big, tool, strain, sink, Matrix3d, config, Controller).
+NAME_CORPUS = (
+    "NAN INFINITY main HUGE_VAL EOF NULL BUFSIZ CHAR_BIT DBL_MAX INT_MAX EXIT_SUCCESS M_PI M_PIl P_tmpdir FP_NAN "
+    "FLEXCTL_X EIGEN_X X AB1 linux unix namespace class and xor_eq requires co_await concept char8_t export "
+    "x__y _x _Foo __z std std2 posix flexctl Eigen sin cosf sqrtl lgammaf128_r fabs abs div ldiv exp log tan erf "
+    "nan nanf errno stdin stderr printf time tm timespec timeval clock signal raise setjmp memcpy strtod strtof128 "
+    "isnan isinf toupper y0 j1 jn gamma random srandom select index rindex clone daylight timezone tzname signgam "
+    "size_t uint8_t div_t fd_set u_int ushort va_list pthread_create sched_yield atomic_int f32addf64 "
+    "axis_shaper x_shaper x Axis1 a1 shaper_zvd_2hz model config Controller Scalar kConfig Model too_big tool "
+    "isolator strain sink cos_axis Matrix3d Vector flex stage_y time_base signal_path ok").split()
+
+
+def _random_names(n: int) -> list[str]:
+    """Seeded short identifiers (2-4 characters, as likely as any to be a C library name: erf, j0, exp, ...)."""
+    gen = _testing.rng()
+    first, rest = "abcdefghijklmnopqrstuvwxyz", "abcdefghijklmnopqrstuvwxyz0123456789_"
+    return ["".join([first[gen.integers(26)], *(rest[gen.integers(len(rest))] for _ in range(gen.integers(1, 4)))])
+            for _ in range(n)]
+
+
+def _eigen_include() -> Path:
+    import sysconfig
+
+    for root in sorted({sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}):
+        p = Path(root) / "cmeel.prefix" / "include" / "eigen3"
+        if (p / "Eigen" / "Core").is_file():
+            return p
+    return Path("/usr/include/eigen3")  # the system package (CMake's find_package finds the same)
+
+
+def _compile_errors(build, headers: dict[str, str], std: str, tmp_path) -> dict[str, str]:
+    """Compile one translation unit including every header (file -> text); the first error of each file."""
+    d = tmp_path / std
+    d.mkdir(parents=True)
+    for f, text in headers.items():
+        (d / f).write_text(text)
+    (d / "all.cpp").write_text("".join(f'#include "{f}"\n' for f in headers) + "int main() { return 0; }\n")
+    cxx = shutil.which("c++") or shutil.which("g++")
+    assert cxx, "a C++ compiler is needed (the package build used one)"
+    p = subprocess.run([cxx, f"-std={std}", "-fsyntax-only", "-fmax-errors=0", "-I", str(build / "prefix" / "include"),
+                        "-I", str(_eigen_include()), str(d / "all.cpp")], capture_output=True, text=True, timeout=600)
+    errors = {}
+    for line in p.stderr.splitlines():
+        m = re.match(r".*/(n\d+\.hpp):\d+:\d+: error: (.*)", line)
+        if m:
+            errors.setdefault(m.group(1), m.group(2))
+    assert (p.returncode == 0) == (not errors), p.stderr[-3000:]
+    return errors
+
+
+@pytest.mark.parametrize("std", ["c++17", "gnu++17"])
+def test_every_accepted_name_compiles_and_every_other_is_refused(package_build, std, tmp_path):
+    corpus = sorted(set(NAME_CORPUS) | set(_random_names(300)))
+    controllers = {"shaper": _core.ImpulseShaper(shaping.zv(5.0, 0.1), dt=1e-3),
+                   "state_feedback": cases.make("state_feedback")}  # without and with <Eigen/Core>
+    accepted = []
+    for name in corpus:
+        try:
+            export.cpp(controllers["shaper"], name)
+        except ValueError as exc:
+            assert str(exc).startswith("name: "), (name, str(exc))
+            with pytest.raises(ValueError, match="^name: "):
+                export.cpp(controllers["state_feedback"], name)
+            continue
+        accepted.append(name)
+    refused = set(corpus) - set(accepted)
+    assert {"NAN", "INFINITY", "main", "linux", "sin", "std", "flexctl", "Eigen", "_Foo", "x__y"} <= refused
+    assert {"axis_shaper", "too_big", "tool", "Matrix3d", "config"} <= set(accepted)
+    for kind, c in controllers.items():
+        headers = {f"n{i}.hpp": export.cpp(c, name) for i, name in enumerate(accepted)}
+        # the harness sees a bad name: the same header with its namespace renamed NAN does not compile
+        headers["n999999.hpp"] = export.cpp(c, "probe_ok").replace("probe_ok", "NAN")
+        errors = _compile_errors(package_build, headers, std, tmp_path / kind)
+        assert set(errors) == {"n999999.hpp"}, {accepted[int(f[1:-4])]: e for f, e in errors.items()
+                                                if f != "n999999.hpp"}
+
+
+@pytest.mark.parametrize("name", ["NAN", "INFINITY", "main", "linux", "unix", "sin", "errno", "timezone", "size_t",
+                                  "Eigen", "std", "posix", "_Foo", "_x", "x__y", "requires", "M_PIl", "lgammaf_r"])
+def test_names_that_cannot_stand_as_a_namespace_are_refused(name):
+    """Issue 20 (no compiler here; the slow test above compiles a corpus): macros and global names of the headers
+    an exported header includes, keywords and reserved names are refused, naming ``name``."""
+    s = _core.ImpulseShaper(shaping.zv(5.0, 0.1), dt=1e-3)
+    with pytest.raises(ValueError, match=rf"^name: '{name}' cannot name the header's namespace: "):
+        export.cpp(s, name)

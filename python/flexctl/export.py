@@ -49,6 +49,90 @@ _CPP_KEYWORDS = frozenset(
     "static static_assert static_cast struct switch template this thread_local throw true try typedef typeid "
     "typename union unsigned using virtual void volatile wchar_t while xor xor_eq flexctl std".split())
 
+# The namespace ``name`` of an exported header stands at global scope after <limits>, <cmath>, <cstdint>, <array>
+# and, for the Eigen controllers, <Eigen/Core>: it may be none of the names those headers define there, as a macro
+# (NAN, INFINITY, EOF, M_PI; with -std=gnu++17 also linux and unix) or as a function, object or type (sin, errno,
+# timezone, div_t); nor main, std or a keyword. The rules below (_name_problem) refuse them by kind; what no rule covers is
+# listed: the C library's names (C17 7.x, reserved at global scope by C++17 [extern.names]) with the POSIX and
+# GNU ones that glibc declares in those headers (g++ defines _GNU_SOURCE), taken from g++ 12 / glibc 2.36 by
+# compiling ``namespace <identifier> {}`` after the headers for every identifier they contain (tests/test_export.py
+# compiles a corpus the same way). Math functions also stand for their f/l/fN/fNx variants, the others for their
+# _r, _unlocked and 64 variants. Other C libraries (newlib, musl) declare a subset of these plus a few of their own.
+_CPP20_KEYWORDS = frozenset("char8_t concept consteval constinit co_await co_return co_yield requires".split())
+_C_LIBRARY_NAMES = frozenset((
+    "a64l abort abs acos acosh aligned_alloc alloca arc4random arc4random_buf arc4random_uniform asctime asin "
+    "asinh asprintf at_quick_exit atan atan2 atanh atexit atof atoi atol basename bcmp bcopy bsearch btowc bzero "
+    "calloc canonicalize canonicalize_file_name cbrt ceil clearenv clearerr clock clone copysign cos cosh ctermid "
+    "ctime cuserid daddl daylight ddivl dfmal difftime div dmull dprintf drand48 drand48_data drem dsqrtl dsubl "
+    "duplocale dysize ecvt erand48 erf erfc errno exit exp exp10 exp2 explicit_bzero expm1 fabs fadd fclose "
+    "fcloseall fcvt fd_mask fd_set fdim fdiv fdopen feof ferror fflush ffma ffs fgetc fgetpos fgets fgetwc fgetws "
+    "fileno finite flockfile floor fma fmax fmaximum fmaximum_mag fmaximum_mag_num fmaximum_num fmaxmag fmemopen "
+    "fmin fminimum fminimum_mag fminimum_mag_num fminimum_num fminmag fmod fmul fopen fopencookie fpclassify "
+    "fprintf fputc fputs fputwc fputws fread free freelocale freopen frexp fromfp fromfpx fscanf fseek fseeko "
+    "fsetpos fsqrt fsub ftell ftello ftrylockfile funlockfile fwide fwprintf fwrite fwscanf gamma gcvt getc "
+    "getchar getcpu getdate getdate_err getdelim getenv getline getloadavg getpayload getpt getsubopt getw getwc "
+    "getwchar gmtime grantpt hypot i386 ilogb index initstate isalnum isalpha isascii isblank iscanonical iscntrl "
+    "isctype isdigit iseqsig isfinite isgraph isgreater isinf isinff isinfl isless islower isnan isnanf isnanl "
+    "isnormal isprint ispunct issignaling isspace isupper iswalnum iswalpha iswblank iswcntrl iswctype iswdigit "
+    "iswgraph iswlower iswprint iswpunct iswspace iswupper iswxdigit isxdigit iszero itimerspec j0 j1 jmp_buf jn "
+    "jrand48 l64a labs lcong48 lconv ldexp ldiv lgamma linux llabs lldiv llogb llrint llround localeconv "
+    "localtime log log10 log1p log2 logb longjmp lrand48 lrint lround malloc math_errhandling mblen mbrlen "
+    "mbrtowc mbsinit mbsnrtowcs mbsrtowcs mbstowcs mbtowc memccpy memchr memcmp memcpy memfrob memmem memmove "
+    "mempcpy memrchr memset mips mkdtemp mkostemp mkostemps mkstemp mkstemps mktemp mktime modf mrand48 nan "
+    "nanosleep nearbyint newlocale nextafter nextdown nexttoward nextup nrand48 obstack obstack_printf "
+    "obstack_vprintf on_exit open_memstream open_wmemstream pclose perror popen pow printf "
+    "program_invocation_name program_invocation_short_name pselect ptsname putc putchar putenv puts putw putwc "
+    "putwchar qecvt qfcvt qgcvt qsort quick_exit raise rand random random_data rawmemchr realloc reallocarray "
+    "realpath remainder remove remquo rename renameat renameat2 rewind rindex rint round roundeven rpmatch scalb "
+    "scalbln scalbn scanf secure_getenv seed48 select setbuf setbuffer setenv setjmp setlinebuf setlocale setns "
+    "setpayload setpayloadsig setstate setvbuf sigabbrev_np sigdescr_np sigevent signal signbit signgam "
+    "significand sin sincos sinh snprintf sparc sprintf sqrt srand srand48 srandom sscanf stderr stdin stdout "
+    "stpcpy stpncpy strcasecmp strcasestr strcat strchr strchrnul strcmp strcoll strcpy strcspn strdup strerror "
+    "strerrordesc_np strerrorname_np strfromd strfromf strfromf128 strfromf32 strfromf32x strfromf64x strfroml "
+    "strfry strftime strlen strncasecmp strncat strncmp strncpy strndup strnlen strpbrk strptime strrchr strsep "
+    "strsignal strspn strstr strtod strtof strtof128 strtof32 strtof32x strtof64x strtok strtol strtold strtoq "
+    "strtoul strtouq strverscmp strxfrm sun swprintf swscanf system tan tanh tempnam tgamma time timegm timelocal "
+    "timespec timespec_get timespec_getres timeval timex timezone tm tmpfile tmpnam toascii tolower totalorder "
+    "totalorderf128 totalorderf32 totalorderf32x totalorderf64x totalordermag totalordermagf128 totalordermagf32 "
+    "totalordermagf32x totalordermagf64x toupper towctrans towlower towupper trunc tzname tzset u_char u_int "
+    "u_long u_short ufromfp ufromfpx uint ulong ungetc ungetwc unix unlockpt unsetenv unshare uselocale ushort "
+    "va_list valloc vasprintf vax vdprintf vfprintf vfscanf vfwprintf vfwscanf vprintf vscanf vsnprintf vsprintf "
+    "vsscanf vswprintf vswscanf vwprintf vwscanf wcpcpy wcpncpy wcrtomb wcscasecmp wcscat wcschr wcschrnul wcscmp "
+    "wcscoll wcscpy wcscspn wcsdup wcsftime wcslen wcsncasecmp wcsncat wcsncmp wcsncpy wcsnlen wcsnrtombs wcspbrk "
+    "wcsrchr wcsrtombs wcsspn wcsstr wcstod wcstof wcstof128 wcstof32 wcstof32x wcstof64x wcstok wcstol wcstold "
+    "wcstombs wcstoq wcstoul wcstouq wcswcs wcswidth wcsxfrm wctob wctomb wctrans wctrans_l wctype wctype_l "
+    "wcwidth wmemchr wmemcmp wmemcpy wmemmove wmempcpy wmemset wprintf wscanf y0 y1 yn "
+).split())
+_RESERVED_PREFIX = re.compile(r"(?:pthread|sched|clock|timer|posix|atomic|cnd|mtx|thrd|tss)_")  # C17 <threads.h>
+#                                            <stdatomic.h> and POSIX <pthread.h> <sched.h> <time.h> families
+_VARIANTS = ("_unlocked", "_r", "_l", "64", "f32x", "f64x", "f128", "f16", "f32", "f64", "f", "l")
+_NARROWING = re.compile(r"f(?:32|64|128)x?(?:add|sub|mul|div|fma|sqrt)f(?:32|64|128)x?")  # C23 7.12.14 (glibc)
+
+
+def _c_library(name: str, depth: int) -> bool:
+    """``name`` is in _C_LIBRARY_NAMES, or is one of them with up to ``depth`` variant suffixes (lgammaf128_r)."""
+    return name in _C_LIBRARY_NAMES or depth > 0 and any(
+        name.endswith(v) and len(name) > len(v) and _c_library(name[: -len(v)], depth - 1) for v in _VARIANTS)
+
+
+def _name_problem(name) -> str | None:
+    """Why ``name`` cannot be the namespace of an exported header, or None."""
+    if not isinstance(name, str) or not name.isascii() or not name.isidentifier():
+        return "expected a C++ identifier (ASCII letters, digits and _, not starting with a digit)"
+    if name in _CPP_KEYWORDS or name in _CPP20_KEYWORDS:
+        return "a C++ keyword (or a namespace the header uses)"
+    if name.startswith("_") or "__" in name:
+        return "reserved to the implementation (a leading _ or a double __, C++17 [lex.name])"
+    if name in ("main", "posix", "Eigen") or re.fullmatch(r"std\d*", name):
+        return "reserved (main, std, stdN, posix: C++17 [basic.start.main], [namespace.future]) or Eigen's namespace"
+    if not re.search(r"[a-z]", name) or re.match(r"[A-Z][A-Z0-9]*_", name):
+        return "the form of a macro (no lower-case letter, or an upper-case prefix and _: NAN, M_PIl, FLEXCTL_X)"
+    if name.endswith("_t"):
+        return "a type name of the C library's form (POSIX reserves every name ending in _t)"
+    if _RESERVED_PREFIX.match(name) or _NARROWING.fullmatch(name) or _c_library(name, 3):
+        return "declared at global scope by the C library (or reserved for it) where the header is used"
+    return None
+
 
 @dataclass(frozen=True)
 class Entry:
@@ -170,7 +254,9 @@ def _everett(table, p):
     t = np.asarray(table, dtype=np.float64)
     g = t.shape[0]
     out = [("grid", int(g))]
-    out += [(f"everett[{i * g + j}]", float(t[i, j])) for i in range(g) for j in range(g) if t[i, j] != 0.0]
+    # Config{} zero-initialises the table: +0.0 need not be written (-0.0 is, to keep the bits)
+    out += [(f"everett[{i * g + j}]", float(t[i, j])) for i in range(g) for j in range(g)
+            if t[i, j] != 0.0 or math.copysign(1.0, t[i, j]) < 0]
     return out
 
 
@@ -325,9 +411,9 @@ def cpp(controller, name: str, scalar: str = "double") -> str:
     """
     if scalar not in _SCALARS:
         raise ValueError(f"scalar: expected 'double' or 'float', got {scalar!r}")
-    if not isinstance(name, str) or not name.isidentifier() or not name.isascii() or name in _CPP_KEYWORDS \
-            or "__" in name:
-        raise ValueError(f"name: expected a C++ identifier (not a keyword), got {name!r}")
+    problem = _name_problem(name)
+    if problem is not None:
+        raise ValueError(f"name: {name!r} cannot name the header's namespace: {problem}")
     kind = type(controller).__name__
     entry = ENTRIES.get(kind)
     if entry is None or type(controller).__module__ != "flexctl._core":
