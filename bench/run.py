@@ -21,6 +21,8 @@ time_optimal_trajectory, repetitive_learning_smc_3x100 (3 axes, N = 100 hats, sp
 alpha = 5, T = 10 s: 199 grid points in the trapezoid's support), preisach_gG_mM (apply() on a G x G
 table along nested reversals, memory up to M), cnia_gG_mM (one CNIA inversion at rel_eps 0.2 %),
 state_feedback_4 (nx = 4, nu = ny = 1, observer form) and command_table_5 (4096 rows of width 5, repeat).
+One row is a design tool's, not a controller's: recommend_12_modes, the wall time of one
+flexctl.shaping.recommend call on 12 lightly damped modes, in the _core 1x ns column (its other columns empty).
 """
 
 # Adding a controller (e.g. state_feedback_4, command_table_5) takes three cases of the same name:
@@ -249,6 +251,29 @@ def trajectory_entry(quick: bool) -> dict:
     return {"name": "time_optimal_trajectory", **single(core.step, 20_000),
             **batch(run_all, n // BATCH_BLOCK * BATCH_BLOCK),
             "reference_ns": per_call_ns(lambda: ref.sample(t), 1) / n}
+
+
+# shaping.recommend on 12 distinct lightly damped modes (5 Hz x 1.37^k spacing, zeta 0.01-0.032) at 1 kHz, the
+# default band: every candidate's convolution used to be built in full (5^12 impulses for EI3^12; 9 modes took
+# 3 s, 11 exhausted 4 GB), now each is given up once it exceeds ImpulseShaper's 128 impulses, and the call ends
+# in that refusal (a ValueError naming modes) after tuning only the factors the candidates reached.
+RECOMMEND_MODES = [(2 * np.pi * 5.0 * (1 + 0.37 * k), 0.01 + 0.002 * k) for k in range(12)]
+
+
+def recommend_entry(quick: bool) -> dict:
+    from flexctl import identify, shaping
+
+    modes = [identify.Mode(wn, zeta, 1.0) for wn, zeta in RECOMMEND_MODES]
+
+    def call():
+        try:
+            shaping.recommend(modes, 1e-3)
+        except ValueError as exc:  # no design of 12 factors fits 128 impulses: the expected end
+            assert str(exc).startswith("modes: "), exc
+        else:
+            raise AssertionError("recommend_12_modes: a 12-factor design fitted 128 impulses")
+
+    return {"name": "recommend_12_modes", **single(call, 1), "batch_ns": None, "reference_ns": None}
 
 
 # Preisach/CNIA rows, the same as bench.cpp's: E[i, j] = d + d^2, d = (i - j) / (G - 1) over [-1, 2]; inputs
@@ -545,6 +570,12 @@ def targets(results: list[dict], peers: list[dict]) -> list[dict]:
     for name, _, _ in CNIA_ROWS:
         native_ns(name, 300, "per inversion")
     native_ns("repetitive_learning_smc_3x100", 1000, "per step")
+    # issue 20: recommend's cost polynomial in the number of modes
+    rec = by.get("recommend_12_modes")
+    if rec is not None:
+        add("recommend_12_modes ms <= 1000", None if rec["python_ns"] is None else rec["python_ns"] / 1e6, 1000.0,
+            "one shaping.recommend call on 12 distinct modes (RECOMMEND_MODES), best of the timeit repeats: "
+            "candidates given up once over 128 impulses, only the factors they reached tuned")
     for r in results:
         py, nat, fl = r.get("python_ns"), r.get("native_ns"), r.get("floor_ns")
         if py is not None and fl:
@@ -769,6 +800,7 @@ def main(argv: list[str] | None = None) -> int:
         add(preisach_entry, name, g, depth, args.quick)
     for name, g, depth in CNIA_ROWS:
         add(cnia_entry, name, g, depth, args.quick)
+    add(recommend_entry, args.quick)
     merge_native(nat, native_pass(build / "bench_flexctl", rounds))  # the second of the spread passes
     floor = {k: min((r["floor"][k] for r in rows if r["floor"][k] is not None), default=None)
              for k in FLOOR_KINDS}
@@ -787,8 +819,9 @@ def main(argv: list[str] | None = None) -> int:
               scaling.run_length(per_call_ns, gen, args.quick)]
     merge_native(nat, native_pass(build / "bench_flexctl", rounds))  # the third
     for r in rows:  # the batch, the single call and its floors timed again, late in the run (batch(), single())
-        run_all, steps, calls = r.pop("_batch")
-        r["batch_ns"] = min(r["batch_ns"], per_call_ns(run_all, calls) / steps)
+        if "_batch" in r:  # (recommend_12_modes has no batch)
+            run_all, steps, calls = r.pop("_batch")
+            r["batch_ns"] = min(r["batch_ns"], per_call_ns(run_all, calls) / steps)
         call, number, per = r.pop("_single")
         before = floors(args.quick)
         r["python_ns"] = min(r["python_ns"], per_call_ns(call, number) / per)

@@ -144,3 +144,87 @@ def test_designs_the_runtime_cannot_hold_are_left_out():
     four = [identify.Mode(WN * k, 0.01, 1.0) for k in (1.0, 2.3, 3.7, 5.1)]
     names = [r.name for r in shaping.recommend(four, DT)]
     assert "ei3*ei3*ei3*ei3" not in names and "zv*zv*zv*zv" in names
+
+
+# -- the impulse count of a candidate is followed while it is built (issue 20) ----------------------------------
+
+
+from flexctl.reference.impulse_shaper import MAX_IMPULSES  # noqa: E402  (the runtime's capacity, 128)
+
+
+class _MergeCount:
+    """Wraps shaping._merge (every partial product and every Shaper passes through it) and records the size of each
+    train it is given; fails at once on one larger than ``bound`` (the code before the fix convolved every
+    candidate in full: 2^12 impulses for ZV on 12 modes, 5^12 for EI3)."""
+
+    def __init__(self, monkeypatch, bound: int):
+        self.bound, self.sizes, self._merge = bound, [], shaping._merge
+        monkeypatch.setattr(shaping, "_merge", self)
+
+    def __call__(self, a, t, *args):
+        self.sizes.append(int(np.size(t)))
+        assert np.size(t) <= self.bound, f"a train of {np.size(t)} impulses was built (bound {self.bound})"
+        return self._merge(a, t, *args)
+
+
+def _work_bound(n_modes: int) -> tuple[int, int]:
+    """(largest train, total impulses merged) that recommend's candidate builds may reach for n_modes > 3, from
+    the algorithm: a partial product is merged to at most MAX_IMPULSES before the next factor (at most 5 impulses,
+    EI3) multiplies it, so no train exceeds 128 x 5; each of the 6 kinds is one candidate, built by n (n + 1) / 2
+    coarse steps and n exact ones. The tuning's own trains (one factor each, 41 grid points and at most 500
+    bounded-search evaluations per factor, one factor per (mode, kind)) are added."""
+    largest = MAX_IMPULSES * 5
+    steps = len(rec.KINDS) * (n_modes * (n_modes + 1) // 2 + n_modes)
+    tuning = len(rec.KINDS) * n_modes * (41 + 500) * 5
+    return largest, steps * largest + tuning
+
+
+def test_twelve_modes_that_fit_are_built_in_bounded_work(monkeypatch):
+    # modes at W / k: ZV's half periods are k h, so the 2^12 sums fall on the 79 multiples 0..78 of h (band 0
+    # keeps the factors at their nominal frequencies); EI3's 5^12 fall on too many for 128
+    modes = [identify.Mode(2 * math.pi * 20.0 / k, 0.02, 1.0) for k in range(1, 13)]
+    largest, total = _work_bound(len(modes))
+    count = _MergeCount(monkeypatch, largest)
+    ranking = shaping.recommend(modes, DT, band=0.0)
+    assert sum(count.sizes) <= total
+    assert [r.name for r in ranking] == ["*".join(["zv"] * 12)]
+    best = ranking.best.shaper
+    assert len(best) == 79
+    for m in modes:  # the design is the convolution of the 12 ZVs: it cancels each mode
+        assert shaping.residual_vibration(best, m.wn, m.zeta) < 1e-9
+
+
+def test_twelve_distinct_modes_are_refused_for_their_impulse_count(monkeypatch):
+    modes = [identify.Mode(WN * (1 + 0.37 * k), 0.01 + 0.002 * k, 1.0) for k in range(12)]
+    largest, total = _work_bound(len(modes))
+    count = _MergeCount(monkeypatch, largest)
+    with pytest.raises(ValueError, match=r"^modes: no design for these 12 modes fits flexctl.ImpulseShaper's 128 "
+                                         r"impulses: .*\(the furthest, zv\*zv\*.*, exceeds 128 after 8 of its 12 "):
+        shaping.recommend(modes, DT)
+    assert sum(count.sizes) <= total
+
+
+def test_the_refusal_names_the_impulse_count_not_the_sample_period():
+    # eight modes: 2^8 > 128 for the smallest design (before the fix: "dt: ... use a longer sample period")
+    modes = [identify.Mode(WN * (1 + 0.37 * k), 0.01, 1.0) for k in range(8)]
+    with pytest.raises(ValueError, match=r"^modes: no design for these 8 modes fits flexctl.ImpulseShaper's 128 "
+                                         "impulses") as info:
+        shaping.recommend(modes, DT)
+    assert "sample period" not in str(info.value)
+
+
+@pytest.mark.parametrize("n_modes", [4, 6, 7])
+def test_a_candidate_is_left_out_exactly_when_its_convolution_has_more_than_128_impulses(n_modes):
+    # the early stop is a lower bound of the exact count: what it leaves out really has more than 128 impulses,
+    # and what it keeps is the full convolution
+    modes = [identify.Mode(WN * (1 + 0.37 * k), 0.01, 1.0) for k in range(n_modes)]
+    kept = {r.name: r.shaper for r in shaping.recommend(modes, DT)}
+    for kind in rec.KINDS:
+        name = "*".join([kind] * n_modes)
+        unit = rec._design_unit(kind, 0.01, 0.05)
+        parts = [rec._tuned(unit, kind, m.wn, m.zeta, 0.1) for m in modes]
+        full = shaping.convolve(*parts)
+        assert (name in kept) == (len(full) <= MAX_IMPULSES), (name, len(full))
+        if name in kept:
+            np.testing.assert_array_equal(kept[name].times, full.times)
+            np.testing.assert_array_equal(kept[name].amplitudes, full.amplitudes)

@@ -269,3 +269,62 @@ def test_reference_shaper_fault_count_saturates():
     s.step(math.nan)
     s.step(math.inf)
     assert s.fault_count == 2**32 - 1
+
+
+# -- every designer over the whole finite frequency range (issue 20) --------------------------------------------
+
+_DBL_MAX = float(np.finfo(np.float64).max)
+_EPS = float(np.finfo(np.float64).eps)
+#: from the smallest subnormal to the largest float, and the two frequencies of the issue (3.2e10 merged into a
+#: pass-through by the absolute 1e-10 s tolerance; 1e-300 worked)
+with np.errstate(over="ignore"):  # geomspace's last power overflows before it is set to the end point
+    WIDE_WN = sorted({*np.geomspace(5e-324, _DBL_MAX, 13).tolist(), 3.2e10, 1e-300, 2.2250738585072014e-308,
+                      _DBL_MAX})
+assert all(math.isfinite(w) and w > 0 for w in WIDE_WN)
+DESIGNERS = {
+    "zv": shaping.zv, "zvd": shaping.zvd, "zvdd": shaping.zvdd, "zvddd": shaping.zvddd,
+    "zv^6": lambda wn, zeta: shaping.zv_n(wn, zeta, 6), "mzv": shaping.mzv,
+    "ei": lambda wn, zeta: shaping.ei(wn, zeta, 0.05), "ei2": lambda wn, zeta: shaping.ei2(wn, zeta, 0.05),
+    "ei3": lambda wn, zeta: shaping.ei3(wn, zeta, 0.05),
+}
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05])
+@pytest.mark.parametrize("kind", list(DESIGNERS))
+def test_every_designer_keeps_its_residual_at_every_frequency(kind, zeta):
+    """A design at ``wn`` is the design at 1 rad/s with its times divided by ``wn`` (the residual depends on
+    ``w t`` only), so its residual vibration at its own frequency is the designer's (0 for the ZV family and ZV^n,
+    MZV and EI2; ``vtol`` for EI and EI3) at every ``wn``, or ``wn`` is refused by name because the design's times
+    overflow. Bound on the difference: each of the ``n`` terms ``A_i exp(zeta w (t_i - t_n)) cos/sin(w_d t_i)``
+    has its phase ``w_d t_i`` (at most ``phi = w_d t_n``) from a few roundings (``t_i / wn`` or ``i pi / w_d``,
+    ``w_d = wn sqrt(1 - zeta^2)``, the product: 4 ulps, and as much again for a subnormal ``t_i`` near the
+    bottom of the range, whose spacing 2^-1074 is at most 2 ulps of the ones here), so the sum moves by at most
+    ``8 eps phi`` plus the ``2 n eps`` of the sum and the amplitudes: 16 eps (n + phi) covers it."""
+    design = DESIGNERS[kind]
+    unit = design(1.0, zeta)
+    want = float(shaping.residual_vibration(unit, 1.0, zeta))
+    phi = math.sqrt(1.0 - zeta * zeta) * unit.duration
+    bound = 16 * _EPS * (len(unit) + phi)
+    for wn in WIDE_WN:
+        try:
+            s = design(wn, zeta)
+        except ValueError as exc:
+            assert str(exc).startswith("wn:"), (wn, str(exc))
+            assert unit.duration / 2 > wn * _DBL_MAX / 4, f"{kind}({wn!r}) refused although its times fit"
+            continue
+        assert len(s) == len(unit), (wn, s)
+        got = float(shaping.residual_vibration(s, wn, zeta))
+        assert abs(got - want) <= bound, (wn, got, want)
+        np.testing.assert_allclose(s.amplitudes, unit.amplitudes, rtol=4 * _EPS, atol=0.0)
+
+
+def test_zv_at_3_2e10_rad_s_is_two_impulses():
+    s = shaping.zv(3.2e10)
+    assert len(s) == 2 and float(shaping.residual_vibration(s, 3.2e10)) < 1e-15
+
+
+def test_convolving_a_fast_mode_with_a_slow_one_keeps_both():
+    # merging is relative to the product's duration: a mode 1e8 times faster still has its impulses apart
+    s = shaping.convolve(shaping.zv(1.0), shaping.zv(1e8))
+    assert len(s) == 4
+    assert shaping.residual_vibration(s, 1.0) < 1e-12 and shaping.residual_vibration(s, 1e8) < 1e-7

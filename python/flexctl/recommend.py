@@ -29,6 +29,9 @@ KINDS = ("zv", "mzv", "zvd", "ei", "ei2", "ei3")
 BAND_POINTS = 201
 #: All combinations of designs are tried up to this many modes (beyond: one design for every mode).
 MAX_MIXED_MODES = 3
+#: flexctl.ImpulseShaper's capacity: impulses of a design, samples of delay (python/bindings/impulse_shaper.cpp).
+MAX_IMPULSES = 128
+MAX_DELAY_SAMPLES = 65535
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,6 +138,49 @@ def _tuned(unit: shaping.Shaper, kind: str, wn: float, zeta: float, band: float)
     return _scaled(unit, best * wn, kind)
 
 
+def _candidate(combo, factor, dt: float, max_duration: float | None):
+    """The impulses of the convolution of ``factor(i, combo[i])``, or why it is given up, in bounded work.
+
+    Returns ``("ok", (amplitudes, times))``, or ``("none", 0)`` (a factor's design does not exist),
+    ``("short", 0)`` (longer than ``max_duration``), ``("delay", k)`` (its first ``k`` factors already span more
+    than MAX_DELAY_SAMPLES samples of ``dt``), ``("impulses", k)`` (more than MAX_IMPULSES impulses once ``k``
+    factors are in).
+
+    The factors are asked for one at a time, so that a candidate found too large after ``k`` factors never has
+    the others designed (tuning a factor is what costs). Its size is followed on a lower bound that needs no
+    later factor: ``shaping._convolved`` with the coarser tolerance ``tol_c`` (below). Once every factor is in,
+    the design is built exactly as :func:`shaping.convolve` builds it (merge tolerance ``tol_f``, MERGE_TOLERANCE
+    times its duration), stopping as soon as it exceeds MAX_IMPULSES (its count never decreases, see there).
+
+    Why the coarse count is a lower bound of the exact one. Let ``S_j`` be all the (rounded) sums of one impulse
+    of each of the first ``j`` factors. The exact partial product ``P_j`` (kept times ``> tol_f`` apart) has a
+    kept time within ``j tol_f`` of every point of ``S_j`` (each merge moves a point by at most ``tol_f`` to the
+    time kept for it; the rounding of the sums, a few ulps of the duration, is 1e-6 of ``tol_f``). The coarse
+    one, ``Q_j``, is a subset of ``S_j`` whose points are ``> tol_c`` apart. With ``tol_c > 2 j tol_f`` two
+    points of ``Q_j`` cannot be near the same kept time, so ``|P_j| >= |Q_j|``; and ``|P_n| >= |P_j|``. A
+    candidate that fits has ``duration <= MAX_DELAY_SAMPLES dt`` (else it is given up for its delay, which is
+    checked first), so ``tol_f <= MERGE_TOLERANCE MAX_DELAY_SAMPLES dt``, and ``tol_c`` is 4 n times that.
+    """
+    n = len(combo)
+    longest = MAX_DELAY_SAMPLES * dt * (1.0 + 1e-9)  # beyond: some tap's delay exceeds the capacity
+    tol_c = 4.0 * n * shaping.MERGE_TOLERANCE * longest
+    parts, spent = [], 0.0
+    for i, kind in enumerate(combo):
+        s = factor(i, kind)
+        if s is None:
+            return "none", 0
+        parts.append(s)
+        spent += s.duration  # the float sum _convolved forms: the partial product's duration
+        if max_duration is not None and spent > max_duration * (1.0 + 1e-9):
+            return "short", 0  # the built design's duration is >= spent (1 - MERGE_TOLERANCE)
+        if spent > longest:
+            return "delay", i + 1
+        if shaping._convolved(parts, MAX_IMPULSES, tol_c) is None:  # (rebuilt: n^2 / 2 small steps in all)
+            return "impulses", i + 1
+    exact = shaping._convolved(parts, MAX_IMPULSES)
+    return ("impulses", n) if exact is None else ("ok", exact)
+
+
 def realised(s: shaping.Shaper, dt: float) -> shaping.Shaper:
     """The impulse train :class:`flexctl.ImpulseShaper` applies at ``dt`` (its taps: delays between samples split).
 
@@ -203,7 +249,8 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
         Relative frequency uncertainty in [0, 0.5): the residual is the worst over ``wn (1 +/- band)``.
     max_duration : float, optional
         Leave out designs whose delay exceeds this, s. Designs that :class:`flexctl.ImpulseShaper` cannot hold
-        at ``dt`` (more impulses or more samples of delay than its capacity) are left out too.
+        at ``dt`` (more than 128 impulses or 65535 samples of delay) are left out too, each given up as soon as
+        the factors convolved so far exceed that (the work is polynomial in the number of modes).
     target : float
         Residual deemed good enough, in (0, 1) (also the EI designs' ``vtol``): those at or below it are
         ranked shortest first, ahead of the rest.
@@ -216,7 +263,8 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
     Raises
     ------
     ValueError
-        Naming ``modes`` (empty, bad mode), ``dt`` (a band above the Nyquist frequency), ``band``,
+        Naming ``modes`` (empty, bad mode; no candidate fits 128 impulses), ``dt`` (a band above the Nyquist
+        frequency; no candidate fits 65535 samples of delay), ``band``,
         ``target`` or ``max_duration`` (no design that short), or the spectrum's input (``f_hz``, ``psd``).
     """
     dt = v.positive(dt, "dt")
@@ -234,30 +282,43 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
             raise ValueError(f"dt: the mode at {wn / (2 * math.pi):.6g} Hz (+{100 * band:g} %) lies above the "
                              f"Nyquist frequency {0.5 / dt:.6g} Hz")
     grids = [(wn * np.linspace(1.0 - band, 1.0 + band, BAND_POINTS), zeta) for wn, zeta in mode_list]
-    # one tuned factor per (mode, design)
-    factors = []
-    for wn, zeta in mode_list:
-        per = {}
-        for kind in KINDS:
-            unit = _design_unit(kind, zeta, target)
-            if unit is not None:
-                per[kind] = _tuned(unit, kind, wn, zeta, band)
-        factors.append(per)
+    # one tuned factor per (mode, design), made when a candidate first needs it: a candidate that cannot fit is
+    # given up after its first few factors, so the factors of the modes after those are never designed
+    units, factors = {}, {}
+
+    def factor(i: int, kind: str) -> shaping.Shaper | None:
+        if (i, kind) not in factors:
+            wn, zeta = mode_list[i]
+            if (kind, zeta) not in units:
+                units[kind, zeta] = _design_unit(kind, zeta, target)
+            unit = units[kind, zeta]
+            factors[i, kind] = None if unit is None else _tuned(unit, kind, wn, zeta, band)
+        return factors[i, kind]
+
     if len(mode_list) <= MAX_MIXED_MODES:
-        combos = itertools.product(*(list(per) for per in factors))
+        combos = itertools.product(KINDS, repeat=len(mode_list))
     else:
-        combos = ([k] * len(mode_list) for k in KINDS if all(k in per for per in factors))
+        combos = ([k] * len(mode_list) for k in KINDS)
     entries = []
-    too_big = 0
+    too_many, too_long = [], []  # (name, factors built before it was given up)
     for combo in combos:
-        parts = [factors[i][k] for i, k in enumerate(combo)]
-        s = parts[0] if len(parts) == 1 else shaping.convolve(*parts)
+        name = "*".join(combo)
+        status, built = _candidate(combo, factor, dt, max_duration)
+        if status in ("none", "short"):
+            continue  # a factor's design does not exist (heavy damping), or longer than max_duration
+        if status == "impulses":
+            too_many.append((name, built))
+            continue
+        if status == "delay":
+            too_long.append((name, built))
+            continue
+        s = shaping.Shaper(*built, name=name)
         if max_duration is not None and s.duration > max_duration:
             continue
         try:
             run = realised(s, dt)
         except ValueError:
-            too_big += 1  # more impulses or a longer delay than flexctl.ImpulseShaper holds at this dt
+            too_long.append((name, len(combo)))  # a longer delay than flexctl.ImpulseShaper holds at this dt
             continue
         residual = max(_worst(run, grid, zeta) for grid, zeta in grids)
         spectral = None
@@ -268,10 +329,18 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
             excess = np.clip(p[pos] - np.median(p[pos]), 0.0, None)
             curve = np.max([shaping.residual_vibration(run, 2 * np.pi * f[pos], z) for _, z in mode_list], axis=0)
             spectral = float(np.sqrt(np.sum(excess * curve**2) / np.sum(excess)))
-        entries.append(Recommendation("*".join(combo), s, residual, s.duration, spectral))
-    if not entries and too_big:
-        raise ValueError(f"dt: no design fits flexctl.ImpulseShaper at dt = {dt!r} s (at most 128 impulses and "
-                         "65535 samples of delay): use a longer sample period")
+        entries.append(Recommendation(name, s, residual, s.duration, spectral))
+    if not entries and too_many:
+        name, k = max(too_many, key=lambda e: e[1])
+        also = (f"; {len(too_long)} more need more than {MAX_DELAY_SAMPLES} samples of delay at dt = {dt!r} s"
+                if too_long else "")
+        raise ValueError(f"modes: no design for these {len(mode_list)} modes fits flexctl.ImpulseShaper's "
+                         f"{MAX_IMPULSES} impulses: every candidate convolves one factor per mode and has more "
+                         f"(the furthest, {name}, exceeds {MAX_IMPULSES} after {k} of its {len(mode_list)} factors){also}; shape "
+                         "fewer modes at once (the strongest), or shape the others elsewhere")
+    if not entries and too_long:
+        raise ValueError(f"dt: no design fits flexctl.ImpulseShaper at dt = {dt!r} s (at most "
+                         f"{MAX_DELAY_SAMPLES} samples of delay): use a longer sample period")
     if not entries:
         raise ValueError(f"max_duration: no design is as short as {max_duration} s")
     good = sorted((e for e in entries if e.residual <= target * (1.0 + 1e-6)), key=lambda e: (e.duration, e.residual))

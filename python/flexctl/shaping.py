@@ -61,7 +61,9 @@ __all__ = [
     "insensitivity",
 ]
 
-#: Impulses closer than this (relative to max(1 s, duration)) are one impulse.
+#: Impulses closer than this, relative to the train's duration (the time of its last impulse after the first),
+#: are one impulse. Purely relative, so that a design's own impulses (a fixed fraction of its period apart) never
+#: merge at any frequency: an absolute floor (1e-10 s) merged both impulses of ``zv(3.2e10)`` into a pass-through.
 MERGE_TOLERANCE = 1e-10
 
 
@@ -121,9 +123,17 @@ class Shaper:
         return f"Shaper(name={self.name!r}, amplitudes={self.amplitudes.tolist()}, times={self.times.tolist()})"
 
 
-def _merge(a: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Merge impulses whose (sorted) times coincide within MERGE_TOLERANCE."""
-    tol = MERGE_TOLERANCE * max(1.0, float(t[-1]) if t.size else 1.0)
+def _merge(a: np.ndarray, t: np.ndarray, tol: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Merge impulses whose (sorted, from 0) times coincide within ``tol`` (default MERGE_TOLERANCE times the
+    last time).
+
+    Greedy from the first impulse: each kept time absorbs the following ones up to ``tol`` after it, so the kept
+    times are more than ``tol`` apart. Their number is then the largest count of given times that are pairwise
+    more than ``tol`` apart (the greedy choice of interval scheduling is optimal), which cannot decrease when
+    times are added: :func:`_convolved` relies on it to stop early.
+    """
+    if tol is None:
+        tol = MERGE_TOLERANCE * float(t[-1])
     out_a = [a[0]]
     out_t = [t[0]]
     for ai, ti in zip(a[1:], t[1:]):
@@ -142,6 +152,17 @@ def _mode(wn, zeta) -> tuple[float, float, float]:
     root = math.sqrt(1.0 - zeta * zeta)
     wd = wn * root
     return wd, math.exp(-zeta * math.pi / root), math.pi / wd
+
+
+def _finite_times(times: np.ndarray, wn: float) -> np.ndarray:
+    """``times`` if all finite, else a ValueError naming ``wn``: so low a frequency that its period overflows."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        times = np.asarray(times, dtype=np.float64)
+        ok = bool(np.all(np.isfinite(times)))
+    if not ok:
+        raise ValueError(f"wn: {wn!r} rad/s is too low: the design's impulse times (a few periods 2 pi / wn) "
+                         "exceed the largest float")
+    return times
 
 
 def zv_n(wn: float, zeta: float = 0.0, n: int = 1) -> Shaper:
@@ -177,7 +198,9 @@ def zv_n(wn: float, zeta: float = 0.0, n: int = 1) -> Shaper:
     binom = np.array([math.comb(n, int(j)) for j in i], dtype=float)
     amps = binom * big_k**i / (1.0 + big_k) ** n
     names = {1: "zv", 2: "zvd", 3: "zvdd", 4: "zvddd"}
-    return Shaper(amps, i * half, names.get(n, f"zv^{n}"))
+    with np.errstate(over="ignore", invalid="ignore"):
+        times = i * half
+    return Shaper(amps, _finite_times(times, wn), names.get(n, f"zv^{n}"))
 
 
 def zv(wn: float, zeta: float = 0.0) -> Shaper:
@@ -300,7 +323,9 @@ def mzv(wn: float, zeta: float = 0.0) -> Shaper:
     _, big_k, half = _mode(wn, zeta)
     phase = np.array([0.0, 0.75, 1.5])  # in units of pi
     amps = np.array([1.0, math.sqrt(2.0), 1.0]) * big_k**phase
-    return Shaper(amps, phase * half, "mzv")
+    with np.errstate(over="ignore", invalid="ignore"):
+        times = phase * half
+    return Shaper(amps, _finite_times(times, wn), "mzv")
 
 
 # --- extra-insensitive shapers ------------------------------------------------------------------
@@ -410,7 +435,9 @@ def _ei(wn, zeta, vtol, humps, name):
     zeta = v.damping(zeta)
     vtol = v.open_unit(vtol, "vtol")
     a, t = _ei_design(humps, zeta, vtol)
-    return Shaper(a, t / wn, name)
+    with np.errstate(over="ignore"):
+        times = t / wn
+    return Shaper(a, _finite_times(times, wn), name)
 
 
 def ei(wn: float, zeta: float = 0.0, vtol: float = 0.05) -> Shaper:
@@ -524,7 +551,9 @@ def convolve(*shapers: Shaper) -> Shaper:
     Returns
     -------
     Shaper
-        All sums of one impulse of each, coinciding impulses merged; its duration is the sum of the durations.
+        All sums of one impulse of each, coinciding impulses merged (after each factor, with the product's
+        tolerance: the work is polynomial in the number of factors whenever the result is small); its duration
+        is the sum of the durations.
 
     Raises
     ------
@@ -536,13 +565,37 @@ def convolve(*shapers: Shaper) -> Shaper:
     for s in shapers:
         if not isinstance(s, Shaper):
             raise TypeError(f"shapers: expected Shaper objects, got {type(s).__name__}")
+    a, t = _convolved(shapers)
+    return Shaper(a, t, "*".join(s.name for s in shapers))
+
+
+def _convolved(shapers, limit: int | None = None, tol: float | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+    """The impulses of the product of ``shapers`` (amplitudes, times from 0), built one factor at a time.
+
+    After each factor the partial product is sorted and merged (:func:`_merge`) with ``tol``, by default the
+    tolerance of the whole product (MERGE_TOLERANCE times its duration, the float sum of the factors' durations
+    in this order, known before any impulse is built), so its size stays at most (impulses so far) x (impulses
+    of the next factor) instead of the product of all the factors' counts. The count never decreases from one factor to the next:
+    each factor has an impulse at 0, so the previous partial product (kept times more than the tolerance apart)
+    is a subset of the next one before its merge, and :func:`_merge` keeps at least as many. Hence with
+    ``limit`` the build stops, returning None, as soon as a partial product has more than ``limit`` impulses:
+    the product has more. Cost: at most ``limit`` times the largest factor's count per factor.
+    """
+    if tol is None:
+        duration = 0.0
+        for s in shapers:
+            duration += s.duration  # the largest time of the sums below, in the same order of additions
+        tol = MERGE_TOLERANCE * duration
     a = np.array([1.0])
     t = np.array([0.0])
     for s in shapers:
         a = np.outer(a, s.amplitudes).ravel()
         t = np.add.outer(t, s.times).ravel()
-    order = np.argsort(t, kind="stable")
-    return Shaper(a[order], t[order], "*".join(s.name for s in shapers))
+        order = np.argsort(t, kind="stable")
+        a, t = _merge(a[order], t[order], tol)
+        if limit is not None and t.size > limit:
+            return None
+    return a, t
 
 
 def residual_vibration(shaper: Shaper, wn, zeta: float = 0.0) -> np.ndarray:
