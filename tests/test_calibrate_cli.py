@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import sys
 
 import numpy as np
@@ -191,3 +192,168 @@ def test_max_duration_limits_the_table(capsys, two_columns):
     assert all(r["duration"] <= 0.25 for r in json.loads(out)["ranking"])
     code, out, err = run(capsys, two_columns, "--max-duration", 0.01)
     assert code == 2 and "max_duration: no design is as short as 0.01 s" in err
+
+
+# --- CSV dialects (issue 20): what spreadsheets and loggers write, through read_csv and the command line ---------
+
+SEPARATORS = {"comma": ",", "comma and blank": ", ", "semicolon": ";", "tab": "\t", "blanks": "   "}
+EOLS = {"LF": "\n", "CRLF": "\r\n", "CR": "\r"}
+
+
+def dialect(t, y, sep=",", quote=False, header=None, bom=False, eol="\n", trailing=0, comment=False, sep_line=False):
+    """The text a writer of that dialect makes of the columns t (None: one column) and y (repr: exact)."""
+    def field(x):
+        return f'"{x}"' if quote else x
+
+    cols = [y] if t is None else [t, y]
+    lines = ["sep=" + sep.strip()] if sep_line else []
+    if comment:
+        lines.append("# exported by a logger")
+    if header is not None:
+        lines.append(sep.join(field(h) for h in header[-len(cols):]))
+    lines += [sep.join(field(repr(float(c[i]))) for c in cols) for i in range(len(y))]
+    return ("\ufeff" if bom else "") + eol.join(lines) + eol + eol * trailing
+
+
+def write_text(tmp_path, text, name="d.csv"):
+    path = tmp_path / name
+    path.write_bytes(text.encode("utf-8"))
+    return path
+
+
+SHORT_T, SHORT_Y = T[:64], Y[:64]
+
+
+@pytest.mark.parametrize("sep", SEPARATORS)
+@pytest.mark.parametrize("quote", [False, True], ids=["bare", "quoted"])
+@pytest.mark.parametrize("header", [None, ("t", "y"), ("time [s]", "accel [m/s^2]")], ids=["no header", "t,y",
+                                                                                            "names with units"])
+@pytest.mark.parametrize("columns", [1, 2])
+def test_read_csv_reads_every_dialect(tmp_path, sep, quote, header, columns):
+    if sep == "blanks" and header is not None and " " in header[0]:
+        header = ("time_s", "accel")  # blank separated: a name cannot hold a blank
+    t = None if columns == 1 else SHORT_T
+    for bom in (False, True):
+        for eol in EOLS.values():
+            for trailing, comment, sep_line in ((0, False, False), (3, True, sep != "blanks")):
+                case = dict(bom=bom, eol=eol, trailing=trailing, comment=comment, sep_line=sep_line)
+                path = write_text(tmp_path, dialect(t, SHORT_Y, SEPARATORS[sep], quote, header, **case))
+                y, dt = identify.read_csv(path, DT if columns == 1 else None)
+                assert np.array_equal(y, SHORT_Y), case  # repr round-trips: the very samples
+                # the time column's span over n - 1 (repr is exact: one subtraction's and one division's rounding)
+                assert dt == (DT if columns == 1 else (SHORT_T[-1] - SHORT_T[0]) / (SHORT_T.size - 1)), case
+
+
+@pytest.mark.parametrize("options", [
+    dict(sep=",", quote=True, header=("t", "y"), bom=True, eol="\r\n", trailing=2),
+    dict(sep=";", quote=False, header=None, bom=True, eol="\n"),
+    dict(sep="\t", quote=True, header=("time", "y"), eol="\r"),
+    dict(sep="   ", header=None, comment=True),
+    dict(sep=";", quote=True, header=("t", "y"), sep_line=True, eol="\r\n"),
+], ids=["quoted BOM CRLF", "semicolon BOM no header", "tab quoted CR", "blanks comment", "excel sep= line"])
+def test_calibrate_reads_every_dialect(capsys, tmp_path, options):
+    path = write_text(tmp_path, dialect(T, Y, **options))
+    code, out, err = run(capsys, path, "--json")
+    assert code == 0, err
+    result = json.loads(out)
+    assert result["dt"] == pytest.approx(DT, rel=1e-12)
+    check_modes(result["modes"])
+
+
+def test_calibrate_reads_a_quoted_one_column_file_with_a_bom(capsys, tmp_path):
+    path = write_text(tmp_path, dialect(None, Y, quote=True, bom=True, eol="\r\n"))
+    code, out, err = run(capsys, path, "--dt", DT, "--json")
+    assert code == 0, err
+    check_modes(json.loads(out)["modes"])
+
+
+def test_the_issue_s_files_are_read(tmp_path):
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf0,1\n0.5,2\n1.0,3\n")  # was: line 1: not a number
+    y, dt = identify.read_csv(bom)
+    assert y.tolist() == [1.0, 2.0, 3.0] and dt == 0.5
+    quoted = tmp_path / "quoted.csv"
+    quoted.write_text('"0","1"\n"0.5","2"\n"1.0","3"\n')  # was: no samples in the file
+    y, dt = identify.read_csv(quoted)
+    assert y.tolist() == [1.0, 2.0, 3.0] and dt == 0.5
+
+
+# decimal commas as the writers of such locales write them: each refused, saying so, at the first sample's line
+DECIMAL_COMMA = {
+    "semicolon": dict(sep=";"),
+    "tab": dict(sep="\t"),
+    "blanks": dict(sep=" "),
+    "quoted, comma separated": dict(sep=",", quote=True),
+    "quoted, semicolon separated": dict(sep=";", quote=True),
+}
+
+
+def comma_text(options, header, bom, eol, columns=2):
+    text = dialect(None if columns == 1 else SHORT_T + 1.0, SHORT_Y + 2.0, header=header, bom=bom, eol=eol,
+                   **options)
+    return text.replace(".", ",")
+
+
+# one column has no separator: only a quoted one shows its comma for what it is (a bare "2,5" is also the pair
+# (2, 5): test_comma_separated_... below)
+WRITERS = [(w, 2) for w in DECIMAL_COMMA] + [(w, 1) for w in DECIMAL_COMMA if DECIMAL_COMMA[w].get("quote")]
+
+
+@pytest.mark.parametrize("writer, columns", WRITERS, ids=[f"{w}-{c} column(s)" for w, c in WRITERS])
+@pytest.mark.parametrize("header", [None, ("t", "y")], ids=["no header", "header"])
+@pytest.mark.parametrize("bom, eol", [(False, "\n"), (True, "\r\n")], ids=["LF", "BOM CRLF"])
+def test_decimal_commas_are_refused_saying_so(capsys, tmp_path, writer, header, bom, eol, columns):
+    path = write_text(tmp_path, comma_text(DECIMAL_COMMA[writer], header, bom, eol, columns))
+    line = 1 if header is None else 2
+    message = rf"^path: {re.escape(str(path))}: line {line}: '[0-9,]+' has a decimal comma; write the numbers " \
+              r"with a decimal point"
+    with pytest.raises(ValueError, match=message):
+        identify.read_csv(path, DT if columns == 1 else None)
+    code, out, err = run(capsys, path, *(["--dt", DT] if columns == 1 else []))
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert re.search(message[1:], err) and "decimal comma" in err
+
+
+@pytest.mark.parametrize("text", ["0,001\n0,002\n0,003\n", "t,y\n1,05\n2,05\n"])
+def test_comma_separated_decimal_commas_with_a_leading_zero_are_refused(tmp_path, text):
+    # "0,001" is no pair of integers a program writes: a decimal comma
+    with pytest.raises(ValueError, match=r"^path: .*: line [12]: '[0-9,]+' has a decimal comma"):
+        identify.read_csv(write_text(tmp_path, text), DT)
+
+
+def test_comma_separated_integers_that_fail_say_a_decimal_comma_may_be_why(tmp_path):
+    # "1,5" is as much the pair (1, 5) as one and a half: when such a file fails, the message says what it may be
+    with pytest.raises(ValueError, match=r"the time column must ascend uniformly .* if the file writes decimal "
+                                         r"commas, as in 1,5, write decimal points"):
+        identify.read_csv(write_text(tmp_path, "1,5\n2,5\n4,5\n"))
+    assert identify.read_csv(write_text(tmp_path, "0,512\n1,498\n2,530\n")) == (
+        pytest.approx([512.0, 498.0, 530.0]), 1.0)  # ADC counts by sample: integers, read as two columns
+
+
+@pytest.mark.parametrize("text, line", [
+    ("t,y\nunits,m\n0,1\n", 2),            # a second header line
+    ("0,1\nt,y\n0.5,2\n", 2),              # a header after the samples
+    ("# c\n\nt,y\n# c\nu,v\n0,1\n", 5),    # comments and blank lines do not make a second header a first
+    ("0,abc\n0.5,2\n", 1),                 # a first line with a number is no header
+])
+def test_exactly_one_header_line_is_skipped(tmp_path, text, line):
+    with pytest.raises(ValueError, match=rf"^path: .*: line {line}: not a number in "):
+        identify.read_csv(write_text(tmp_path, text))
+
+
+def test_blank_trailing_lines_and_comments_are_not_samples(tmp_path):
+    y, dt = identify.read_csv(write_text(tmp_path, "t,y\r\n0,1\r\n0.5,2 # late\r\n1.0,3\r\n\r\n  \r\n\t\r\n"))
+    assert y.tolist() == [1.0, 2.0, 3.0] and dt == 0.5
+
+
+def test_a_utf16_file_is_refused_as_not_utf8(tmp_path):
+    path = tmp_path / "u16.csv"
+    path.write_bytes("t,y\n0,1\n".encode("utf-16"))
+    with pytest.raises(ValueError, match=r"^path: .*: cannot be read \(not UTF-8 text"):
+        identify.read_csv(path)
+
+
+def test_commas_with_blanks_and_trailing_commas_are_separators(tmp_path):
+    # "0, 5," is no decimal comma: integers separated by a comma and a blank, a trailing comma
+    y, dt = identify.read_csv(write_text(tmp_path, "0, 5,\n1, 6,\n2, 7,\n"))
+    assert y.tolist() == [5.0, 6.0, 7.0] and dt == 1.0

@@ -1,8 +1,10 @@
 """Lightly damped modes from measurements: a time response (free decay or step) or a spectrum.
 
 Time series (:func:`modes`)
-    The record is modelled as an offset plus damped sinusoids and slow exponentials,
-    ``y_k = c + sum_i exp(-zeta_i wn_i t_k) (a_i cos(wd_i t_k) + b_i sin(wd_i t_k)) + ...``, ``t_k = k dt``.
+    The record is modelled as an offset and a ramp plus damped sinusoids and slow exponentials,
+    ``y_k = c + r t_k + sum_i exp(-zeta_i wn_i t_k) (a_i cos(wd_i t_k) + b_i sin(wd_i t_k)) + ...``, ``t_k = k dt``.
+    The offset, the ramp, the slow exponentials and any oscillatory term that completes less than one period in
+    the record are the record's drift: fitted, so that they do not bias the modes, and never reported as modes.
     Starting values come from the eigensystem realisation algorithm (ERA) of Juang & Pappa, "An eigensystem
     realization algorithm for modal parameter identification and model reduction", J. Guidance, Control, and
     Dynamics 8(5), 1985: the record's Hankel matrix ``H_jk = y_(j+k)`` is truncated to its significant singular
@@ -24,12 +26,19 @@ Spectrum (:func:`modes_from_psd`)
     bandwidth, ``zeta ~ (f_2 - f_1) / (2 f_i)``.
 
 Both return :class:`Modes`, a list of :class:`Mode` (strongest first) that also carries the fit quality.
-Bad data raise ValueError naming the input (``y``, ``dt``, ``f_hz``, ``psd``, ``n_modes``).
+Neither depends on the data's units: records and spectra are divided by a power of two (exact in binary floating
+point) before they are analysed, time is counted in samples, and spectral frequencies are fitted relative to their
+peak bin, so that a record scaled by any factor in the float range gives the same modes (amplitudes scaled), and
+so does any ``dt`` from ``DT_MIN`` to the largest float (frequencies scaled).
+Bad data raise ValueError (TypeError for what is not a number) whose message starts with the parameter's name
+(``y``, ``dt``, ``f_hz``, ``psd``, ``n_modes``, ``nperseg``, ``path``).
 """
 
 from __future__ import annotations
 
 import math
+import os
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,7 +46,7 @@ from scipy import linalg, optimize, signal
 
 from . import _validate as v
 
-__all__ = ["Mode", "Modes", "modes", "modes_from_psd", "psd", "read_csv", "MIN_SAMPLES", "ZETA_MAX"]
+__all__ = ["Mode", "Modes", "modes", "modes_from_psd", "psd", "read_csv", "DT_MIN", "MIN_SAMPLES", "ZETA_MAX"]
 
 #: Fewest samples (time series) or frequency bins (spectrum) accepted.
 MIN_SAMPLES = 32
@@ -99,7 +108,8 @@ class Modes(list):
     noise_rms : float
         ``rms(data - fit)`` in the data's units.
     fitted : numpy.ndarray
-        The fitted model at the data's samples (time series) or frequencies (spectrum).
+        The fitted model at the data's samples (time series) or frequencies (spectrum), clipped to the float
+        range (a model of data that reach the largest float may pass it by its rounding).
     """
 
     def __init__(self, items, nrmse: float, noise_rms: float, fitted: np.ndarray):
@@ -116,6 +126,21 @@ def _n_modes(n_modes):
     return None if n_modes is None else v.integer(n_modes, "n_modes", 1)
 
 
+#: Smallest sample period: the Nyquist frequency ``pi / dt`` (rad/s) must be a finite float.
+DT_MIN = math.pi / float(np.finfo(np.float64).max)
+#: Relative spread (peak to peak over the largest magnitude) below which a record counts as constant: a few
+#: thousand units of rounding (2**-52), below which a record's variations are its own rounding.
+_CONSTANT = 1e-12
+
+
+def _sample_period(dt) -> float:
+    dt = v.positive(dt, "dt")
+    if dt < DT_MIN:
+        raise ValueError(f"dt: must be at least pi / DBL_MAX = {DT_MIN:.6g} s (the Nyquist frequency pi / dt must "
+                         f"be a finite float), got {dt:g}")
+    return dt
+
+
 def _record(y, name: str) -> np.ndarray:
     a = v.real_array(y, name)
     if a.ndim != 1:
@@ -125,10 +150,25 @@ def _record(y, name: str) -> np.ndarray:
         raise ValueError(f"{name}: must be finite (sample {bad} is {a[bad]})")
     if a.size < MIN_SAMPLES:
         raise ValueError(f"{name}: too short, {a.size} samples (at least {MIN_SAMPLES} are needed)")
-    spread = float(np.ptp(a))
-    if not spread > 1e-12 * max(1.0, float(np.max(np.abs(a)))):
+    # relative, so that the test does not depend on the record's units (and max - min cannot overflow)
+    top = float(np.max(np.abs(a)))
+    if not float(np.max(a) / 2.0 - np.min(a) / 2.0) > 0.5 * _CONSTANT * top:
         raise ValueError(f"{name}: is constant (nothing vibrates in it)")
     return a
+
+
+def _exponent(a: np.ndarray) -> int:
+    """``e`` with ``max|a| * 2**-e`` in [0.5, 1): dividing by ``2**e`` is exact (no rounding) for every sample that
+    stays a normal float, so the analysis of ``a * 2**-e`` does not depend on the record's scale."""
+    return math.frexp(float(np.max(np.abs(a))))[1]
+
+
+def _scaled(x: float, e: int, name: str, what: str) -> float:
+    """``x * 2**e``, or ValueError naming ``name`` when it is not a finite float."""
+    try:
+        return math.ldexp(x, e)
+    except OverflowError:
+        raise ValueError(f"{name}: {what} exceeds the largest float") from None
 
 
 def _gavish_donoho_rank(sv: np.ndarray, shape: tuple[int, int]) -> int:
@@ -159,14 +199,14 @@ def _era_poles(y: np.ndarray, order: int | None) -> np.ndarray:
     return linalg.eigvals(a)
 
 
-def _candidates(yn: np.ndarray, dt: float, order: int | None):
-    """Starting (wn, zeta) of the oscillatory poles and the rates of the real ones, from ERA passes.
+def _candidates(yn: np.ndarray, order: int | None):
+    """Starting (wn, zeta) of the oscillatory poles and the rates of the real ones, from ERA passes, per sample
+    (rad/sample: the record's time unit is its sample period, so that nothing depends on ``dt``'s size).
 
-    A Hankel matrix of at most _HANKEL_ROWS rows spans only rows * dt: slow modes of a finely sampled record
-    need a coarser look. Pass p uses block means over ``stride`` samples (a block mean of ``z^k`` is ``z^k``
-    times a constant, so the poles stay ``z^stride`` exactly) and keeps the poles it resolves well,
-    ``wn dt stride <= pi / 2`` (pass 1: up to Nyquist). A mode seen by several passes is taken from the
-    coarsest.
+    A Hankel matrix of at most _HANKEL_ROWS rows spans only ``rows`` samples: slow modes of a finely sampled
+    record need a coarser look. Pass p uses block means over ``stride`` samples (a block mean of ``z^k`` is
+    ``z^k`` times a constant, so the poles stay ``z^stride`` exactly) and keeps the poles it resolves well,
+    ``wn stride <= pi / 2`` (pass 1: up to Nyquist). A mode seen by several passes is taken from the coarsest.
     """
     strides = [1]
     while yn.size // (strides[-1] * 8) >= 3 * _HANKEL_ROWS:
@@ -176,15 +216,14 @@ def _candidates(yn: np.ndarray, dt: float, order: int | None):
         m = yn.size // stride
         blocks = yn[: m * stride].reshape(m, stride).mean(axis=1)
         z = _era_poles(blocks, order)
-        step = dt * stride
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.log(z.astype(complex)) / step
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            s = np.log(z.astype(complex)) / stride
         s = s[np.isfinite(s)]
         osc = s[(s.imag > 0.0) & (np.abs(s) > 0.0)]
         top = math.pi if stride == 1 else math.pi / 2
         for p in osc:
             wn = abs(p)
-            if wn * step <= top and all(abs(wn - w) > 0.02 * w for w in wn_all):
+            if wn * stride <= top and all(abs(wn - w) > 0.02 * w for w in wn_all):
                 wn_all.append(wn)
                 zeta_all.append(float(np.clip(-p.real / wn, 1e-4, 0.95)))
         if stride == 1:
@@ -195,9 +234,10 @@ def _candidates(yn: np.ndarray, dt: float, order: int | None):
     return np.array(wn_all), np.array(zeta_all), rates
 
 
-def _basis(params: np.ndarray, n_osc: int, n_real: int, t: np.ndarray) -> np.ndarray:
-    """Columns: 1, then per oscillatory mode e cos, e sin, then per real pole exp(-rate t)."""
-    cols = [np.ones_like(t)]
+def _basis(params: np.ndarray, n_osc: int, n_real: int, t: np.ndarray, span: float) -> np.ndarray:
+    """Columns: 1 and the ramp ``t / span`` (offset and drift), then per oscillatory term e cos, e sin, then per
+    real pole exp(-rate t)."""
+    cols = [np.ones_like(t), t / span]
     for i in range(n_osc):
         wn, zeta = params[2 * i], params[2 * i + 1]
         e = np.exp(-zeta * wn * t)
@@ -208,31 +248,42 @@ def _basis(params: np.ndarray, n_osc: int, n_real: int, t: np.ndarray) -> np.nda
     return np.column_stack(cols)
 
 
-def _linear_fit(params, n_osc, n_real, t, y):
+#: Leading columns of the basis that are not oscillatory terms (the offset and the ramp).
+_TREND = 2
+
+
+def _linear_fit(params, n_osc, n_real, t, y, span):
     """Variable projection: the amplitudes are linear, solved for every set of poles."""
-    basis = _basis(params, n_osc, n_real, t)
+    basis = _basis(params, n_osc, n_real, t, span)
     coef = linalg.lstsq(basis, y, lapack_driver="gelsy", check_finite=False)[0]
     return coef, basis @ coef
 
 
-def _energies(params, n_osc, n_real, t, y) -> np.ndarray:
+def _energies(params, n_osc, n_real, t, y, span) -> np.ndarray:
     """Energy (sum of squares over the record) of each oscillatory term of the linear fit."""
-    coef, _ = _linear_fit(params, n_osc, n_real, t, y)
-    basis = _basis(params, n_osc, 0, t)
-    return np.array([float(np.sum((basis[:, 1 + 2 * i: 3 + 2 * i] @ coef[1 + 2 * i: 3 + 2 * i]) ** 2))
+    coef, _ = _linear_fit(params, n_osc, n_real, t, y, span)
+    basis = _basis(params, n_osc, 0, t, span)
+    return np.array([float(np.sum((basis[:, _TREND + 2 * i: _TREND + 2 + 2 * i]
+                                   @ coef[_TREND + 2 * i: _TREND + 2 + 2 * i]) ** 2))
                      for i in range(n_osc)])
 
 
 def modes(y, dt: float, n_modes: int | None = None) -> Modes:
     """Lightly damped modes of a measured free decay or step response.
 
+    The analysis does not depend on the record's scale or on the size of ``dt``: the record is divided by a power
+    of two (exact) and time is counted in samples, so a record scaled by any factor (from the smallest normal
+    float up to the largest) gives the same frequencies and dampings, up to the rounding of the scaled samples,
+    and amplitudes scaled by that factor.
+
     Parameters
     ----------
     y : array_like, shape (n,)
         The response sampled every ``dt`` (at least ``MIN_SAMPLES`` finite samples, not constant). A step
-        response's final value and any slow drift are fitted as an offset and real exponentials, not reported.
+        response's final value and the record's drift (offset, ramp, slow exponentials, any term completing less
+        than one period in the record) are fitted, not reported.
     dt : float
-        Sample period, s.
+        Sample period, s, at least ``DT_MIN`` (the Nyquist frequency ``pi / dt`` must be a finite float).
     n_modes : int, optional
         How many modes to return (the strongest). By default every mode whose energy in the record is well
         above the noise's (``DETECTION``) and whose damping is at most ``ZETA_MAX``.
@@ -241,65 +292,87 @@ def modes(y, dt: float, n_modes: int | None = None) -> Modes:
     -------
     Modes
         Strongest (largest ``amplitude``) first; ``.nrmse`` and ``.noise_rms`` tell how well the model fits.
+        Every mode completes at least one damped period in the record (``wd (n - 1) dt >= 2 pi``).
 
     Raises
     ------
     ValueError
-        Naming ``y`` (too short, constant, non-finite), ``dt`` or ``n_modes`` (fewer modes found than asked).
+        Naming ``y`` (too short, constant, non-finite, no mode), ``dt`` (not finite, not >= ``DT_MIN``) or
+        ``n_modes`` (fewer modes found than asked).
     TypeError
-        Naming ``y`` or ``n_modes`` for values that are not numbers.
+        Naming ``y``, ``dt`` or ``n_modes`` for values that are not numbers.
     """
     y = _record(y, "y")
-    dt = v.positive(dt, "dt")
+    dt = _sample_period(dt)
     want = _n_modes(n_modes)
     n = y.size
-    t = np.arange(n, dtype=np.float64) * dt
-    centre = float(np.mean(y))
-    scale = float(np.std(y))
-    yn = (y - centre) / scale
-    wn0, zeta0, rates = _candidates(yn, dt, None if want is None else 2 * want + 1)
+    # the record divided by a power of two (exact: max |yq| in [0.5, 1)), time in samples
+    ey = _exponent(y)
+    yq = np.ldexp(y, -ey)
+    t = np.arange(n, dtype=np.float64)
+    span = float(n - 1)
+    # a term of fewer than one period in the record is drift, not a mode (it is fitted, not reported)
+    slowest = 2.0 * math.pi / span
+    centre = float(np.mean(yq))
+    scale = float(np.std(yq))
+    yn = (yq - centre) / scale
+    wn0, zeta0, rates = _candidates(yn, None if want is None else 2 * want + 1)
+    # drift: the slowest oscillatory poles below one period in the record (at most 2), fitted and not reported
+    drift = np.argsort(wn0)[: 2]
+    drift = drift[wn0[drift] < slowest]
+    n_drift = drift.size
+    drift_params = np.column_stack((wn0[drift], zeta0[drift])).ravel()
+    is_mode = wn0 >= slowest
+    wn0, zeta0 = wn0[is_mode], zeta0[is_mode]
     # lightly damped candidates only (at most 16, the least damped), then those carrying energy
     keep = np.argsort(zeta0)[: min(16, wn0.size)]
     keep = keep[zeta0[keep] <= 2 * ZETA_MAX]
-    params = np.concatenate((np.column_stack((wn0[keep], zeta0[keep])).ravel(), rates))
-    n_osc, n_real = keep.size, rates.size
+    n_osc = keep.size
+    params = np.concatenate((np.column_stack((wn0[keep], zeta0[keep])).ravel(), drift_params, rates))
+    n_real = rates.size
+    n_all = n_osc + n_drift
     # refine only the candidates that carry energy at the ERA's poles (the rest fit noise)
-    energy = _energies(params, n_osc, n_real, t, yn)
-    sigma2 = float(np.mean((_linear_fit(params, n_osc, n_real, t, yn)[1] - yn) ** 2))
+    energy = _energies(params, n_all, n_real, t, yn, span)[:n_osc]
+    sigma2 = float(np.mean((_linear_fit(params, n_all, n_real, t, yn, span)[1] - yn) ** 2))
     strong = np.argsort(-energy)[: (6 if want is None else max(6, want))]
     strong = np.sort(strong[energy[strong] >= 0.25 * DETECTION * max(sigma2, 1e-30)])
-    params = np.concatenate((params[:2 * n_osc].reshape(-1, 2)[strong].ravel(), rates))
+    params = np.concatenate((params[:2 * n_osc].reshape(-1, 2)[strong].ravel(), drift_params, rates))
     n_osc = strong.size
+    n_all = n_osc + n_drift
 
     # the nonlinear refinement on every k-th sample of a long record (samples of exponentials are exponentials;
     # k keeps the fastest candidate below half the reduced Nyquist frequency); the amplitudes use every sample
     fastest = float(np.max(params[: 2 * n_osc: 2])) if n_osc else 0.0
-    k = max(1, min(n // _FIT_SAMPLES, int(math.pi / 2 / max(fastest * dt, 1e-300))))
+    k = max(1, min(n // _FIT_SAMPLES, int(math.pi / 2 / max(fastest, 1e-300))))
     tk, yk = t[::k], yn[::k]
 
     def residuals(p):
-        return _linear_fit(p, n_osc, n_real, tk, yk)[1] - yk
+        return _linear_fit(p, n_all, n_real, tk, yk, span)[1] - yk
 
-    nyq = math.pi / dt
-    lo = np.concatenate((np.tile([1e-9, 0.0], n_osc), np.zeros(n_real)))
-    hi = np.concatenate((np.tile([nyq, 0.99], n_osc), np.full(n_real, 10.0 / dt)))
-    params = np.clip(params, lo + 1e-12, hi * (1.0 - 1e-9))
+    # bounds per sample: modes from one period in the record to Nyquist, drift below one period
+    nyq = math.pi
+    lo = np.concatenate((np.tile([slowest, 0.0], n_osc), np.tile([1e-9 * slowest, 0.0], n_drift),
+                         np.zeros(n_real)))
+    hi = np.concatenate((np.tile([nyq, 0.99], n_osc), np.tile([slowest, 0.99], n_drift), np.full(n_real, 10.0)))
+    params = np.clip(params, lo + 1e-12 * (hi - lo), hi - 1e-9 * (hi - lo))
     if params.size:
         sol = optimize.least_squares(residuals, params, bounds=(lo, hi), x_scale="jac", method="trf",
                                      xtol=1e-12, ftol=1e-12, max_nfev=200)
         params = sol.x
-    coef, fit = _linear_fit(params, n_osc, n_real, t, yn)
+    coef, fit = _linear_fit(params, n_all, n_real, t, yn, span)
     sigma2 = float(np.mean((fit - yn) ** 2))
-    energy = _energies(params, n_osc, n_real, t, yn)
+    energy = _energies(params, n_all, n_real, t, yn, span)
     found = []
     for i in range(n_osc):
         wn, zeta = float(params[2 * i]), float(params[2 * i + 1])
-        a, b = float(coef[1 + 2 * i]) * scale, float(coef[2 + 2 * i]) * scale
-        if zeta > ZETA_MAX or wn >= 0.98 * nyq:
+        a, b = float(coef[_TREND + 2 * i]) * scale, float(coef[_TREND + 1 + 2 * i]) * scale
+        if zeta > ZETA_MAX or wn >= 0.98 * nyq or wn * math.sqrt(1.0 - zeta * zeta) < slowest:
             continue
         if want is None and energy[i] < DETECTION * max(sigma2, 1e-30):
             continue
-        found.append((math.hypot(a, b), Mode(wn, zeta, math.hypot(a, b), math.atan2(-b, a))))
+        amplitude = math.hypot(a, b)
+        found.append((amplitude, Mode(wn / dt, zeta, _scaled(amplitude, ey, "y", "a mode's amplitude"),
+                                      math.atan2(-b, a))))
     found.sort(key=lambda m: -m[0])
     found = _distinct([m for _, m in found])
     if want is not None:
@@ -309,9 +382,18 @@ def modes(y, dt: float, n_modes: int | None = None) -> Modes:
         found = found[:want]
     if not found:
         raise ValueError(f"y: no lightly damped mode (zeta <= {ZETA_MAX}) stands out of the noise")
-    fitted = fit * scale + centre
-    noise = float(np.sqrt(np.mean((y - fitted) ** 2)))
-    return Modes(found, noise / max(scale, 1e-300), noise, fitted)
+    fitted_q = fit * scale + centre
+    noise_q = float(np.sqrt(np.mean((yq - fitted_q) ** 2)))
+    return Modes(found, noise_q / scale, _scaled(noise_q, ey, "y", "the fit's residual (rms)"),
+                 _unscaled_model(fitted_q, ey))
+
+
+def _unscaled_model(model_q: np.ndarray, e: int) -> np.ndarray:
+    """``model_q * 2**e``, clipped to the float range: a model of data that reach the largest float may pass it by
+    its rounding."""
+    big = float(np.finfo(np.float64).max)
+    with np.errstate(over="ignore"):
+        return np.clip(np.ldexp(model_q, e), -big, big)
 
 
 def _distinct(found: list[Mode]) -> list[Mode]:
@@ -333,7 +415,7 @@ def psd(y, dt: float, nperseg: int | None = None) -> tuple[np.ndarray, np.ndarra
     y : array_like, shape (n,)
         The record: real, finite, not constant, at least ``MIN_SAMPLES`` samples.
     dt : float
-        Sample period, s, > 0.
+        Sample period, s, at least ``DT_MIN``.
     nperseg : int, optional
         Samples per segment, >= 8 (capped at the record's length); by default ``y.size // 4``, at least
         ``MIN_SAMPLES`` and at most 4096.
@@ -350,14 +432,29 @@ def psd(y, dt: float, nperseg: int | None = None) -> tuple[np.ndarray, np.ndarra
     TypeError
         ``y`` or ``dt`` not real numbers, or ``nperseg`` not an integer.
     ValueError
-        A parameter out of range; the message starts with its name.
+        A parameter out of range, or a spectrum (about ``y**2 dt``) outside the range of normal floats; the message
+        starts with the parameter's name.
     """
     y = _record(y, "y")
-    dt = v.positive(dt, "dt")
+    dt = _sample_period(dt)
     if nperseg is None:
         nperseg = int(min(4096, max(MIN_SAMPLES, y.size // 4)))
     nperseg = v.integer(nperseg, "nperseg", 8)
-    f, p = signal.welch(y, fs=1.0 / dt, nperseg=min(nperseg, y.size), detrend="constant")
+    # Welch's estimate is quadratic in the record: of y * 2**-e it is exactly 4**-e times that of y (every
+    # operation scales exactly by a power of two), without overflowing or underflowing on the way
+    e = _exponent(y)
+    with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
+        f, pq = signal.welch(np.ldexp(y, -e), fs=1.0 / dt, nperseg=min(nperseg, y.size), detrend="constant")
+        p = np.ldexp(pq, 2 * e)
+    if not (np.all(np.isfinite(f)) and np.all(np.diff(f) > 0.0)):
+        raise ValueError(f"dt: the spectrum's frequencies, 0 to 1 / (2 dt) in steps of 1 / (nperseg dt), are not "
+                         f"distinct finite floats at dt = {dt:g} s")
+    if not np.all(np.isfinite(p)):
+        raise ValueError(f"y: its power spectral density (about y**2 dt, |y| up to {float(np.max(np.abs(y))):g}, "
+                         f"dt = {dt:g} s) exceeds the largest float")
+    if not float(np.max(p)) >= np.finfo(np.float64).tiny:
+        raise ValueError(f"y: its power spectral density (about y**2 dt, |y| up to {float(np.max(np.abs(y))):g}, "
+                         f"dt = {dt:g} s) is below the smallest normal float")
     return f, p
 
 
@@ -407,16 +504,24 @@ def modes_from_psd(f_hz, psd, n_modes: int | None = None) -> Modes:
     f, p = f[use], p[use]
     if f.size < MIN_SAMPLES:
         raise ValueError(f"psd: too short, {f.size} positive bins above 0 Hz (at least {MIN_SAMPLES} are needed)")
-    logp = np.log(p)
+    # the fit does not depend on the spectrum's units or on the frequencies' scale: the spectrum is divided by a
+    # power of two (exact while it stays a normal float; the logarithm of a bin below that is taken from its
+    # unscaled value), and each resonance's frequency is fitted relative to its peak bin (f / f_peak is exact
+    # under a power-of-two scaling of f)
+    ep = _exponent(p)
+    with np.errstate(under="ignore"):
+        pq = np.ldexp(p, -ep)
+    normal = pq >= np.finfo(np.float64).tiny
+    logp = np.log(np.where(normal, pq, 1.0)) + np.where(normal, 0.0, np.log(p) - ep * math.log(2.0))
     peaks, props = signal.find_peaks(logp, prominence=0.0)
     order = np.argsort(-props["prominences"])
     peaks, prominence = peaks[order], props["prominences"][order]
     # a peak counts when it rises PEAK_PROMINENCE above its surroundings and PEAK_HEIGHT of the tallest
     # peak above the median level (the second test drops the ripple of a noisy estimate's floor)
-    level = float(np.median(p))
-    tall = (p[peaks] - level) >= PEAK_HEIGHT * float(np.max(p[peaks]) - level)
-    good = (prominence >= PEAK_PROMINENCE) & tall
-    peaks = peaks[good]
+    level = float(np.median(pq))
+    if peaks.size:
+        tall = (pq[peaks] - level) >= PEAK_HEIGHT * float(np.max(pq[peaks]) - level)
+        peaks = peaks[(prominence >= PEAK_PROMINENCE) & tall]
     if want is not None:
         if peaks.size < want:
             raise ValueError(f"n_modes: asked for {want} modes, the spectrum shows {peaks.size} peak(s)")
@@ -424,51 +529,129 @@ def modes_from_psd(f_hz, psd, n_modes: int | None = None) -> Modes:
     peaks = peaks[:12]
     if peaks.size == 0:
         raise ValueError("psd: no resonance peak stands out (no peak rises a factor 4 above its surroundings)")
-    found = []
+    found, terms = [], []
     for k in peaks:
         # fit each resonance where it dominates (the bins above a tenth of its peak, at least 2 either side):
         # far from the peak the spectrum's slope depends on what was measured (displacement, acceleration)
         left, right = k, k
-        while left > 0 and p[left - 1] > p[k] / 10.0 and p[left - 1] < p[left] * 1.5:
+        while left > 0 and pq[left - 1] > pq[k] / 10.0 and pq[left - 1] < pq[left] * 1.5:
             left -= 1
-        while right < p.size - 1 and p[right + 1] > p[k] / 10.0 and p[right + 1] < p[right] * 1.5:
+        while right < pq.size - 1 and pq[right + 1] > pq[k] / 10.0 and pq[right + 1] < pq[right] * 1.5:
             right += 1
-        left, right = max(0, min(left, k - 2)), min(p.size - 1, max(right, k + 2))
-        fw, lw = f[left:right + 1], logp[left:right + 1]
-        above = fw[p[left:right + 1] > p[k] / 2.0]
-        width = max(float(above[-1] - above[0]), float(np.median(np.diff(f))))
-        zeta0 = float(np.clip(width / (2.0 * f[k]), 1e-4, ZETA_MAX))
-        x0 = np.array([logp[k], math.log(f[k]), math.log(zeta0)])
-        lo = np.array([-np.inf, math.log(fw[0]), math.log(1e-5)])
-        hi = np.array([np.inf, math.log(fw[-1]), math.log(0.99)])
-        x0 = np.clip(x0, lo + 1e-12, hi - 1e-12)
+        # a peak is an interior bin (find_peaks), so the window has bins strictly either side of it
+        left, right = max(0, min(left, k - 2)), min(pq.size - 1, max(right, k + 2))
+        fk = float(f[k])
+        rw, lw = f[left:right + 1] / fk, logp[left:right + 1]
+        above = rw[pq[left:right + 1] > pq[k] / 2.0]
+        width = max(float(above[-1] - above[0]), float(np.median(np.diff(f))) / fk)
+        zeta0 = float(np.clip(width / 2.0, 1e-4, ZETA_MAX))
+        # x = (log of the term at its natural frequency, log(fn / f[k]), log zeta); x0 lies inside the bounds
+        x0 = np.array([logp[k], 0.0, math.log(zeta0)])
+        lo = np.array([-np.inf, math.log(rw[0]), math.log(1e-5)])
+        hi = np.array([np.inf, math.log(rw[-1]), math.log(0.99)])
 
-        def residuals(x, fw=fw, lw=lw):
-            return x[0] + np.log(_resonance(fw, math.exp(x[1]), math.exp(x[2]))) - lw
+        def residuals(x, rw=rw, lw=lw):
+            return x[0] + np.log(_resonance(rw, math.exp(x[1]), math.exp(x[2]))) - lw
 
         x = optimize.least_squares(residuals, x0, bounds=(lo, hi), x_scale="jac", max_nfev=200).x
         zeta = math.exp(x[2])
         if zeta <= ZETA_MAX:
-            found.append(Mode(2.0 * math.pi * math.exp(x[1]), zeta, math.exp(x[0])))
-    fitted = np.full_like(f, float(np.median(p)))
-    for m in found:
-        fitted += m.amplitude * _resonance(f, m.f_hz, m.zeta)
+            fn = fk * math.exp(x[1])
+            wn = 2.0 * math.pi * fn
+            if not math.isfinite(wn):
+                raise ValueError(f"f_hz: the resonance at {fn:g} Hz has a natural frequency 2 pi f above the "
+                                 f"largest float")
+            height = math.exp(x[0])
+            found.append(Mode(wn, zeta, _scaled(height, ep, "psd", "a resonance's height")))
+            terms.append((height, fn, zeta))
+    fitted_q = np.full_like(f, level)
+    with np.errstate(over="ignore", under="ignore"):
+        for height, fn, zeta in terms:
+            fitted_q += height * _resonance(f / fn, 1.0, zeta)
     found = _distinct(sorted(found, key=lambda m: -m.amplitude))
     if want is not None and len(found) < want:
         raise ValueError(f"n_modes: asked for {want} modes, the spectrum shows {len(found)} lightly damped "
                          f"one(s) (zeta <= {ZETA_MAX})")
     if not found:
         raise ValueError(f"psd: no lightly damped resonance (zeta <= {ZETA_MAX}) fits the peaks")
-    noise = float(np.sqrt(np.mean((p - fitted) ** 2)))
-    return Modes(found, noise / max(float(np.std(p)), 1e-300), noise, fitted)
+    noise_q = float(np.sqrt(np.mean((pq - fitted_q) ** 2)))
+    return Modes(found, noise_q / max(float(np.std(pq)), 1e-300),
+                 _scaled(noise_q, ep, "psd", "the fit's residual (rms)"), _unscaled_model(fitted_q, ep))
+
+
+#: A number as the CSV reader takes it: decimal point, optional exponent; inf and nan by name (then refused as
+#: not finite, with their line).
+_NUMBER = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|[-+]?(?:inf|infinity|nan)",
+                     re.IGNORECASE)
+#: A number written with a decimal comma (``1,5``, ``-0,25e-3``).
+_DECIMAL_COMMA = re.compile(r"[-+]?(?:[0-9]+,[0-9]*|,[0-9]+)(?:[eE][-+]?[0-9]+)?")
+#: The same with digits either side (blank-separated ``1,5 2,5``, where ``1, 5,`` is commas and blanks).
+_DECIMAL_COMMA_BETWEEN_DIGITS = re.compile(r"[-+]?[0-9]+,[0-9]+(?:[eE][-+]?[0-9]+)?")
+_INTEGER = re.compile(r"[-+]?[0-9]+")
+_QUOTED = re.compile(r'("[^"]*")')
+_COMMA_SEP = re.compile(r"[,\s]+")
+_SEMICOLON_SEP = re.compile(r"[;\s]+")
+#: Excel's separator directive on a file's first line (``sep=;``).
+_SEP_DIRECTIVE = re.compile(r"sep=.?")
+
+
+class _DecimalComma(Exception):
+    pass
+
+
+def _fields(line: str) -> tuple[list[str], bool]:
+    """The fields of one line (double quotes removed) and whether its separators were commas.
+
+    A line with a semicolon or a tab outside quotes is separated by those (and blanks): a comma in a field is then
+    a decimal comma. Otherwise commas and blanks separate. Runs of separators count as one. Raises
+    _DecimalComma for a field written with a decimal comma: a quoted or semicolon/tab separated ``1,5``, blank
+    separated ``1,5 2,5``, or a comma-separated line of integers where a field after a comma has a leading zero
+    (``0,001`` is no pair of integers a program writes).
+    """
+    parts = _QUOTED.split(line) if '"' in line else [line]
+    outside = "".join(parts[0::2])
+    by_comma = ";" not in outside and "\t" not in outside
+    sep = _COMMA_SEP if by_comma else _SEMICOLON_SEP
+    fields: list[str] = []
+    for i, part in enumerate(parts):
+        if i % 2:  # a quoted field: one field, whatever it holds
+            text = part[1:-1].strip()
+            if "," in text and _DECIMAL_COMMA.fullmatch(text):
+                raise _DecimalComma(text)
+            fields.append(text)
+            continue
+        if by_comma and "," in part:
+            blanks = part.split()
+            if len(blanks) > 1 and all(_DECIMAL_COMMA_BETWEEN_DIGITS.fullmatch(b) for b in blanks):
+                raise _DecimalComma(blanks[0])
+        fields += [x for x in sep.split(part) if x]
+    if not by_comma and "," in outside:
+        for x in fields:
+            if _DECIMAL_COMMA.fullmatch(x):
+                raise _DecimalComma(x)
+    if by_comma and len(fields) > 1 and not any(c in outside for c in ".eEnN") and all(
+            _INTEGER.fullmatch(x) for x in fields) and any(
+            len(x.lstrip("+-")) > 1 and x.lstrip("+-")[0] == "0" for x in fields[1:]):
+        raise _DecimalComma(",".join(fields[:2]))
+    return fields, by_comma
 
 
 def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
     """``(y, dt)`` from a CSV file of samples.
 
     Two columns are ``t, y`` (time in s, uniformly sampled: ``dt`` is read from it and must not be given); one
-    column is ``y`` alone and needs ``dt``. Comma, semicolon, tab or blank separated; one header line of names
-    is skipped; lines starting with ``#`` are comments.
+    column is ``y`` alone and needs ``dt``. The dialects spreadsheets and loggers write are read:
+
+    - UTF-8, with or without a byte-order mark; any line ending (LF, CRLF, CR); blank lines anywhere.
+    - Comma, semicolon, tab or blank separated; fields may be double-quoted (``"0.5","1.25"``).
+    - One header line: the first line, when none of its fields is a number, is skipped (names such as
+      ``t,y``); any later line that is not numbers is an error with its line number. Excel's separator
+      directive (a first line ``sep=;``) may precede it.
+    - ``#`` starts a comment, to the end of the line.
+    - Numbers take a decimal point. A decimal comma (``0,5``: quoted, in a semicolon- or tab-separated file,
+      blank separated, or comma separated with a leading zero after the comma as in ``0,001``) is refused,
+      saying so: convert the file to decimal points (a comma-separated line of integers such as ``1,5`` cannot be
+      told from two columns and is read as two).
 
     Parameters
     ----------
@@ -486,61 +669,89 @@ def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
 
     Raises
     ------
+    TypeError
+        ``path`` not a file name (str, bytes or os.PathLike), or ``dt`` not a number.
     ValueError
-        Naming the file (missing or unreadable, no samples, not numbers, wrong column count, non-finite value
-        with its line, too short or non-uniform time) or ``dt`` (missing, not allowed, or not > 0).
+        Starting ``path: FILE:`` (missing or unreadable, no samples, not numbers, a decimal comma, wrong
+        column count, non-finite value with its line, too short or non-uniform time), or ``dt:`` (missing, not
+        allowed, or not > 0).
     """
-    name = str(path)
     try:
-        with open(path, encoding="utf-8") as fh:
+        name = os.fsdecode(os.fspath(path))
+    except TypeError:
+        raise TypeError(f"path: expected a file name (str or os.PathLike), got {type(path).__name__}") from None
+    where = f"path: {name}"
+    try:
+        with open(name, encoding="utf-8-sig", newline=None) as fh:
             text = fh.read()
     except FileNotFoundError:
-        raise ValueError(f"{name}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{name}: cannot be read ({exc.__class__.__name__}: {exc})") from None
+        raise ValueError(f"{where}: no such file") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{where}: cannot be read (not UTF-8 text: {exc})") from None
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{where}: cannot be read ({exc.__class__.__name__}: {exc})") from None
     rows = []
-    for number, line in enumerate(text.splitlines(), 1):
-        line = line.split("#", 1)[0].strip()
+    seen_line = False  # a header may only be the first line that is not blank or a comment
+    integers_only = True  # every field so far a comma-separated integer (a decimal comma cannot be ruled out)
+    for number, raw in enumerate(text.splitlines(), 1):
+        line = raw.split("#", 1)[0].strip()
         if not line:
             continue
-        fields = [x for x in line.replace(",", " ").replace(";", " ").split()]
+        first, seen_line = not seen_line, True
+        if first and _SEP_DIRECTIVE.fullmatch(line):
+            seen_line = False  # the header may follow the directive
+            continue
         try:
-            values = [float(x) for x in fields]
-        except ValueError:
-            if not rows and not any(_is_number(x) for x in fields):
+            fields, by_comma = _fields(line)
+        except _DecimalComma as exc:
+            raise ValueError(f"{where}: line {number}: {str(exc)!r} has a decimal comma; write the numbers with a "
+                             f"decimal point (0.5, not 0,5)") from None
+        numeric = [bool(_NUMBER.fullmatch(x)) for x in fields]
+        if not all(numeric):
+            if first and not any(numeric):
                 continue  # the header
-            raise ValueError(f"{name}: line {number}: not a number in {line!r}") from None
+            raise ValueError(f"{where}: line {number}: not a number in {line!r}")
+        values = [float(x) for x in fields]
+        integers_only = integers_only and by_comma and not any(c in line for c in ".eEnN") and all(
+            _INTEGER.fullmatch(x) for x in fields)
         if not all(math.isfinite(x) for x in values):
-            raise ValueError(f"{name}: line {number}: must be finite, got {line!r}")
+            raise ValueError(f"{where}: line {number}: must be finite, got {line!r}")
         if rows and len(values) != len(rows[0][1]):
-            raise ValueError(f"{name}: line {number}: {len(values)} columns, the first row has {len(rows[0][1])}")
+            raise ValueError(f"{where}: line {number}: {len(values)} columns, the first row has "
+                             f"{len(rows[0][1])}" + _comma_hint(integers_only))
         rows.append((number, values))
     if not rows:
-        raise ValueError(f"{name}: no samples in the file")
+        raise ValueError(f"{where}: no samples in the file")
     data = np.array([r[1] for r in rows])
     if data.shape[1] == 1:
         if dt is None:
             raise ValueError(f"dt: a one-column file ({name}) needs the sample period, --dt")
         return data[:, 0], v.positive(dt, "dt")
     if data.shape[1] != 2:
-        raise ValueError(f"{name}: expected 1 column (y, with --dt) or 2 columns (t, y), got {data.shape[1]}")
+        raise ValueError(f"{where}: expected 1 column (y, with --dt) or 2 columns (t, y), got "
+                         f"{data.shape[1]}" + _comma_hint(integers_only))
     if dt is not None:
         raise ValueError(f"dt: {name} has a time column; give no --dt")
     t = data[:, 0]
     if t.size < 2:
-        raise ValueError(f"{name}: too short, {t.size} sample(s)")
-    steps = np.diff(t)
-    step = float(np.median(steps))
+        raise ValueError(f"{where}: too short, {t.size} sample(s)")
+    with np.errstate(over="ignore", invalid="ignore"):
+        steps = np.diff(t)
+    if not np.all(np.isfinite(steps)):
+        raise ValueError(f"{where}: the time column's steps exceed the largest float")
+    step = float(np.sort(steps)[steps.size // 2])  # a median that averages nothing (no overflow)
     if not step > 0.0 or np.max(np.abs(steps - step)) > 1e-3 * step:
-        raise ValueError(f"{name}: the time column must ascend uniformly (steps from {np.min(steps):g} "
-                         f"to {np.max(steps):g} s)")
-    # the sample period from the whole span (the column's rounding averages out)
-    return data[:, 1], float(t[-1] - t[0]) / (t.size - 1)
+        raise ValueError(f"{where}: the time column must ascend uniformly (steps from {np.min(steps):g} "
+                         f"to {np.max(steps):g} s)" + _comma_hint(integers_only))
+    # the sample period from the whole span (the column's rounding averages out); halves, should the span
+    # exceed the largest float
+    with np.errstate(over="ignore"):
+        span = float(t[-1] - t[0])
+    if not math.isfinite(span):
+        return data[:, 1], 2.0 * ((float(t[-1]) / 2.0 - float(t[0]) / 2.0) / (t.size - 1))
+    return data[:, 1], span / (t.size - 1)
 
 
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+def _comma_hint(integers_only: bool) -> str:
+    return (" (every field is an integer: if the file writes decimal commas, as in 1,5, write decimal points)"
+            if integers_only else "")
