@@ -320,6 +320,12 @@ def asan_build() -> Path:
 
 
 @pytest.fixture(scope="session")
+def asan_module_build() -> Path:
+    """The extension _core under ASan + UBSan (FLEXCTL_SANITIZE_MODULE=ON), _core only."""
+    return build_dir("asan_module_build")
+
+
+@pytest.fixture(scope="session")
 def qemu_run(firmware_build) -> tuple[subprocess.CompletedProcess, Path]:
     """cpp/firmware/run_qemu.py --require --json over firmware_build: the process and the JSON report (RUNS)."""
     return run_of("qemu_run")

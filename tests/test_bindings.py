@@ -431,3 +431,18 @@ def test_config_repr_shows_every_field():
         for f in fields:
             assert f"{f}=" in text, (f, text)
     assert "jerk_max=None" in repr(_core.TimeOptimalTrajectory(1.0, 2.0, 1.0).config)
+
+
+NESTED_CONFIGS = [name for name in dir(_core) if isinstance(getattr(_core, name), type)
+                  and isinstance(getattr(getattr(_core, name), "Config", None), type)]
+
+
+@pytest.mark.parametrize("name", NESTED_CONFIGS)
+def test_a_config_class_names_itself_in_full(name):
+    """Every Config names itself as <Class>.Config in messages that show a type (C-level tp_name) and in its repr,
+    never as a bare flexctl._core.Config shared by all nine."""
+    cfg = getattr(_core, name).Config()
+    with pytest.raises(TypeError, match=rf"^model: expected Preisach, got flexctl\._core\.{name}\.Config$"):
+        _core.Cnia(cfg)
+    assert repr(cfg).startswith(f"{name}.Config(")
+    assert type(cfg).__qualname__ == f"{name}.Config"
