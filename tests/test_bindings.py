@@ -446,3 +446,78 @@ def test_a_config_class_names_itself_in_full(name):
         _core.Cnia(cfg)
     assert repr(cfg).startswith(f"{name}.Config(")
     assert type(cfg).__qualname__ == f"{name}.Config"
+
+
+def _choice_fields():
+    from contract import REGISTRY
+
+    seen = set()
+    for row in REGISTRY:
+        for name, v in row.good.items():
+            if isinstance(v, str) and (row.core, name) not in seen:
+                seen.add((row.core, name))
+                yield pytest.param(row, name, id=f"{row.id}-{name}")
+
+
+class _Shows(str):
+    """A str whose __str__ and __eq__ tell another story than its own characters."""
+
+    def __str__(self):
+        return "not-a-choice"
+
+    def __eq__(self, other):
+        return False
+
+    __hash__ = str.__hash__
+
+
+@pytest.mark.parametrize("row,name", list(_choice_fields()))
+def test_a_choice_is_read_from_the_string_itself(row, name):
+    """Core and reference read a choice from the string's characters: a subclass's __str__/__eq__ decides nothing;
+    strings UTF-8 cannot encode or that hold a NUL are refused with a message naming the field, whole."""
+    good = row.good[name]
+    for impl in ("core", "reference"):
+        obj = row.make(impl, **{name: _Shows(good)})
+        cfg = obj.config
+        got = getattr(cfg, name) if not isinstance(cfg, dict) else cfg[name]
+        assert type(got) is str and str.__eq__(got, good), (impl, got)
+    for bad in ("\udcff", good + "\x00", "\x00" + good):
+        for impl in ("core", "reference"):
+            with pytest.raises(ValueError, match=rf"^{name}: ") as err:
+                row.make(impl, **{name: bad})
+            assert "\x00" not in str(err.value) and (impl == "reference" or "x00" in str(err.value) or "udcff" in str(err.value))
+
+
+def _every_function_of_core():
+    """(label, callable) for every class, nested Config, constructor, method and static method of _core."""
+    def walk(scope, label):
+        for name in sorted(vars(scope)):
+            v = getattr(scope, name)
+            if isinstance(v, type) and v.__module__ == _core.__name__ and name != "__class__":
+                yield f"{label}{name}", v
+                yield from walk(v, f"{label}{name}.")
+            elif callable(v) and not isinstance(v, type) and (not name.startswith("__") or name == "__init__"):
+                yield f"{label}{name}", v
+    return list(walk(_core, ""))
+
+
+def test_a_keyword_name_that_utf8_cannot_encode_is_refused_everywhere():
+    """pybind11's dispatcher writes keyword names into its 'incompatible arguments' message as UTF-8 outside any try
+    block: f(**{"\\udcff": 1}) aborted the process. Every function of _core now refuses it with a TypeError that
+    shows the name escaped."""
+    funcs = _every_function_of_core()
+    assert len(funcs) > 100
+    for label, f in funcs:
+        with pytest.raises(TypeError) as err:
+            f(**{"\udcff": 1})
+        if type(f).__name__ in ("builtin_function_or_method", "method"):  # pybind11's own: the name is shown
+            assert "udcff" in str(err.value), (label, str(err.value))
+
+
+@pytest.mark.parametrize("cls", ["TimeOptimalTrajectory", "CommandTable"])
+def test_a_run_too_long_to_allocate_names_n(cls):
+    from contract import REGISTRY
+
+    row = next(r for r in REGISTRY if r.core is getattr(_core, cls))
+    with pytest.raises(MemoryError, match=r"^n: the \(1000000000000, \d+\) float64 result cannot be allocated"):
+        row.make("core").run(10**12)

@@ -77,14 +77,17 @@ def test_python_bindings_clean_under_asan_ubsan(sanitize_module_build, tmp_path,
     import flexctl
 
     cxx = os.environ.get("CXX") or shutil.which("g++") or "g++"
-    libasan = subprocess.run([cxx, "-print-file-name=libasan.so"], capture_output=True, text=True).stdout.strip()
-    assert os.path.isabs(libasan), libasan
+    # libstdc++ preloaded too: ASan's __cxa_throw interceptor finds the real one only in a library loaded at start
+    # (CPython does not link libstdc++; without it the first C++ exception aborts in an ASan CHECK)
+    preload = [subprocess.run([cxx, f"-print-file-name={lib}"], capture_output=True, text=True).stdout.strip()
+               for lib in ("libasan.so", "libstdc++.so")]
+    assert all(os.path.isabs(p) for p in preload), preload
     pkg = tmp_path / "pkg" / "flexctl"
     shutil.copytree(os.path.dirname(flexctl.__file__), pkg, ignore=shutil.ignore_patterns("_core*.so", "__pycache__"))
     built = sorted(sanitize_module_build.glob("_core*.so"))
     assert built, list(sanitize_module_build.iterdir())
     shutil.copy2(built[0], pkg / built[0].name)
-    env = dict(os.environ, LD_PRELOAD=libasan, PYTHONMALLOC="malloc", PYTHONPATH=str(pkg.parent),
+    env = dict(os.environ, LD_PRELOAD=" ".join(preload), PYTHONMALLOC="malloc", PYTHONPATH=str(pkg.parent),
                ASAN_OPTIONS="detect_leaks=0:abort_on_error=1", UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1")
     cmd = [sys.executable, "-c", "import flexctl._core as c, sys; print(c.__file__)"]
     where = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)

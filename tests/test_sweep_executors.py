@@ -169,7 +169,7 @@ def test_shaper_batch_run_releases_the_gil():
         except RuntimeError as exc:
             refused.append(str(exc))
     worker.join()
-    assert refused and "in use by a run() in another thread" in refused[0]
+    assert refused and "in use by a run() in progress" in refused[0]
     assert got["y"].tobytes() == want.tobytes()
 
 

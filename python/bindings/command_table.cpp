@@ -64,7 +64,7 @@ class Table : public Tuned<SizedOver<kMaxW, CoreAt>, Spec, Any, &width_index, tr
     if (n > PY_SSIZE_T_MAX / (8 * kMaxW)) raise_value("n", "too large: the (n, W) float64 result cannot be allocated");
     return visit([&](auto& c) {
       constexpr int W = kWidth<std::decay_t<decltype(c)>>;
-      py::array out = new_f64(static_cast<py::ssize_t>(n), W);
+      py::array out = new_f64(static_cast<py::ssize_t>(n), W, "n");
       double* o = data_of(out);
       batch(*this, static_cast<py::ssize_t>(n), [&] {
         for (std::int64_t i = 0; i < n; ++i) {

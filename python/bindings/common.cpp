@@ -4,6 +4,8 @@
 
 #include <structmember.h>
 
+#include <pybind11/detail/function_record_pyobject.h>
+
 namespace flexctl_py {
 
 namespace {
@@ -153,6 +155,81 @@ void RealArray::check_unchanged(const char* name) const {
   if (a->data != reinterpret_cast<const char*>(data) || n != size)
     raise_value(name, "the array was resized while the call's other arguments were converted");
 }
+
+namespace {
+// pybind11's dispatcher formats a keyword name into its "incompatible arguments" message as UTF-8 outside any
+// try block: a name UTF-8 cannot encode (a lone surrogate, f(**{"\udcff": 1})) throws out of it and aborts the
+// process. Every pybind11 function of the module is entered through these first (the same dispatcher after a
+// check of the names), so such a call is a TypeError naming the keyword instead.
+using Fast = PyObject* (*)(PyObject*, PyObject* const*, Py_ssize_t, PyObject*);
+using Varargs = PyObject* (*)(PyObject*, PyObject*, PyObject*);
+Fast g_fast = nullptr;
+Varargs g_varargs = nullptr;
+
+bool encodable(PyObject* key) noexcept {
+  if (PyUnicode_Check(key) && PyUnicode_AsUTF8AndSize(key, nullptr)) return true;
+  PyErr_Clear();
+  try {
+    const std::string msg = "'" + shown(key) + "': not a parameter name (keyword names must be UTF-8 encodable)";
+    PyErr_SetString(PyExc_TypeError, msg.c_str());
+  } catch (...) {
+    PyErr_SetString(PyExc_TypeError, "a keyword name is not UTF-8 encodable");
+  }
+  return false;
+}
+PyObject* fast_entry(PyObject* self, PyObject* const* args, Py_ssize_t n, PyObject* kwnames) {
+  for (Py_ssize_t i = 0; kwnames && i < PyTuple_GET_SIZE(kwnames); ++i)
+    if (!encodable(PyTuple_GET_ITEM(kwnames, i))) return nullptr;
+  return g_fast(self, args, n, kwnames);
+}
+PyObject* varargs_entry(PyObject* self, PyObject* args, PyObject* kwargs) {
+  Py_ssize_t pos = 0;
+  PyObject *key, *value;
+  while (kwargs && PyDict_Next(kwargs, &pos, &key, &value))
+    if (!encodable(key)) return nullptr;
+  return g_varargs(self, args, kwargs);
+}
+
+void enter_checked(PyObject* f) {
+  if (!f || !PyCFunction_Check(f) || !py::detail::function_record_ptr_from_PyObject(PyCFunction_GET_SELF(f)))
+    return;  // not pybind11's
+  PyMethodDef* def = reinterpret_cast<PyCFunctionObject*>(f)->m_ml;  // pybind11's own, one per function
+  const int kinds = def->ml_flags & (METH_VARARGS | METH_FASTCALL | METH_KEYWORDS);
+  if (kinds == (METH_FASTCALL | METH_KEYWORDS) && reinterpret_cast<void*>(def->ml_meth) != reinterpret_cast<void*>(&fast_entry)) {
+    g_fast = reinterpret_cast<Fast>(reinterpret_cast<void (*)()>(def->ml_meth));
+    def->ml_meth = reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&fast_entry));
+  } else if (kinds == (METH_VARARGS | METH_KEYWORDS) &&
+             reinterpret_cast<void*>(def->ml_meth) != reinterpret_cast<void*>(&varargs_entry)) {
+    g_varargs = reinterpret_cast<Varargs>(reinterpret_cast<void (*)()>(def->ml_meth));
+    def->ml_meth = reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&varargs_entry));
+  }
+}
+void enter_checked_member(py::handle v) {
+  if (PyObject_TypeCheck(v.ptr(), &PyInstanceMethod_Type)) return enter_checked(PyInstanceMethod_GET_FUNCTION(v.ptr()));
+  if (PyObject_TypeCheck(v.ptr(), &PyStaticMethod_Type) || PyObject_TypeCheck(v.ptr(), &PyProperty_Type)) {
+    for (const char* part : {"__func__", "fget", "fset"})
+      if (py::hasattr(v, part)) enter_checked(py::getattr(v, part).ptr());
+    return;
+  }
+  enter_checked(v.ptr());
+}
+/// Every function of `dict`, and of the classes in it that the module defines (nested ones too).
+void enter_checked_in(PyObject* dict, const std::string& module) {
+  Py_ssize_t pos = 0;
+  PyObject *key, *v;
+  while (PyDict_Next(dict, &pos, &key, &v)) {
+    if (PyType_Check(v)) {
+      const py::object mod = py::getattr(v, "__module__", py::none());
+      if (!mod.is_none() && std::string(py::str(mod)) == module && key != nullptr && std::string(py::str(key)) != "__class__")
+        enter_checked_in(reinterpret_cast<PyTypeObject*>(v)->tp_dict, module);
+      continue;
+    }
+    enter_checked_member(v);
+  }
+}
+}  // namespace
+
+void check_keyword_names(py::module_& m) { enter_checked_in(PyModule_GetDict(m.ptr()), PyModule_GetName(m.ptr())); }
 
 std::string message_of(const PyResult& r) {
   if (r.r.ok()) return "";

@@ -63,6 +63,30 @@ PyTypeObject* metaclass();
 [[noreturn]] inline void raise_value(const char* name, const std::string& what) {
   throw py::value_error(std::string(name) + ": " + what);
 }
+/// The text of a str (or a str subclass) as UTF-8, read from the object itself: no __str__ runs, so a
+/// subclass cannot show one value and be another; what UTF-8 cannot encode (lone surrogates) is escaped.
+inline std::string utf8_of(py::handle s) {
+  PyObject* b = PyUnicode_AsEncodedString(s.ptr(), "utf-8", "backslashreplace");
+  if (!b) throw py::error_already_set();
+  std::string out(PyBytes_AS_STRING(b), static_cast<std::size_t>(PyBytes_GET_SIZE(b)));
+  Py_DECREF(b);
+  return out;
+}
+/// utf8_of for a message: NUL and other control characters escaped (a message is a C string).
+inline std::string shown(py::handle s) {
+  std::string out;
+  for (const char ch : utf8_of(s)) {
+    if (static_cast<unsigned char>(ch) < 0x20) {
+      const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[(ch >> 4) & 0xf];
+      out += hex[ch & 0xf];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
 inline std::string shape_str(int nd, const py::ssize_t* shape) {
   if (nd > 64) return "(an array of " + std::to_string(nd) + " dimensions)";
   std::string s = "(";
@@ -182,14 +206,33 @@ inline py::array new_f64(py::ssize_t n0, py::ssize_t n1) {
   const py::ssize_t s[2] = {n0, n1};
   return new_f64(2, s);
 }
+/// new_f64(n0, n1) for a result sized by argument `name`: a MemoryError names it.
+inline py::array new_f64(py::ssize_t n0, py::ssize_t n1, const char* name) {
+  try {
+    return new_f64(n0, n1);
+  } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_MemoryError)) throw;
+    const std::string msg = std::string(name) + ": the (" + std::to_string(n0) + ", " + std::to_string(n1) +
+                            ") float64 result cannot be allocated";
+    PyErr_SetString(PyExc_MemoryError, msg.c_str());
+    throw py::error_already_set();
+  }
+}
 inline double* data_of(const py::array& a) noexcept {
   return reinterpret_cast<double*>(py::detail::array_proxy(a.ptr())->data);
 }
 /// A writable float64 C-contiguous array of exactly n elements (the `out` of step_into): taken after every
 /// other argument is converted (no Python runs between it and the write).
 inline double* out_array(py::handle obj, const char* name, py::ssize_t n) {
-  if (!detail::fast_f64(obj.ptr(), npy_api::NPY_ARRAY_WRITEABLE_))
-    raise_type(name, "expected a writable C-contiguous float64 numpy array", obj);
+  if (!detail::fast_f64(obj.ptr(), npy_api::NPY_ARRAY_WRITEABLE_)) {
+    if (!PyObject_TypeCheck(obj.ptr(), globals().api->PyArray_Type_))
+      raise_type(name, "expected a writable C-contiguous float64 numpy array", obj);
+    const py::array a = py::reinterpret_borrow<py::array>(obj);
+    raise_type(name, ("expected a writable C-contiguous float64 numpy array, got one of dtype " +
+                      std::string(py::str(a.dtype())) + (a.writeable() ? "" : ", read-only") +
+                      (a.flags() & npy_api::NPY_ARRAY_C_CONTIGUOUS_ ? "" : ", not C-contiguous"))
+                         .c_str());
+  }
   RealArray v;
   detail::fill_view(obj.ptr(), v);
   if (v.ndim != 1 || v.size != n) raise_value(name, "expected shape (" + std::to_string(n) + ",), got " +
@@ -284,7 +327,8 @@ W& self(py::handle h) {
     raise_type(W::kName, "expected an instance of this class as self", h);
   }
   if constexpr (std::is_base_of_v<Bound, W>) {
-    if (w->busy) throw std::runtime_error(std::string(W::kName) + ": in use by a run() in another thread");
+    if (w->busy) throw std::runtime_error(std::string(W::kName) + ": in use by a run() in progress (another thread's, or "
+                                                                  "the Cnia's whose argument is being converted)");
   }
   return *w;
 }
@@ -407,14 +451,14 @@ struct FastInit {
     while (i < K && key != names[i]) ++i;
     for (int j = 0; i == K && j < K; ++j)
       if (PyUnicode_Compare(key, names[j]) == 0) i = j;
-    if (i == K) raise_type(W::kName, ("unexpected argument '" + std::string(py::str(key)) + "'").c_str());
-    if (argv[i]) raise_type(W::kName, ("argument '" + std::string(py::str(key)) + "' given twice").c_str());
+    if (i == K) raise_type(W::kName, ("unexpected argument '" + shown(key) + "'").c_str());
+    if (argv[i]) raise_type(W::kName, ("argument '" + shown(key) + "' given twice").c_str());
     argv[i] = value;
   }
   static void fill_defaults(PyObject** argv) {
     for (int i = 0; i < K; ++i)
       if (!argv[i] && !(argv[i] = defaults[i]))
-        raise_type(W::kName, ("missing argument '" + std::string(py::str(names[i])) + "'").c_str());
+        raise_type(W::kName, ("missing argument '" + shown(names[i]) + "'").c_str());
   }
   /// The holder set up directly, and the instance entered in pybind11's registry of C++ pointers: an
   /// unregistered instance is taken by pybind11's own __init__ for one an old-style constructor
@@ -532,6 +576,8 @@ decltype(auto) dispatch_size(int m, int n, F&& f) {
   return detail::dispatch_table<MaxN>((m - 1) * MaxN + (n - 1), f, std::make_integer_sequence<int, MaxM * MaxN>{});
 }
 
+/// Every pybind11 function of module m checks its keyword names before pybind11's dispatcher (common.cpp).
+void check_keyword_names(py::module_& m);
 void bind_status(py::module_& m);
 void bind_impulse_shaper(py::module_& m);
 void bind_smcpe(py::module_& m);

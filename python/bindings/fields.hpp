@@ -168,11 +168,11 @@ struct Value {
     int k = 1;
     for (; k < 3 && f.choices[k]; ++k) names += std::string(k + 1 < 3 && f.choices[k + 1] ? ", '" : " or '") + f.choices[k] + "'";
     if (!PyUnicode_Check(obj.ptr())) raise_type(f.name, ("expected " + names).c_str(), obj);
-    const std::string s = py::str(obj);
+    const std::string s = utf8_of(obj);
     for (int i = 0; i < k; ++i)
       if (s == f.choices[i]) return void(n = i);
     if (f.alias && s == f.alias) return void(n = f.alias_of);
-    raise_value(f.name, "must be " + names + ", got '" + s + "'");
+    raise_value(f.name, "must be " + names + ", got '" + shown(obj) + "'");
   }
   void set_array(py::handle obj, const Field& f) {
     const RealArray a = real_array(obj, f.name);

@@ -20,4 +20,5 @@ Every controller has a ``Config`` (fields read/write), ``validate(config) -> Res
   flexctl_py::bind_state_feedback(m);
   flexctl_py::bind_command_table(m);
   flexctl_py::bind_bench_floor(m);
+  flexctl_py::check_keyword_names(m);  // last: after every function exists
 }

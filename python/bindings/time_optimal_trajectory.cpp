@@ -75,7 +75,7 @@ class Trajectory : public Single<Core> {
   py::array run(py::handle n_obj) {
     const std::int64_t n = index(n_obj, "n");
     if (n > PY_SSIZE_T_MAX / 40) raise_value("n", "too large: the (n, 5) float64 result cannot be allocated");
-    py::array out = new_f64(static_cast<py::ssize_t>(n), 5);
+    py::array out = new_f64(static_cast<py::ssize_t>(n), 5, "n");
     double* o = data_of(out);
     batch(*this, n, [&] {
       for (std::int64_t i = 0; i < n; ++i) copy_row(core_.step(), o + 5 * i);

@@ -86,6 +86,7 @@ class CommandTable:
         dt = float(a)
         if not isinstance(end, str):
             raise TypeError(f"end: expected a string, got {type(end).__name__}")
+        end = str.__str__(end)  # the string's own value: a subclass's __str__ or __eq__ decides nothing
         if end not in ENDS:
             raise reject("end", "OutOfRange", _RULES["end"], f"got {end!r}")
 

@@ -106,6 +106,7 @@ class ImpulseShaper:
         dt = float(dt)
         if not isinstance(rounding, str):
             raise TypeError(f"rounding: expected 'split' or 'nearest', got {type(rounding).__name__}")
+        rounding = str.__str__(rounding)  # the string's own value: a subclass's __str__ or __eq__ decides nothing
         y_min = _limit(y_min, "y_min")
         y_max = _limit(y_max, "y_max")
 

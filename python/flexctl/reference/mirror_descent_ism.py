@@ -196,6 +196,7 @@ class MirrorDescentIsm(Faults):
             ("dt", dt), ("radius", radius), ("theta", theta), ("c0", c0), ("c1", c1), ("c2", c2), ("rho", rho))}
         if not isinstance(loss, str):
             raise TypeError(f"loss: expected a string, got {type(loss).__name__}")
+        loss = str.__str__(loss)  # the string's own value: a subclass's __str__ or __eq__ decides nothing
         eps = _scalar(eps, "eps")
         boundary = _scalar(boundary, "boundary")
         u_min = _scalar(u_min, "u_min")
