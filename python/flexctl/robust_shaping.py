@@ -11,8 +11,13 @@ time-energy optimum (eq. 19) is ``min 1/2 U'U`` under the same constraints for a
 
 Conventions (what the paper leaves open)
 ----------------------------------------
-* Discretisation: exact zero-order hold (:func:`flexctl.plants._lti.zoh`) of a continuous ``(a, b, c)``; one
-  input (``b`` of shape (n, 1)); the plant must be asymptotically stable (no rigid-body mode, as in the paper).
+* Discretisation: exact zero-order hold of a continuous ``(a, b, c)`` (Van Loan 1978, one matrix exponential),
+  formed in a balanced unit with time in samples (:func:`_balanced`: ``a dt`` and ``b dt`` with the state scaled
+  by powers of two), so that a mode enters only through ``wn dt`` and a design holds from the smallest to the
+  largest representable frequency; one input (``b`` of shape (n, 1)); the plant must be asymptotically stable
+  (no rigid-body mode, as in the paper). Rest states are ``-a^-1 b u``, never ``(I - Ad)^-1 Bd u``.
+* Units of the solve: the input in units of ``u_max`` (``|v| <= 1``) and every constraint row of unit norm, so
+  that the solvers' absolute tolerances mean the same at every scale.
 * Robustification applies the same ``order`` to every oscillatory mode (every complex pole pair of ``a``); real
   poles keep multiplicity one. Two equivalent forms are built, both from the real modal form ``z = T^-1 x``
   (a 2 x 2 block ``M_i = w_i [[-zeta_i, s_i], [-s_i, -zeta_i]]``, ``s_i = sqrt(1 - zeta_i^2)``, per pair):
@@ -33,7 +38,7 @@ Conventions (what the paper leaves open)
   rest states (equilibria for a constant input): a ValueError names ``x0`` / ``xf`` otherwise.
 * ``N`` search: the smallest ``N`` in ``n_min..n_max`` for which HiGHS (``scipy.optimize.linprog``) finds the
   equality-and-bounds problem feasible; ``N - 1`` is then infeasible by the solver's own status (2), recorded
-  in :attr:`Design.status_below`. The equality rows are scaled to unit norm before the LP. The returned input is
+  in :attr:`Design.status_below`. The returned input is
   the unique least-energy input among those reaching the target in ``N`` steps (``scipy.optimize.minimize``,
   SLSQP, started from the LP vertex, ``ftol`` 1e-10; its result is accepted when it meets the scaled constraints
   to 1e-7, since SLSQP may stop at the optimum with "positive directional derivative", else the LP vertex is
@@ -44,6 +49,8 @@ Conventions (what the paper leaves open)
 
 from __future__ import annotations
 
+import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -91,7 +98,7 @@ def _modal(a):
         if used[i]:
             continue
         used[i] = True
-        if abs(lam[i].imag) > 1e-9 * max(1.0, abs(lam[i])):
+        if abs(lam[i].imag) > 1e-9 * abs(lam[i]):  # relative: a pair at any frequency
             j = min((k for k in range(lam.size) if not used[k]), key=lambda k: abs(lam[k] - np.conj(lam[i])))
             used[j] = True
             li, vi = (lam[i], vec[:, i]) if lam[i].imag > 0 else (lam[j], vec[:, j])
@@ -104,14 +111,67 @@ def _modal(a):
     return np.column_stack(cols), blocks
 
 
+def _balanced(a, b, c, dt):
+    """The plant in the design's working unit: ``(a_s, b_s, c_s, d)`` with ``a_s = dt D^-1 a D``,
+    ``b_s = dt D^-1 b``, ``c_s = c D``, time in samples and ``D = diag(d)`` the powers of two that balance ``a``
+    (Parlett & Reinsch 1969, LAPACK ``dgebal``; exact, so ``x = D x_s`` loses nothing). The ZOH at ``dt`` of
+    ``(a, b)`` is exactly ``D`` times the ZOH at step 1 of ``(a_s, b_s)``: ``exp(a dt) = D exp(a_s) D^-1`` and
+    ``int_0^dt exp(a s) ds b = D int_0^1 exp(a_s r) dr b_s`` (substitute ``s = r dt``). A mode ``wn`` thus enters
+    only as ``wn dt`` (rad per sample), and the design at ``(wn, dt)`` is the design at ``(1, wn dt)``."""
+    from scipy.linalg import matrix_balance
+
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # scipy casts the unused permutation vector (NaN with permute=False)
+        _, (d, _) = matrix_balance(a, permute=False, separate=True)
+        a_s = (a / d[:, None]) * d[None, :] * dt
+        b_s = (b / d[:, None]) * dt
+    if not (np.all(np.isfinite(a_s)) and np.all(np.isfinite(b_s))):
+        raise ValueError(f"dt: a dt or b dt overflows at dt = {dt!r} (the plant moves past the largest float "
+                         "within one sample)")
+    # one more power of two on the whole state, so that b_s is of unit size: states in units of the input
+    big = float(np.max(np.abs(b_s)))
+    if big > 0.0:
+        k = math.frexp(big)[1]
+        d2 = np.ldexp(d, k)
+        if np.all(np.isfinite(d2)) and np.all(d2 > 0.0):
+            b_s, d = np.ldexp(b_s, -k), d2
+    return a_s, b_s, c * d[None, :], d
+
+
+def _zoh_unit(m, bm):
+    """``(exp(m), phi_1(m))``, ``phi_1(m) = int_0^1 exp(m r) dr``, from one exponential of
+    ``[[m, I], [0, 0]]`` (Van Loan 1978): the ZOH at step 1 is ``(exp(m), phi_1(m) bm)`` and
+    ``I - exp(m) = -m phi_1(m)`` holds without the cancellation of forming ``I - exp(m)``."""
+    from scipy.linalg import expm
+
+    n = m.shape[0]
+    big = np.zeros((2 * n, 2 * n))
+    big[:n, :n], big[:n, n:] = m, np.eye(n)
+    with np.errstate(all="ignore"):
+        e = expm(big)
+    ad, phi = e[:n, :n], e[:n, n:]
+    if not (np.all(np.isfinite(ad)) and np.all(np.isfinite(phi))):
+        raise ValueError("dt: the zero-order-hold discretisation is not finite at this sample period")
+    return ad, phi, phi @ bm
+
+
+def _steady(m, phi, e):
+    """``(I - exp(m))^-1 e = -(m phi_1(m))^-1 e`` (the two commute)."""
+    return np.linalg.solve(-(m @ phi), e)
+
+
 class RobustModel:
     """The discrete design model of a continuous single-input plant: exact ZOH at ``dt`` of the plant
     (``A, B, C``) and of its robustified augmentation (``Ad, Bd``, ``order`` and ``method`` as in the module
-    docstring; ``order = 0`` is the plant itself, ``Ad = A``)."""
+    docstring; ``order = 0`` is the plant itself, ``Ad = A``).
+
+    Every matrix is formed in the balanced unit of :func:`_balanced` (time in samples, the state scaled by
+    powers of two), so that the model depends on a mode's ``wn`` only through ``wn dt``: ``A``, ``B`` and (for
+    ``order = 0``) ``Ad``, ``Bd`` are that unit's matrices scaled back exactly; for ``order > 0`` the augmented
+    state is in the modal coordinates of the balanced unit. Rest states are ``-a^-1 b u`` (no ``I - Ad`` is
+    inverted: it is singular to rounding when ``wn dt`` is small)."""
 
     def __init__(self, plant, dt: float, order: int = 0, method: str = "augment"):
-        from .plants._lti import zoh  # here: flexctl.plants imports flexctl.shaping, which re-exports this module
-
         a, b, c = _continuous(plant)
         self.dt = v.positive(dt, "dt")
         if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 0 <= order <= 3:
@@ -119,17 +179,29 @@ class RobustModel:
         if method not in ("augment", "derivative"):
             raise ValueError(f"method: expected 'augment' or 'derivative', got {method!r}")
         self.order, self.method = int(order), method
-        self.A, self.B = zoh(a, b, self.dt)
-        self.C = c
-        if np.max(np.abs(np.linalg.eigvals(self.A))) >= 1.0:
+        a_s, b_s, self._c_s, d = _balanced(a, b, c, self.dt)
+        self._d = d
+        if np.max(np.linalg.eigvals(a_s).real) >= 0.0:
             raise ValueError("plant: the plant must be asymptotically stable (no rigid-body mode)")
+        self._a_s, self._b_s = a_s, b_s
+        self._ad_s, phi, self._bd_s = _zoh_unit(a_s, b_s)
+        if np.max(np.abs(np.linalg.eigvals(self._ad_s))) >= 1.0:
+            raise ValueError(f"dt: at dt = {self.dt!r} the plant's slowest pole moves less than the rounding of "
+                             "one sample (exp(p dt) rounds to 1): use a longer sample period")
+        self._e_s = -np.linalg.solve(a_s, b_s[:, 0])  # physical rest state of u = 1, balanced unit
+        self._re_s = _steady(a_s, phi, self._e_s)
+        self.A = self._ad_s * d[:, None] / d[None, :]
+        self.B = self._bd_s * d[:, None]
+        self.C = c
         n = a.shape[0]
         if self.order == 0:
-            ma, ba, self._to_aug = a, b, np.eye(n)
+            self.Ad, self.Bd = self.A, self.B
+            self._e, self._re = self._e_s * d, self._re_s * d
+            self._to_aug = np.eye(n)
         else:
-            t, blocks = _modal(a)
+            t, blocks = _modal(a_s)
             tinv = np.linalg.inv(t)
-            m0, b0 = tinv @ a @ t, tinv @ b
+            m0, b0 = tinv @ a_s @ t, tinv @ b_s
             extra = [(s, w) for s, w, _ in blocks if w is not None]
             na = n + 2 * self.order * len(extra)
             ma = np.zeros((na, na))
@@ -144,13 +216,12 @@ class RobustModel:
                     ma[cur, cur] = blk
                     ma[cur, prev] = np.eye(2) if self.method == "augment" else blk
                     prev, pos = cur, pos + 2
-            self._to_aug = tinv
-        self.Ad, self.Bd = zoh(ma, ba, self.dt)
+            self._to_aug = tinv / d[None, :]
+            self.Ad, phi_a, self.Bd = _zoh_unit(ma, ba)
+            self._e = -np.linalg.solve(ma, ba[:, 0])
+            self._re = _steady(ma, phi_a, self._e)
         self.nz = self.Ad.shape[0]
-        eye = np.eye(self.nz)
-        self._r = np.linalg.inv(eye - self.Ad)
-        self._e = (self._r @ self.Bd)[:, 0]
-        self._pow = [eye]
+        self._pow = [np.eye(self.nz)]
         self._cols = []
 
     # -- targets ------------------------------------------------------------------------------------------
@@ -161,26 +232,37 @@ class RobustModel:
     def ramp_state(self, u0: float, slope: float, j: float = 0.0) -> np.ndarray:
         """Augmented steady state under the ramp input ``u(k0 + i) = u0 + slope i``, at ``k0 + j``:
         ``e (u0 + slope j) - (I - Ad)^-1 e slope`` with ``e = (I - Ad)^-1 Bd`` (the discrete eq. 16-17)."""
-        return self._e * (u0 + slope * j) - (self._r @ self._e) * slope
+        return self._e * (u0 + slope * j) - self._re * slope
 
     def physical_ramp_state(self, u0: float, slope: float, j: float = 0.0) -> np.ndarray:
         """The plant's own steady state under the same ramp (physical coordinates)."""
-        r = np.linalg.inv(np.eye(self.A.shape[0]) - self.A)
-        e = (r @ self.B)[:, 0]
-        return e * (u0 + slope * j) - (r @ e) * slope
+        return (self._e_s * (u0 + slope * j) - self._re_s * slope) * self._d
 
     def rest_input(self, x, name: str) -> float:
-        """The constant input whose equilibrium is the physical state ``x`` (ValueError naming ``name`` if none)."""
+        """The constant input whose equilibrium is the physical state ``x`` (ValueError naming ``name`` if none).
+
+        Decided in the balanced unit (``x_s = D^-1 x``, exact), where the components are commensurate: ``x`` is a
+        rest state when ``x_s`` lies within ``1e-9 |x_s|`` of the line of ``e_s = -a_s^-1 b_s``, a margin far
+        above the rounding of ``e_s`` (a few ``eps`` times the condition number of ``a_s``)."""
         x = np.asarray(x, dtype=np.float64).reshape(-1)
         n = self.A.shape[0]
         if x.shape != (n,) or not np.all(np.isfinite(x)):
             raise ValueError(f"{name}: expected {n} finite state components")
-        g = ((np.linalg.inv(np.eye(n) - self.A) @ self.B)[:, 0])
-        u = float(g @ x / (g @ g))
-        if np.linalg.norm(g * u - x) > 1e-9 * max(1.0, np.linalg.norm(x)):
+        xs = x / self._d
+        g = self._e_s
+        gmax, xmax = np.max(np.abs(g)), np.max(np.abs(xs))
+        if xmax == 0.0:
+            return 0.0
+        gn, xn = g / gmax, xs / xmax  # unit scale: the dot products cannot over- or underflow
+        c = float(gn @ xn / (gn @ gn))  # x_s = c (xmax / gmax) g along the line
+        if np.linalg.norm(gn * c - xn) > 1e-9 * np.linalg.norm(xn):
             raise ValueError(f"{name}: robust designs (order > 0) need a rest state (an equilibrium for a "
                              "constant input)")
-        return u
+        with np.errstate(over="ignore"):
+            u = c * (xmax / gmax)
+        if not np.isfinite(u):
+            raise ValueError(f"{name}: its rest input overflows (the state is beyond the plant's reach)")
+        return float(u)
 
     def augmented_state(self, x, name: str) -> np.ndarray:
         x = np.asarray(x, dtype=np.float64).reshape(-1)
@@ -204,14 +286,14 @@ class RobustModel:
 
     def outputs(self, n: int, x0, samples) -> tuple[np.ndarray, np.ndarray]:
         """(G, h) with the nominal plant's ``y(k) = G[i] u + h[i]`` for ``k = samples[i] <= n``."""
-        x0 = np.asarray(x0, dtype=np.float64).reshape(-1)
-        c = self.C[0]
+        x0 = np.asarray(x0, dtype=np.float64).reshape(-1) / self._d  # the balanced unit: C A^k = c_s Ad_s^k D^-1
+        c = self._c_s[0]
         g = np.zeros((len(samples), n))
         h = np.zeros(len(samples))
         mk = [c]
         for _ in range(max(samples, default=0)):
-            mk.append(mk[-1] @ self.A)  # C A^k
-        cb = [m @ self.B[:, 0] for m in mk]
+            mk.append(mk[-1] @ self._ad_s)  # c_s Ad_s^k
+        cb = [m @ self._bd_s[:, 0] for m in mk]
         for i, k in enumerate(samples):
             h[i] = mk[k] @ x0
             for j in range(k):
@@ -235,9 +317,28 @@ class Design:
 
 
 def _normalise(aeq, beq):
-    s = np.linalg.norm(aeq, axis=1)
+    """Rows of ``aeq v = beq`` scaled to unit 2-norm (the norm taken of the row divided by its largest entry,
+    so that it neither overflows nor underflows); zero rows kept."""
+    big = np.max(np.abs(aeq), axis=1) if aeq.shape[1] else np.zeros(aeq.shape[0])
+    big[big == 0.0] = 1.0
+    s = big * np.linalg.norm(aeq / big[:, None], axis=1)
     s[s == 0.0] = 1.0
-    return aeq / s[:, None], beq / s
+    with np.errstate(over="ignore"):
+        return aeq / s[:, None], beq / s
+
+
+def _unit(aeq, beq, u_max, aub=None, bub=None):
+    """The problem in units of the actuator limit: ``v = u / u_max`` in ``[-1, 1]``, rows of unit norm. The
+    solvers' absolute tolerances (HiGHS's 1e-7 primal feasibility, :func:`_ok`'s) then mean the same at every
+    ``u_max`` (HiGHS also reads bounds beyond 1e20 as infinite). None when a target is beyond any float multiple
+    of ``u_max`` (so beyond reach: ``|row v| <= sqrt(n)``)."""
+    with np.errstate(over="ignore"):
+        an, bn = _normalise(aeq, beq / u_max)
+        if aub is not None:
+            aub, bub = _normalise(aub, bub / u_max)
+    if not np.all(np.isfinite(bn)) or (aub is not None and not np.all(np.isfinite(bub))):
+        return None
+    return an, bn, [(-1.0, 1.0)] * aeq.shape[1], aub, bub
 
 
 def lp(aeq, beq, bounds, aub=None, bub=None, c=None):
@@ -303,15 +404,25 @@ def time_optimal_states(model: RobustModel, z0, zf, u_max: float, n_min: int = 1
         n_min = max(n_min, max(track[0], default=0))
     status_below = -1
     for n in range(max(1, n_min), n_max + 1):
-        aeq, beq, bounds, aub, bub = _problem(model, z0, zf, n, u_max, track, x0_phys)
-        res = lp(aeq, beq, bounds, aub, bub)
+        aeq, beq, _, aub, bub = _problem(model, z0, zf, n, u_max, track, x0_phys)
+        unit = _unit(aeq, beq, u_max, aub, bub)
+        if unit is None:
+            status_below = LP_INFEASIBLE
+            continue
+        res = lp(*unit)
         if res.status == 0:
-            sol = min_energy(aeq, beq, bounds, aub, bub, x0=res.x)
-            u = sol.x if _ok(sol.x, aeq, beq, bounds, aub, bub) else res.x
-            resid = float(np.linalg.norm(aeq @ u - beq))
-            return Design(np.asarray(u), n, resid, status_below, model.order, model.method)
+            sol = min_energy(*unit, x0=res.x)
+            u = (sol.x if _ok(sol.x, *unit) else res.x) * u_max
+            return Design(np.asarray(u), n, _residual(aeq, u, beq), status_below, model.order, model.method)
         status_below = int(res.status)
     raise ValueError(f"n_max: no feasible input within {n_max} steps")
+
+
+def _residual(aeq, u, beq):
+    """``||aeq u - beq||`` without overflow or underflow in the norm."""
+    r = aeq @ u - beq
+    big = float(np.max(np.abs(r))) if r.size else 0.0
+    return big * float(np.linalg.norm(r / big)) if big > 0.0 and math.isfinite(big) else big
 
 
 def _ok(u, aeq, beq, bounds, aub, bub, tol=1e-7):
@@ -412,15 +523,17 @@ def energy_optimal_states(model: RobustModel, z0, zf, u_max: float, n_steps: int
         raise ValueError(f"n_steps: expected an integer >= 1, got {n_steps!r}")
     u_max = v.positive(u_max, "u_max")
     x0_phys = np.zeros(model.A.shape[0]) if x0_phys is None else x0_phys
-    aeq, beq, bounds, aub, bub = _problem(model, z0, zf, int(n_steps), u_max, track, x0_phys)
-    res = lp(aeq, beq, bounds, aub, bub)
-    if res.status != 0:
+    aeq, beq, _, aub, bub = _problem(model, z0, zf, int(n_steps), u_max, track, x0_phys)
+    unit = _unit(aeq, beq, u_max, aub, bub)
+    res = lp(*unit) if unit is not None else None
+    if res is None or res.status != 0:
         raise ValueError(f"n_steps: the constraints cannot be met in {n_steps} steps (linprog status "
-                         f"{res.status})")
-    sol = min_energy(aeq, beq, bounds, aub, bub, x0=res.x)
-    if not _ok(sol.x, aeq, beq, bounds, aub, bub):
+                         f"{LP_INFEASIBLE if res is None else res.status})")
+    sol = min_energy(*unit, x0=res.x)
+    if not _ok(sol.x, *unit):
         raise ValueError(f"n_steps: the energy optimisation did not converge ({sol.message})")
-    return Design(sol.x, int(n_steps), float(np.linalg.norm(aeq @ sol.x - beq)), -1, model.order, model.method)
+    u = sol.x * u_max
+    return Design(u, int(n_steps), _residual(aeq, u, beq), -1, model.order, model.method)
 
 
 @_shared_params
@@ -456,22 +569,23 @@ def least_squares_residual(plant, x0, xf, u_max: float, dt: float, n_steps: int,
     """
     model, z0, zf = _augmented(plant, dt, order, method, x0, xf)
     u_max = v.positive(u_max, "u_max")
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+        raise ValueError(f"n_steps: expected an integer >= 1, got {n_steps!r}")
     lifted, target = model.lifted(int(n_steps)), zf - model.power(int(n_steps)) @ z0
-    aeq, beq = _normalise(lifted, target)
-    u = optimize.lsq_linear(aeq, beq, bounds=(-u_max, u_max), method="bvls", tol=1e-13).x
-    return float(np.linalg.norm(lifted @ u - target)), u
+    unit = _unit(lifted, target, u_max)
+    if unit is None:
+        raise ValueError(f"u_max: the target is more than a float's range of u_max = {u_max!r} away")
+    aeq, beq = unit[:2]
+    u = optimize.lsq_linear(aeq, beq, bounds=(-1.0, 1.0), method="bvls", tol=1e-13).x * u_max
+    return _residual(lifted, u, target), u
 
 
 def final_state_error(plant, u, dt: float, x0=None, u_after: float = 0.0) -> np.ndarray:
     """Physical final state ``x(N)`` minus the rest state of ``u_after`` for ``u`` applied to ``plant``."""
-    from .plants._lti import zoh
-
-    a, b, _ = _continuous(plant)
-    ad, bd = zoh(a, b, dt)
-    x = np.zeros(a.shape[0]) if x0 is None else np.asarray(x0, float).copy()
+    m = RobustModel(plant, dt)  # the balanced unit (time in samples): no I - Ad to invert
+    x = np.zeros(m.A.shape[0]) if x0 is None else np.asarray(x0, float) / m._d
     for uk in np.asarray(u, float):
-        x = ad @ x + bd[:, 0] * uk
-    xr = np.linalg.solve(np.eye(a.shape[0]) - ad, bd[:, 0]) * u_after
-    return x - xr
+        x = m._ad_s @ x + m._bd_s[:, 0] * uk
+    return (x - m._e_s * u_after) * m._d
 
 
