@@ -33,6 +33,7 @@ the reference contributes no error of its own: rounding M = A - L C to double an
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 
 import numpy as np
@@ -121,3 +122,176 @@ class LinearRecursion:
             self._abs_powers.append(np.abs(to_float(self._power)) * (1.0 + U))
         bound = sum(self._abs_powers[k - 1 - j] @ self._rhos[j] for j in range(k))
         return self.z, inflate(bound, k * self.m.shape[0])
+
+
+def solve(a, b) -> np.ndarray:
+    """The exact solution of a x = b (object arrays of Fractions, ``a`` square and nonsingular) by Gaussian
+    elimination in rational arithmetic: no rounding, so an exact similarity or residual can be built on it."""
+    a = np.array(a, dtype=object)
+    b = np.array(b, dtype=object)
+    vec = b.ndim == 1
+    if vec:
+        b = b[:, None]
+    n = a.shape[0]
+    aug = np.concatenate([a, b], axis=1)
+    for i in range(n):
+        piv = next((r for r in range(i, n) if aug[r, i] != 0), None)
+        if piv is None:
+            raise ValueError("a: singular")
+        if piv != i:
+            aug[[i, piv]] = aug[[piv, i]]
+        aug[i] = aug[i] / aug[i, i]
+        for r in range(n):
+            if r != i and aug[r, i] != 0:
+                aug[r] = aug[r] - aug[r, i] * aug[i]
+    x = aug[:, n:]
+    return x[:, 0] if vec else x
+
+
+def up(a) -> np.ndarray:
+    """An object array of non-negative Fractions as doubles rounded up: the nearest double times (1 + 2 u) is at
+    least the exact value (round to nearest is within u relative)."""
+    return to_float(a) * (1.0 + 2.0 * U)
+
+
+def real_eigenbasis(m, poles):
+    """A real basis for the requested ``poles`` of the double matrix ``m``: for a real pole the eigenvector of
+    ``numpy.linalg.eig`` nearest to it, for a pair a +/- ib (listed with the +ib member first, its conjugate
+    next) the columns (Re v, Im v) of the eigenvector of a + ib, with the real block [[a, b], [-b, a]].
+
+    Any nonsingular basis gives a rigorous result in :func:`eigen_enclosure` and the bounds (the
+    similarity is formed exactly); a good one only makes the bound tight.
+
+    Returns
+    -------
+    x : ndarray, shape (n, n)
+        The basis (doubles).
+    lam : object ndarray of Fraction, shape (n, n)
+        The exact block diagonal matrix of the requested poles (the doubles of ``poles`` taken exactly).
+    """
+    m = np.asarray(m, dtype=float)
+    poles = np.asarray(poles, dtype=complex)
+    w, v = np.linalg.eig(m)
+    n = m.shape[0]
+    x = np.zeros((n, n))
+    lam = exact(np.zeros((n, n)))
+    i = 0
+    while i < n:
+        p = poles[i]
+        j = int(np.argmin(np.abs(w - p)))
+        if p.imag == 0.0:
+            x[:, i] = v[:, j].real
+            lam[i, i] = Fraction(float(p.real))
+            i += 1
+        else:
+            if poles[i + 1] != np.conj(p) or p.imag < 0.0:
+                raise ValueError("poles: a complex pair must be listed as a + ib, then a - ib")
+            x[:, i], x[:, i + 1] = v[:, j].real, v[:, j].imag
+            a, b = Fraction(float(p.real)), Fraction(float(p.imag))
+            lam[i, i], lam[i, i + 1], lam[i + 1, i], lam[i + 1, i + 1] = a, b, -b, a
+            i += 2
+    return x, lam
+
+
+def eigen_enclosure(m, poles) -> tuple[float, float]:
+    """A radius r such that every eigenvalue of the exact matrix ``m`` lies within r of a requested pole, and an
+    upper bound kappa of ||X||_F ||X^-1||_F for the basis X used, so that ||M^p||_2 <= kappa (max |pole| + r)^p
+    (M^p = X (Lambda + F)^p X^-1 and ||Lambda + F||_2 <= ||Lambda||_2 + ||F||_2, Lambda normal).
+
+    With a real basis X of the poles (:func:`real_eigenbasis`) and its block diagonal Lambda, the residual
+    R = M X - X Lambda and F = X^-1 R are formed exactly, so M = X (Lambda + F) X^-1 is an exact similarity.
+    Lambda is normal (its 2 x 2 blocks [[a, b], [-b, a]] are unitarily diagonalised by [[1, 1], [i, -i]] / sqrt 2),
+    so by the Bauer-Fike theorem (Bauer & Fike 1960; Golub & Van Loan 2013, Thm. 7.2.2, with a normal matrix:
+    condition number 1) every eigenvalue of Lambda + F, that is of M, lies within ||F||_2 <= ||F||_F of an
+    eigenvalue of Lambda. When the discs of radius r about distinct poles are disjoint, each holds exactly as many
+    eigenvalues of M as the pole's multiplicity among ``poles`` (the discs of Lambda + t F, t in [0, 1], move
+    continuously and never meet): the enclosure is then a one-to-one matching.
+
+    Parameters
+    ----------
+    m : object ndarray of Fraction, shape (n, n)
+        The exact matrix (e.g. ``exact(A) - exact(B) @ exact(K)``).
+    poles : array_like of complex, shape (n,)
+        The requested poles, complex pairs as a + ib followed by a - ib.
+    """
+    m = np.asarray(m, dtype=object)
+    n = m.shape[0]
+    x, lam = real_eigenbasis(to_float(m), poles)
+    ex = exact(x)
+    sol = solve(ex, np.concatenate([m @ ex - ex @ lam, exact(np.eye(n))], axis=1))
+    f, x_inv = sol[:, :n], sol[:, n:]
+    return frobenius_up(f), frobenius_up(ex) * frobenius_up(x_inv)
+
+
+def frobenius_up(a) -> float:
+    """An upper bound of the Frobenius norm of an exact (Fraction) matrix: the sum of squares is exact, float()
+    rounds it within u, the square root within u, each covered by a factor (1 + 2 u)."""
+    ss = sum(v * v for v in np.asarray(a, dtype=object).ravel())
+    return math.sqrt(float(ss) * (1.0 + 2.0 * U)) * (1.0 + 2.0 * U)
+
+
+def eigvals_first_order_bound(m_float, m_error) -> np.ndarray:
+    """Per eigenvalue of the double matrix ``m_float``, a first-order bound on the error of
+    ``numpy.linalg.eigvals`` (LAPACK xGEEV, backward stable) as an eigenvalue of the exact matrix it was rounded
+    from: (p(n) u ||M||_F + ||E||_F) / s_i, with ||E||_F the error of forming the double matrix (``m_error``, an
+    entrywise bound), s_i = |y_i^H x_i| / (||y_i|| ||x_i||) the reciprocal condition number of eigenvalue i
+    (left and right eigenvectors y_i, x_i), and p(n) = n^2 for the backward error of the Hessenberg QR algorithm
+    (LAPACK Users' Guide, 3rd ed., 1999, sec. 4.8: "EERRBD = EPSMCH * ABNRM / RCONDE"; Golub & Van Loan 2013,
+    sec. 7.5.6, backward error a modest multiple of u ||A||).
+
+    Returns the bounds in the order of ``numpy.linalg.eig(m_float)[0]``, with those eigenvalues.
+    """
+    m_float = np.asarray(m_float, dtype=float)
+    n = m_float.shape[0]
+    w, vr = np.linalg.eig(m_float)
+    vl = np.linalg.inv(vr).conj().T  # left eigenvectors: the rows of V^-1 (first order)
+    s = np.abs(np.sum(vl.conj() * vr, axis=0)) / (np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0))
+    eta = n * n * U * np.linalg.norm(m_float) + np.linalg.norm(np.asarray(m_error, dtype=float))
+    return w, eta / s
+
+
+class SchurRecursion:
+    """The bound (B) on a computed linear recursion z(k+1) = M z(k) + r(k) for long runs, without exact powers.
+
+    An exact similarity M = T N T^-1 (T the double orthogonal factor of the real Schur form of fl(M), from
+    ``scipy.linalg.schur``; T^-1 and N formed exactly, so T need not be exactly orthogonal) gives
+    |M^p| = |T N^p T^-1| <= |T| |N|^p |T^-1| entrywise, so
+
+        sum_{j<k} |M^(k-1-j)| rho(j) <= |T| S(k),  S(k) = |N| S(k-1) + |T^-1| rho(k-1),  S(0) = 0,
+
+    a recursion of non-negative terms evaluated in double: each step is a sum of at most 2 n non-negative
+    products per component, within gamma(2 n) of its exact value (Higham 2002, sec. 3.1), so every step is
+    inflated by (1 + gamma(2 n)) and the result is an upper bound of the exact expression. N is quasi upper
+    triangular up to an exact residual of size u ||M||: the transient of a non-normal M stays in its
+    off-diagonal part (where it belongs), |T| and |T^-1| have entries of order 1 (T orthogonal to working
+    accuracy), and |N|^p decays when every diagonal block has |N|'s spectral radius below 1 (|a| + |Im lambda|
+    for a standardised 2 x 2 block [[a, b], [c, a]], Golub & Van Loan 2013, sec. 7.4.1). The cost is O(n^2) per
+    step, whatever k.
+
+    Parameters
+    ----------
+    m : object ndarray of Fraction, shape (n, n)
+        The exact iteration matrix.
+    """
+
+    def __init__(self, m):
+        import scipy.linalg
+
+        m = np.asarray(m, dtype=object)
+        n = m.shape[0]
+        _, t = scipy.linalg.schur(to_float(m), output="real")
+        et = exact(t)
+        t_inv = solve(et, exact(np.eye(n)))
+        self.n = n
+        self.abs_t = np.abs(t)
+        self.abs_t_inv = up(np.abs(t_inv))
+        self.abs_n = up(np.abs(t_inv @ m @ et))
+        if np.max(np.abs(np.linalg.eigvals(self.abs_n))) >= 1.0:
+            raise ValueError("m: |N| does not decay (a spectral radius of |N| at or above 1)")
+        self._s = np.zeros(n)
+        self._grow = 1.0 + gamma(2 * n)
+
+    def step(self, rho) -> np.ndarray:
+        """Advance by one step whose local error is bounded by ``rho``; return the bound on |z(k) - M^k z(0)|."""
+        self._s = (self.abs_n @ self._s + self.abs_t_inv @ np.asarray(rho, dtype=float)) * self._grow
+        return (self.abs_t @ self._s) * (1.0 + gamma(self.n))

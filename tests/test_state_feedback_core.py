@@ -23,11 +23,6 @@ Core = _core.StateFeedback
 BOUND = math.sqrt(np.finfo(float).max) / 64
 
 
-def rel_err(a, b) -> float:
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b)))) if a.size else 0.0
-
-
 def two_mode_model(dt=2e-4):
     """Two lightly damped modes (2 kHz and 7 kHz, 2 % damping) in modal coordinates, by exact ZOH."""
     w, z = 2 * np.pi * np.array([2e3, 7e3]), 0.02
@@ -83,34 +78,66 @@ def test_every_size_equals_the_reference(nx, nu, ny):
     Y, XR, U = gen.normal(size=(t, ny)), 0.5 * gen.normal(size=(t, nx)), gen.normal(size=(t, nu))
     a = core.run(Y, XR, U)
     b = np.array([ref.step(Y[i], XR[i], U[i]) for i in range(t)])
-    assert a.shape == (t, nu) and rel_err(a, b) <= 1e-12
-    assert rel_err(core.x_hat, ref.x_hat) <= 1e-12 and core.k == ref.k == t
+    # both evaluate every sum in index order, each operation rounded once (the core is built with
+    # -ffp-contract=off, Python floats never fuse), so IEEE 754 makes them agree bit for bit on any machine
+    assert a.shape == (t, nu) and np.array_equal(a, b)
+    assert np.array_equal(core.x_hat, ref.x_hat) and core.k == ref.k == t
     X = gen.normal(size=(t, nx))
     a = np.array([core.step_state(X[i], XR[i], U[i]) for i in range(t)])
     b = np.array([ref.step_state(X[i], XR[i], U[i]) for i in range(t)])
-    assert rel_err(a, b) <= 1e-12 and np.array_equal(core.x_hat, X[-1])
+    assert np.array_equal(a, b) and np.array_equal(core.x_hat, X[-1])
 
 
 # -- the closed loop (Fig. 8) on a matching model --------------------------------------------------------------------
 def test_plant_follows_the_nominal_state_exactly_when_model_and_start_match():
-    """x_ref from the model driven by u_ff: the deviation e = x - x_ref obeys e' = (A - B K) e from e(0) = 0 and
-    the observer error stays 0, so u = u_ff and x = x_ref on every step (to rounding)."""
+    """x_ref from the model driven by u_ff: the deviation e = x - x_ref obeys e' = (A - B K) e + B K eps and the
+    observer error eps = x - x_hat obeys eps' = (A - L C) eps, both from 0, so u = u_ff and x = x_ref on every
+    step, to rounding.
+
+    The rounding bound is (B) of tests/_bounds.py for z = (e, eps), M = [[A - B K, B K], [0, A - L C]], z(0) = 0
+    (the exact trajectory is 0), with the local errors of one step (any order of summation, with or without FMA):
+      x_ref: |dr|  <= gamma(n + 1) (|A| |x_ref| + |B| |u_ff|)
+      plant: |dx|  <= gamma(n + 1) (|A| |x| + |B| |u|)
+      y:     |dy|  <= gamma(n) |C| |x|
+      core:  |du|  <= gamma(n + 2) (|u_ff| + |K| |x_hat - x_ref|)       (n differences, n products, n + 1 terms)
+             |dxh| <= gamma(n + nu + ny) (|A| |x_hat| + |B| |u|) + gamma(2 n + nu + ny + 1) |L| (|y| + |C| |x_hat|)
+    entering as rho_e = |dx| + |dr| + |B| |du|, rho_eps = |dx| + |dxh| + |L| |dy|. The 600 powers of M come from
+    an exact similarity to its real Schur form (tests/_bounds.py: SchurRecursion), not from exact powers.
+    """
     ad, bd, c = two_mode_model()
     k, l = gains(ad, bd, c)
     sf = Core(ad, bd, c, k, l)
     gen = testing.rng(8)
     t = 600
+    n, nu, ny = 4, 1, 1
     uff = np.convolve(gen.normal(size=t), np.ones(20) / 20, mode="same")
     xr = np.zeros((t, 4))
     for i in range(t - 1):
         xr[i + 1] = ad @ xr[i] + bd[:, 0] * uff[i]
+    ea, eb, ec, ek, el = (_bounds.exact(v) for v in (ad, bd, c, k, l))
+    zero = _bounds.exact(np.zeros((4, 4)))
+    m = np.block([[ea - eb @ ek, eb @ ek], [zero, ea - el @ ec]])
+    rec = _bounds.SchurRecursion(m)
+    g = _bounds.gamma
     x = np.zeros(4)
-    scale = np.max(np.abs(xr), axis=0)  # per state (the modal velocities are ~1e3 times the positions)
+    bound = np.zeros(8)
     for i in range(t):
-        assert np.all(np.abs(x - xr[i]) <= 1e-10 * scale)  # 600 steps of rounding in two propagations
-        u = sf.step(c @ x, xr[i], [uff[i]])
-        assert abs(u[0] - uff[i]) <= 1e-10 * max(1.0, abs(uff[i]))
-        x = ad @ x + bd[:, 0] * u[0]
+        assert np.all(_bounds.abs_diff(x, _bounds.exact(xr[i])) <= bound[:4])
+        y, xh = c @ x, sf.x_hat.copy()
+        u = sf.step(y, xr[i], [uff[i]])
+        # u - u_ff = -K (x_hat - x_ref) + du = -K (e - eps) + du
+        du = g(n + 2) * (abs(uff[i]) + _bounds.sum_of_products((k, xh - xr[i])))
+        assert np.all(_bounds.abs_diff(u, _bounds.exact([uff[i]])) <= _bounds.sum_of_products((k, bound[:4] + bound[4:]))
+                      + du)
+        x_next = ad @ x + bd[:, 0] * u[0]
+        rho_x = g(n + 1) * _bounds.sum_of_products((ad, x), (bd, u))
+        rho_r = g(n + 1) * _bounds.sum_of_products((ad, xr[i]), (bd[:, 0], abs(uff[i])))
+        rho_xh = (g(n + nu + ny) * _bounds.sum_of_products((ad, xh), (bd, u))
+                  + g(2 * n + nu + ny + 1) * _bounds.sum_of_products((l, np.abs(y) + _bounds.sum_of_products((c, xh)))))
+        rho_e = rho_x + rho_r + _bounds.sum_of_products((bd, du))
+        rho_eps = rho_x + rho_xh + _bounds.sum_of_products((l, g(n) * _bounds.sum_of_products((c, x))))
+        bound = rec.step(np.concatenate([rho_e, rho_eps]))
+        x = x_next
 
 
 def observer_error_against_the_closed_form(observer, plant, steps=40):
@@ -213,6 +240,14 @@ def test_the_bound_covers_another_machines_rounding():
         assert np.all(_bounds.abs_diff(got, exact) <= bound)
 
 
+def _dot(row, v) -> float:
+    """sum_j row_j v_j in index order, Python floats (each product and sum rounded once)."""
+    acc = 0.0
+    for a_, b_ in zip(row, v):
+        acc += float(a_) * float(b_)
+    return acc
+
+
 def test_observer_sees_the_clamped_input():
     """Double integrator (dt = 0.1), place_poles gains: the core's u and x_hat against the equations in numpy."""
     dt = 0.1
@@ -225,12 +260,15 @@ def test_observer_sees_the_clamped_input():
     clamped = 0
     for _ in range(300):
         y, xr, uff = 0.02 * gen.normal(size=1), 0.05 * gen.normal(size=2), 0.5 * gen.normal(size=1)
-        raw = uff - k @ (xh - xr)
-        u = np.clip(raw, -0.5, 0.8)
-        clamped += int(raw[0] != u[0])
-        xh = ad @ xh + bd @ u + l @ (y - c @ xh)
-        np.testing.assert_allclose(sf.step(y, xr, uff), u, rtol=1e-12, atol=1e-13)
-        np.testing.assert_allclose(sf.x_hat, xh, rtol=1e-11, atol=1e-12)
+        # the equations with every sum in index order and each operation rounded once, as the core evaluates
+        # them (built with -ffp-contract=off): IEEE 754 makes the two agree bit for bit, whatever BLAS would do
+        raw = uff[0] - _dot(k[0], [xh[0] - xr[0], xh[1] - xr[1]])
+        u = np.array([min(max(raw, -0.5), 0.8)])
+        clamped += int(raw != u[0])
+        r = float(y[0]) - _dot(c[0], xh)
+        xh = np.array([(_dot(ad[i], xh) + float(bd[i, 0]) * float(u[0])) + float(l[i, 0]) * r for i in range(2)])
+        assert np.array_equal(sf.step(y, xr, uff), u)
+        assert np.array_equal(sf.x_hat, xh)
     assert 30 <= clamped <= 270  # both regimes exercised
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import sys
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -165,30 +166,104 @@ def test_run_is_repeated_step():
 
 
 # -- closed forms ----------------------------------------------------------------------------------------------------
-def deadbeat_observer_gain(a, c):
-    """Ackermann's formula for a single output: L = a^n O^-1 e_n puts every eigenvalue of a - L c at 0."""
+def placement_tolerance(a, b, k, fsf) -> float:
+    """First-order bound on how far the exact eigenvalues of A - B K can lie from the requested poles when K is
+    computed by scipy's place_poles (Kautsky, Nichols & Van Dooren 1985: B = [U0 U1] [Z; 0], each column x_j of X
+    in the kernel of U1^T (A - p_j I) by a QR factorisation, M = X Lambda X^-1 by one LU solve, K from
+    Z^-1 U0^T (M - A); exactly, A - B K = X Lambda X^-1).
+
+    Every step is backward stable, so its rounding leaves a residual R = (A - B K) X - X Lambda of norm at most
+    p(n) u (||A||_F + ||B||_F ||K||_F + ||Lambda||_F) ||X||_F (the small-residual property of Householder QR and of
+    LU with partial pivoting: Higham 2002, Thm. 19.4 and Thm. 9.4 with sec. 7.1), p(n) = n^3 covering the
+    modest constants (n products per entry, n columns, the pivot growth of an n x n LU). Then
+    A - B K = X (Lambda + X^-1 R X^-1 X) X^-1 and, Lambda being normal, every eigenvalue of A - B K lies within
+    ||X^-1||_F ||R||_F <= p(n) u kappa_F(X) (...) of a pole (Bauer & Fike 1960)."""
     n = a.shape[0]
-    obs = np.vstack([c @ np.linalg.matrix_power(a, i) for i in range(n)])
-    e_n = np.zeros((n, 1))
-    e_n[-1, 0] = 1.0
-    return np.linalg.matrix_power(a, n) @ np.linalg.solve(obs, e_n)
+    x = np.asarray(fsf.X, dtype=complex)
+    lam = np.asarray(fsf.requested_poles, dtype=complex)
+    scale = np.linalg.norm(a) + np.linalg.norm(b) * np.linalg.norm(k) + np.linalg.norm(lam)
+    kappa = np.linalg.norm(x) * np.linalg.norm(np.linalg.inv(x))
+    return n ** 3 * _bounds.U * kappa * scale
+
+
+def assert_poles_placed(m_exact, m_float, m_error, poles, tol):
+    """The exact closed loop ``m_exact`` has its eigenvalues within a rigorous radius r of ``poles``, one per pole
+    (tests/_bounds.py: eigen_enclosure), r within the first-order placement bound ``tol``; numpy's eigenvalues of
+    the double ``m_float`` (formed with the entrywise error ``m_error``) lie within r plus their own first-order
+    bound (tests/_bounds.py: eigvals_first_order_bound) of the poles."""
+    poles = np.asarray(poles, dtype=complex)
+    r, kappa = _bounds.eigen_enclosure(m_exact, poles)
+    assert r <= tol
+    gaps = np.abs(poles[:, None] - poles[None, :])[~np.eye(len(poles), dtype=bool)]
+    assert 2.0 * r < np.min(gaps)  # disjoint discs: a one-to-one matching
+    w, eb = _bounds.eigvals_first_order_bound(m_float, m_error)
+    for p in poles:
+        i = int(np.argmin(np.abs(w - p)))
+        assert abs(w[i] - p) <= r + eb[i]
+        w, eb = np.delete(w, i), np.delete(eb, i)
+    return r, kappa
+
+
+def deadbeat_observer_gain(a, c):
+    """Ackermann's formula for a single output, exactly: L* = a^n O^-1 e_n (O the observability matrix of the
+    doubles a, c taken as rationals) puts every eigenvalue of a - L* c at 0, so (a - L* c)^n = 0 exactly
+    (Franklin, Powell & Workman 1998, sec. 8.2). Returns L* (object array of Fractions, shape (n, 1))."""
+    n = a.shape[0]
+    ea, ec = _bounds.exact(a), _bounds.exact(c)
+    powers = [_bounds.exact(np.eye(n))]
+    for _ in range(n):
+        powers.append(powers[-1] @ ea)
+    obs = np.vstack([ec @ powers[i] for i in range(n)])
+    e_n = _bounds.exact(np.zeros((n, 1)))
+    e_n[-1, 0] = Fraction(1)
+    return powers[n] @ _bounds.solve(obs, e_n)
+
+
+def exact_power(m, k):
+    out = _bounds.exact(np.eye(m.shape[0]))
+    for _ in range(k):
+        out = out @ m
+    return out
 
 
 @pytest.mark.parametrize("nx", [2, 3, 4])
 def test_deadbeat_observer_converges_in_nx_steps(nx):
+    """The double gain L = fl(L*) differs from the exact deadbeat gain by |dL| <= u |L*| (round to nearest), so
+    M = A - L C = N0 - dL C with N0 = A - L* C nilpotent, and for k >= n every term of M^k = (N0 - dL C)^k
+    holding N0 only vanishes: |M^k| <= (|N0| + u |L*| |C|)^k - |N0|^k entrywise (all exact rationals). The
+    observer error is then checked against the exact M^k e0 within the rounding bound (B) of tests/_bounds.py."""
     gen = testing.rng(1110 + nx)
     a, b, c = random_plant(gen, nx, 1, 1)
-    l_ = deadbeat_observer_gain(a, c)
-    np.testing.assert_allclose(np.linalg.matrix_power(a - l_ @ c, nx), 0.0, atol=1e-9)
+    l_star = deadbeat_observer_gain(a, c)
+    l_ = _bounds.to_float(l_star)
+    ea, ec = _bounds.exact(a), _bounds.exact(c)
+    n0 = ea - l_star @ ec
+    assert np.all(exact_power(n0, nx) == 0)  # Ackermann's gain is deadbeat, exactly
+    m = ea - _bounds.exact(l_) @ ec
+    u = Fraction(1, 2 ** 53)
+    abs_n0 = np.abs(n0)
+    grown = abs_n0 + u * np.abs(l_star) @ np.abs(ec)
+    defect = [exact_power(grown, i) - exact_power(abs_n0, i) for i in range(nx + 4)]
+    assert np.all(np.abs(exact_power(m, nx)) <= defect[nx])
     fb = StateFeedback(a, b, c, gen.normal(size=(1, nx)), l_, u_min=-2.0, u_max=2.0)
     x = gen.normal(size=nx)  # the plant's state, unknown to the observer (x_hat = 0)
-    errs = []
-    for _ in range(nx + 3):
-        errs.append(np.max(np.abs(x - fb.x_hat)))
-        u = fb.step(c @ x, gen.normal(size=nx), gen.normal(size=1))
-        x = a @ x + b @ u  # the plant gets the same (clamped) input
+    rec = _bounds.LinearRecursion(m, x - fb.x_hat)
+    e0 = _bounds.exact(np.abs(x - fb.x_hat))
+    errs = [np.max(np.abs(x - fb.x_hat))]
+    for i in range(1, nx + 4):
+        y, xh = c @ x, fb.x_hat.copy()
+        u_ = fb.step(y, gen.normal(size=nx), gen.normal(size=1))
+        dy = _bounds.gamma(nx) * _bounds.sum_of_products((c, x))
+        rho = plant_rounding(a, b, x, u_) + _bounds.sum_of_products((l_, dy)) + observer_rounding(a, b, c, l_, xh, u_, y)
+        x = a @ x + b @ u_  # the plant gets the same (clamped) input
+        exact, bound = rec.step(rho)
+        got = x - fb.x_hat
+        bound = bound + _bounds.gamma(1) * np.abs(got)
+        assert np.all(_bounds.abs_diff(got, exact) <= bound)
+        errs.append(np.max(np.abs(got)))
+        if i >= nx:  # converged: the nilpotency defect of the double gain plus the rounding of the loop
+            assert np.all(np.abs(got) <= _bounds.up(defect[i] @ e0) + bound)
     assert errs[0] > 0.1 and errs[nx - 1] > 1e-6  # not converged before NX steps
-    assert max(errs[nx:]) <= 1e-9 * max(1.0, np.max(np.abs(x)))
 
 
 def test_observer_error_obeys_a_minus_lc_whatever_the_input():
@@ -215,8 +290,12 @@ def test_place_poles_gain_gives_the_closed_loop_poles():
     gen = testing.rng(1130)
     a, b, c = random_plant(gen, 4, 1, 1)
     poles = np.array([0.6, 0.5, 0.3 + 0.2j, 0.3 - 0.2j])
-    k = place_poles(a, b, poles).gain_matrix
-    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(a - b @ k)), np.sort_complex(poles), atol=1e-10)
+    fsf = place_poles(a, b, poles)
+    k = fsf.gain_matrix
+    # the exact A - B K of the double gain, and the double a - b @ k (one product and one subtraction per entry)
+    m_exact = _bounds.exact(a) - _bounds.exact(b) @ _bounds.exact(k)
+    r, kappa = assert_poles_placed(m_exact, a - b @ k, _bounds.gamma(2) * (np.abs(a) + np.abs(b) @ np.abs(k)),
+                                   [0.3 + 0.2j, 0.3 - 0.2j, 0.6, 0.5], placement_tolerance(a, b, k, fsf))
     fb = StateFeedback(a, b, c, k, np.zeros((4, 1)))
     x0 = gen.normal(size=4)
     x = x0.copy()
@@ -235,8 +314,9 @@ def test_place_poles_gain_gives_the_closed_loop_poles():
         rho = plant_rounding(a, b, xi, u) + _bounds.sum_of_products((b, du))
         exact, bound = rec.step(rho)
         assert np.all(_bounds.abs_diff(traj[i], exact) <= bound)
-    # the slowest pole sets the decay: |x(40)| ~ 0.6^40 |x0| up to the modal constant
-    assert np.max(np.abs(traj[40])) <= 1e3 * 0.6**40 * np.max(np.abs(x0))
+    # the slowest pole sets the decay: ||(A - B K)^40 x0||_2 <= kappa (0.6 + r)^40 ||x0||_2 (eigen_enclosure's
+    # exact similarity), and the computed x(40) is within the rounding bound of it
+    assert np.linalg.norm(traj[40]) <= kappa * (0.6 + r) ** 40 * np.linalg.norm(x0) + np.linalg.norm(bound)
 
 
 def test_separation_observer_form_has_the_poles_of_a_minus_bk_and_a_minus_lc():
@@ -247,13 +327,31 @@ def test_separation_observer_form_has_the_poles_of_a_minus_bk_and_a_minus_lc():
     fb = StateFeedback(a, b, c, k, l_)
     # (x, x_hat)(k+1) = M (x, x_hat)(k) with u = -K x_hat, y = C x
     m = np.block([[a, -b @ k], [l_ @ c, a - b @ k - l_ @ c]])
-    np.testing.assert_allclose(np.sort(np.linalg.eigvals(m).real), [0.05, 0.1, 0.2, 0.3, 0.4, 0.5], atol=1e-9)
+    ea, eb, ec, ek, el = (_bounds.exact(v) for v in (a, b, c, k, l_))
+    m_exact = np.block([[ea, -eb @ ek], [el @ ec, ea - eb @ ek - el @ ec]])
+    # separation, exactly: with T = [[I, 0], [I, -I]] (T^-1 = T), T M T = [[A - B K, B K], [0, A - L C]]
+    t = _bounds.exact(np.block([[np.eye(3), np.zeros((3, 3))], [np.eye(3), -np.eye(3)]]))
+    z = _bounds.exact(np.zeros((3, 3)))
+    assert np.all(t @ m_exact @ t == np.block([[ea - eb @ ek, eb @ ek], [z, ea - el @ ec]]))
+    # each block's exact eigenvalues within the first-order placement bound of its poles, and numpy's eigenvalues
+    # of the double M (entries: at most two products and two subtractions) within those radii plus their own bound
+    fk, fl = place_poles(a, b, [0.5, 0.4, 0.3]), place_poles(a.T, c.T, [0.2, 0.1, 0.05])
+    rk, _ = _bounds.eigen_enclosure(ea - eb @ ek, [0.5, 0.4, 0.3])
+    rl, _ = _bounds.eigen_enclosure(ea - el @ ec, [0.2, 0.1, 0.05])
+    assert rk <= placement_tolerance(a, b, k, fk) and rl <= placement_tolerance(a.T, c.T, l_.T, fl)
+    poles = np.array([0.5, 0.4, 0.3, 0.2, 0.1, 0.05])
+    e_m = _bounds.gamma(4) * np.abs(np.block([[a, b @ k], [l_ @ c, a]])) + _bounds.gamma(4) * np.block(
+        [[np.zeros((3, 3)), np.zeros((3, 3))], [np.zeros((3, 3)), np.abs(b) @ np.abs(k) + np.abs(l_) @ np.abs(c)]])
+    w, ebd = _bounds.eigvals_first_order_bound(m, e_m)
+    for p in poles:
+        i = int(np.argmin(np.abs(w - p)))
+        assert abs(w[i] - p) <= max(rk, rl) + ebd[i]
+        w, ebd = np.delete(w, i), np.delete(ebd, i)
     z0 = np.concatenate([gen.normal(size=3), np.zeros(3)])
     x = z0[:3].copy()
     # exact M^i z0 (M formed exactly from the doubles a, b, c, K, L) and the bound (B): u = fl(-K x_hat) with
     # |du| <= gamma(n) |K| |x_hat| enters both halves through B, y = fl(C x) through L
-    ea, eb, ec, ek, el = (_bounds.exact(v) for v in (a, b, c, k, l_))
-    rec = _bounds.LinearRecursion(np.block([[ea, -eb @ ek], [el @ ec, ea - eb @ ek - el @ ec]]), z0)
+    rec = _bounds.LinearRecursion(m_exact, z0)
     for i in range(1, 25):
         y, xh = c @ x, fb.x_hat.copy()
         u = fb.step(y, np.zeros(3), 0.0)
@@ -280,12 +378,21 @@ def test_fig8_loop_with_a_command_table_tracks_the_nominal_state():
     table = CommandTable(np.column_stack([u_ff, x_ref]), dt=1e-3)
     fb = StateFeedback(a, b, c, k, np.zeros((4, 1)), u_min=-50.0, u_max=50.0)
     e0 = gen.normal(size=4) * 0.1
-    x = x_ref[0] + e0
+    x = x_ref[0] + e0  # x_ref[0] = 0: exactly e0
+    # exact (A - B K)^i e0 and the bound (B) of tests/_bounds.py: e(i+1) = (A - B K) e(i) + B du + dx - dr with
+    # u = fl(u_ff - K (x - x_ref)), |du| <= gamma(n + 2) (|u_ff| + |K| |x - x_ref|), dx and dr the roundings of
+    # the plant and of the reference trajectory (x_ref(i+1) = A x_ref(i) + B u_ff(i))
+    rec = _bounds.LinearRecursion(_bounds.exact(a) - _bounds.exact(b) @ _bounds.exact(k), e0)
+    exact, bound = rec.z, np.zeros(4)
     for i in range(n):
         row = table.step()
-        np.testing.assert_allclose(x - row[1:], np.linalg.matrix_power(a - b @ k, i) @ e0, atol=1e-12)
+        assert np.all(_bounds.abs_diff(x, exact + _bounds.exact(row[1:])) <= bound)
         u = fb.step_state(x, row[1:], row[:1])
+        du = _bounds.gamma(6) * (np.abs(row[:1]) + _bounds.sum_of_products((k, x - row[1:])))
+        rho = (plant_rounding(a, b, x, u) + plant_rounding(a, b, row[1:], row[:1])
+               + _bounds.sum_of_products((b, du)))
         x = a @ x + b @ u
+        exact, bound = rec.step(rho)
     assert table.done
 
 
