@@ -182,7 +182,17 @@ NAME_CORPUS = (
     "isnan isinf toupper y0 j1 jn gamma random srandom select index rindex clone daylight timezone tzname signgam "
     "size_t uint8_t div_t fd_set u_int ushort va_list pthread_create sched_yield atomic_int f32addf64 "
     "axis_shaper x_shaper x Axis1 a1 shaper_zvd_2hz model config Controller Scalar kConfig Model too_big tool "
-    "isolator strain sink cos_axis Matrix3d Vector flex stage_y time_base signal_path ok").split()
+    "isolator strain sink cos_axis Matrix3d Vector flex stage_y time_base signal_path ok "
+    # POSIX names declared at global scope by the system headers included before the exported one (SYSTEM_HEADERS)
+    "environ kill tms read write open close pipe fork sleep alarm pause dup dup2 link unlink sync nice stat "
+    "optarg optind opterr optopt getopt access chdir chown sbrk brk lseek fsync truncate getpid getuid execv "
+    "execl sysconf pathconf ttyname isatty usleep sigaction umask mkdir rmdir chmod fchmod lstat fstat fcntl "
+    "flock creat openat times si_pid st_mtime sigset tee lseek64 stat64 ttyname_r readlink fdatasync utime").split()
+
+#: Headers an embedded project includes before an exported one: the names they declare at global scope are refused
+#: (flexctl.export.cpp's docstring), so every accepted name must compile after them too.
+SYSTEM_HEADERS = ("unistd.h", "csignal", "sys/stat.h", "sys/times.h", "fcntl.h", "sys/types.h", "pthread.h",
+                  "time.h", "cstdio", "cstdlib", "cstring", "utime.h")
 
 
 def _random_names(n: int) -> list[str]:
@@ -209,7 +219,8 @@ def _compile_errors(build, headers: dict[str, str], std: str, tmp_path) -> dict[
     d.mkdir(parents=True)
     for f, text in headers.items():
         (d / f).write_text(text)
-    (d / "all.cpp").write_text("".join(f'#include "{f}"\n' for f in headers) + "int main() { return 0; }\n")
+    (d / "all.cpp").write_text("".join(f"#include <{h}>\n" for h in SYSTEM_HEADERS)
+                               + "".join(f'#include "{f}"\n' for f in headers) + "int main() { return 0; }\n")
     cxx = shutil.which("c++") or shutil.which("g++")
     assert cxx, "a C++ compiler is needed (the package build used one)"
     p = subprocess.run([cxx, f"-std={std}", "-fsyntax-only", "-fmax-errors=0", "-I", str(build / "prefix" / "include"),
@@ -239,7 +250,8 @@ def test_every_accepted_name_compiles_and_every_other_is_refused(package_build, 
             continue
         accepted.append(name)
     refused = set(corpus) - set(accepted)
-    assert {"NAN", "INFINITY", "main", "linux", "sin", "std", "flexctl", "Eigen", "_Foo", "x__y"} <= refused
+    assert {"NAN", "INFINITY", "main", "linux", "sin", "std", "flexctl", "Eigen", "_Foo", "x__y",
+            "read", "environ", "tms", "stat", "kill", "optarg", "si_pid"} <= refused
     assert {"axis_shaper", "too_big", "tool", "Matrix3d", "config"} <= set(accepted)
     for kind, c in controllers.items():
         headers = {f"n{i}.hpp": export.cpp(c, name) for i, name in enumerate(accepted)}
@@ -251,7 +263,9 @@ def test_every_accepted_name_compiles_and_every_other_is_refused(package_build, 
 
 
 @pytest.mark.parametrize("name", ["NAN", "INFINITY", "main", "linux", "unix", "sin", "errno", "timezone", "size_t",
-                                  "Eigen", "std", "posix", "_Foo", "_x", "x__y", "requires", "M_PIl", "lgammaf_r"])
+                                  "Eigen", "std", "posix", "_Foo", "_x", "x__y", "requires", "M_PIl", "lgammaf_r",
+                                  "read", "write", "kill", "stat", "environ", "optarg", "sleep", "tms", "si_pid",
+                                  "lseek64", "utime"])
 def test_names_that_cannot_stand_as_a_namespace_are_refused(name):
     """Issue 20 (no compiler here; the slow test above compiles a corpus): macros and global names of the headers
     an exported header includes, keywords and reserved names are refused, naming ``name``."""

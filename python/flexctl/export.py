@@ -103,6 +103,32 @@ _C_LIBRARY_NAMES = frozenset((
     "wcstombs wcstoq wcstoul wcstouq wcswcs wcswidth wcsxfrm wctob wctomb wctrans wctrans_l wctype wctype_l "
     "wcwidth wmemchr wmemcmp wmemcpy wmemmove wmempcpy wmemset wprintf wscanf y0 y1 yn "
 ).split())
+# The POSIX names (IEEE Std 1003.1-2017) glibc declares at global scope in the system headers an embedded project
+# includes before the exported header: <unistd.h>, <fcntl.h>, <sys/types.h>, <sys/stat.h>, <sys/times.h>,
+# <utime.h>, <csignal>, <pthread.h>, <time.h>, <cstdio>, <cstdlib>, <cstring> (read, write, kill, stat, environ,
+# optarg, tms; the si_* and st_*time members are macros). Found the same way (g++ 12 / glibc 2.36, -std=c++17 and
+# gnu++17); their 64 and _r variants are refused through _VARIANTS.
+_POSIX_NAMES = frozenset((
+    "access acct alarm brk chdir chmod chown chroot close close_range closefrom confstr copy_file_range creat crypt "
+    "daemon dup dup2 dup3 eaccess endusershell environ euidaccess execl execle execlp execv execve execveat execvp "
+    "execvpe f_owner_ex faccessat fallocate fchdir fchmod fchmodat fchown fchownat fcntl fdatasync fexecve "
+    "file_handle flock fork fpathconf fstat fstatat fsync ftruncate futimens get_current_dir_name getcwd "
+    "getdomainname getdtablesize getegid getentropy geteuid getgid getgroups gethostid gethostname getlogin getopt "
+    "getpagesize getpass getpgid getpgrp getpid getppid getresgid getresuid getsid gettid getuid getumask "
+    "getusershell getwd group_member gsignal iovec isatty kill killpg lchmod lchown link linkat lockf lseek lstat "
+    "mkdir mkdirat mkfifo mkfifoat mknod mknodat name_to_handle_at nice open open_by_handle_at openat optarg opterr "
+    "optind optopt pathconf pause pipe pipe2 pread profil psiginfo psignal pwrite read readahead readlink "
+    "readlinkat revoke rmdir sa_handler sa_sigaction sbrk setdomainname setegid seteuid setgid sethostid "
+    "sethostname setlogin setpgid setpgrp setregid setresgid setresuid setreuid setsid setuid setusershell si_addr "
+    "si_addr_lsb si_arch si_band si_call_addr si_fd si_int si_lower si_overrun si_pid si_pkey si_ptr si_status "
+    "si_stime si_syscall si_timerid si_uid si_upper si_utime si_value sigaction sigaddset sigaltstack sigandset "
+    "sigblock sigcontext sigdelset sigemptyset sigev_notify_attributes sigev_notify_function sigfillset siggetmask "
+    "sighold sigignore siginterrupt sigisemptyset sigismember sigorset sigpause sigpending sigprocmask sigqueue "
+    "sigrelse sigreturn sigset sigsetmask sigstack sigsuspend sigtimedwait sigval sigwait sigwaitinfo sleep splice "
+    "ssignal st_atime st_ctime st_mtime stat statx statx_timestamp swab symlink symlinkat sync sync_file_range "
+    "syncfs syscall sysconf sysv_signal tcgetpgrp tcsetpgrp tee tgkill times tms truncate ttyname ttyslot ualarm "
+    "umask unlink unlinkat usleep utimbuf utime utimensat vfork vhangup vmsplice write "
+).split())
 _RESERVED_PREFIX = re.compile(r"(?:pthread|sched|clock|timer|posix|atomic|cnd|mtx|thrd|tss)_")  # C17 <threads.h>
 #                                            <stdatomic.h> and POSIX <pthread.h> <sched.h> <time.h> families
 _VARIANTS = ("_unlocked", "_r", "_l", "64", "f32x", "f64x", "f128", "f16", "f32", "f64", "f", "l")
@@ -110,8 +136,9 @@ _NARROWING = re.compile(r"f(?:32|64|128)x?(?:add|sub|mul|div|fma|sqrt)f(?:32|64|
 
 
 def _c_library(name: str, depth: int) -> bool:
-    """``name`` is in _C_LIBRARY_NAMES, or is one of them with up to ``depth`` variant suffixes (lgammaf128_r)."""
-    return name in _C_LIBRARY_NAMES or depth > 0 and any(
+    """``name`` is in _C_LIBRARY_NAMES or _POSIX_NAMES, or is one of them with up to ``depth`` variant suffixes
+    (lgammaf128_r)."""
+    return name in _C_LIBRARY_NAMES or name in _POSIX_NAMES or depth > 0 and any(
         name.endswith(v) and len(name) > len(v) and _c_library(name[: -len(v)], depth - 1) for v in _VARIANTS)
 
 
@@ -391,7 +418,13 @@ def cpp(controller, name: str, scalar: str = "double") -> str:
         ``TimeOptimalTrajectory``, ``MirrorDescentIsm``, ``RepetitiveLearningSmc``, ``Preisach``, ``Cnia``,
         ``StateFeedback``, ``CommandTable``).
     name : str
-        A C++ identifier: the namespace of the definitions (and, by convention, the header's file name).
+        A C++ identifier: the namespace of the definitions (and, by convention, the header's file name). A name
+        that is accepted compiles (g++ with glibc, -std=c++17 and -std=gnu++17) when the header is included after
+        any of <limits>, <cmath>, <cstdint>, <array>, <Eigen/Core>, <cstdio>, <cstdlib>, <cstring>, <csignal>,
+        <time.h>, <pthread.h>, <unistd.h>, <fcntl.h>, <sys/types.h>, <sys/stat.h>, <sys/times.h> and
+        <utime.h>; names the C library or POSIX declare at global scope there (``sin``, ``read``, ``stat``,
+        ``environ``, ``tms``), their macros (``NAN``, ``si_pid``), keywords and reserved names are refused. Other
+        headers or C libraries may declare more names.
     scalar : {"double", "float"}
         The Scalar of the C++ controller. With ``"double"`` the C++ Config is bit for bit the Python one;
         with ``"float"`` each number is its nearest float.
