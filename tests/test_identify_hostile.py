@@ -296,11 +296,7 @@ CLI_DT = ["5e-324", "1e-310", "1.7e-308", repr(identify.DT_MIN), "1e-300", "1e30
 
 
 CLI_DT_CASES = [(dt, psd) for dt in CLI_DT for psd in (False, True)] + [
-    (repr(DBL_MAX), True),
-    pytest.param(repr(DBL_MAX), False, marks=pytest.mark.xfail(
-        strict=True, reason="issue 20: shaping.recommend at dt = DBL_MAX refuses with 'times: must be finite' "
-                            "after an overflow warning in recommend.py (not flexctl.identify)")),
-]
+    (repr(DBL_MAX), True), (repr(DBL_MAX), False)]
 
 
 @pytest.mark.parametrize("dt, psd", CLI_DT_CASES)

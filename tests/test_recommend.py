@@ -228,3 +228,93 @@ def test_a_candidate_is_left_out_exactly_when_its_convolution_has_more_than_128_
         if name in kept:
             np.testing.assert_array_equal(kept[name].times, full.times)
             np.testing.assert_array_equal(kept[name].amplitudes, full.amplitudes)
+
+
+# -- the sample period over the whole finite range (issue 20) ----------------------------------------------------
+
+_DBL_MAX = float(np.finfo(np.float64).max)
+_EPS = float(np.finfo(np.float64).eps)
+with np.errstate(over="ignore"):  # geomspace's last power overflows before it is set to the end point
+    WIDE_DT = sorted({*np.geomspace(5e-324, _DBL_MAX, 13).tolist(), 1e-300, 1e300, _DBL_MAX})
+WN_DT = 0.4  # rad per sample
+
+
+def _strict(f, *args, **kwargs):
+    """f's result or its exception, with every warning an error (an overflow is no way to refuse)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            return f(*args, **kwargs)
+        except (ValueError, TypeError) as exc:
+            return exc
+
+
+def test_a_mode_at_dt_dbl_max_is_refused_naming_dt():
+    """At dt = DBL_MAX a mode of 0.43 rad per sample (2.4e-310 rad/s) needs delays of several samples: times in s
+    beyond the largest float, which flexctl.ImpulseShaper (times in s) cannot hold."""
+    out = _strict(shaping.recommend, identify.Mode(0.43 / _DBL_MAX, 0.02, 1.0), _DBL_MAX)
+    assert isinstance(out, ValueError) and str(out).startswith("dt: "), out
+
+
+def test_the_table_prints_huge_delays_in_a_general_format():
+    ranking = shaping.recommend(identify.Mode(WN_DT / 1e300, 0.02, 1.0), 1e300)
+    lines = ranking.table().splitlines()
+    assert max(map(len, lines)) < 80, lines
+    for r, line in zip(ranking, lines[1:]):
+        assert float(line.split()[-1]) == pytest.approx(r.duration, rel=1e-4)  # %.5g: 5 significant digits
+    assert f"delay {ranking.best.duration:.5g} s" in lines[-1]
+
+
+def test_the_ranking_is_the_same_in_samples_at_every_dt():
+    """The residual depends on ``w t`` only and ImpulseShaper's delays on ``t / dt``: a mode of WN_DT rad per
+    sample gives the ranking of ``dt = 1`` at every ``dt`` at which ``WN_DT / dt`` is a float and the designs'
+    times in s are floats, and else a refusal naming ``dt``, never a warning. Bound on the residuals' difference:
+    16 eps (n + phi) as in tests/test_shaping.py (n <= 128 impulses, ``phi`` the largest phase ``w t``)."""
+    ref = shaping.recommend(identify.Mode(WN_DT, 0.02, 1.0), 1.0)
+    phi = WN_DT * 1.1 * max(r.duration for r in ref)
+    bound = 16 * _EPS * (rec.MAX_IMPULSES + phi)
+    for dt in WIDE_DT:
+        wn = WN_DT / dt
+        if not (math.isfinite(wn) and wn > 0.0):
+            continue  # no such mode: WN_DT / dt is not a float
+        out = _strict(shaping.recommend, identify.Mode(wn, 0.02, 1.0), dt)
+        if isinstance(out, BaseException):
+            assert str(out).startswith("dt: "), (dt, out)
+            # ref's durations are in samples: refused only when even the shortest design's times in s overflow
+            assert not math.isfinite(min(r.duration for r in ref) * dt), (dt, "refused although its times fit")
+            continue
+        assert [r.name for r in out] == [r.name for r in ref], dt
+        for a, b in zip(out, ref):
+            assert abs(a.residual - b.residual) <= bound, (dt, a.name)
+            assert a.duration / dt == pytest.approx(b.duration, rel=4 * _EPS * 65535), (dt, a.name)
+
+
+# -- the target over the whole of (0, 1) (issue 20) --------------------------------------------------------------
+
+TARGETS = sorted({5e-324, 1e-310, 1e-300, 1e-200, 1e-162, 1e-17, 1e-8, 1e-4, 0.05, 0.5, 0.6, 0.99,
+                  1.0 - float(np.finfo(np.float64).eps) / 2})
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_every_target_gives_a_ranking_or_a_refusal_naming_target(target):
+    """``target`` is the EI designs' ``vtol``: refused (a ValueError naming ``target``, no other exception, no
+    warning) exactly when one of shaping's EI designers refuses it as ``vtol``, else a ranking."""
+    import warnings
+
+    refused_by_ei = []
+    for kind in ("ei", "ei2", "ei3"):
+        try:
+            getattr(shaping, kind)(WN, 0.0, target)
+        except ValueError as exc:
+            assert str(exc).startswith("vtol: "), (kind, exc)
+            refused_by_ei.append(kind)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        if refused_by_ei:
+            with pytest.raises(ValueError, match=r"^target: .*\(target is the EI designs' vtol\)$"):
+                shaping.recommend(identify.Mode(WN, 0.01, 1.0), DT, target=target)
+        else:
+            ranking = shaping.recommend(identify.Mode(WN, 0.01, 1.0), DT, target=target)
+            assert ranking.target == target and {"ei", "ei2", "ei3"} <= {r.name for r in ranking}

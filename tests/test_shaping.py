@@ -328,3 +328,76 @@ def test_convolving_a_fast_mode_with_a_slow_one_keeps_both():
     s = shaping.convolve(shaping.zv(1.0), shaping.zv(1e8))
     assert len(s) == 4
     assert shaping.residual_vibration(s, 1.0) < 1e-12 and shaping.residual_vibration(s, 1e8) < 1e-7
+
+
+# -- custom amplitudes and insensitivity over the whole finite range (issue 20) ---------------------------------
+
+
+def _no_warning(f, *args):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # an overflow warning is no way to refuse (or to accept)
+        return f(*args)
+
+
+@pytest.mark.parametrize("k", sorted({*range(-1074, 1023, 37), 1021, 1022}))
+def test_custom_amplitudes_in_any_power_of_two_units_give_the_same_shaper(k):
+    """Normalising ``a 2^k`` (exact, every ``a_i 2^k`` an integer times a power of two within the range) gives
+    bit for bit the shaper of ``a``: also when the sum overflows (k >= 1021 here), with no warning."""
+    a = np.array([1.0, 2.0, 3.0])
+    want = shaping.custom(a, [0.0, 0.1, 0.2])
+    got = _no_warning(shaping.custom, np.ldexp(a, k), [0.0, 0.1, 0.2])
+    np.testing.assert_array_equal(got.amplitudes, want.amplitudes)
+    np.testing.assert_array_equal(got.times, want.times)
+
+
+@pytest.mark.parametrize("amplitudes, want", [([1e308, 1e308], [0.5, 0.5]), ([-1.7e308, -1.7e308], [0.5, 0.5]),
+                                              ([1e308, 1e308, -1e308], [1.0, 1.0, -1.0])])
+def test_custom_amplitudes_whose_sum_overflows_are_normalised(amplitudes, want):
+    got = _no_warning(shaping.custom, amplitudes, [0.0, 1.0, 2.0][: len(amplitudes)])
+    np.testing.assert_array_equal(got.amplitudes, want)
+
+
+def test_custom_amplitudes_summing_to_zero_are_refused_without_a_warning():
+    with pytest.raises(ValueError, match="^amplitudes: must sum to a finite non-zero value"):
+        _no_warning(shaping.custom, [1e308, -1e308], [0.0, 1.0])
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05])
+@pytest.mark.parametrize("kind", list(DESIGNERS))
+def test_insensitivity_is_the_same_band_at_every_frequency(kind, zeta):
+    """The band is in ratios of ``wn`` and the residual depends on ``w t`` only: every design that exists at ``wn``
+    has the band of its design at 1 rad/s, also at ``wn`` near the largest float (where ``r wn`` for the scan's
+    r <= 10 overflows). Bound: the residual moves by at most ``b = 16 eps (n + 10 phi)`` (as in
+    test_every_designer_keeps_its_residual_at_every_frequency, phases up to 10 times larger), so an edge moves by
+    at most ``b / |dV/dr|`` there, plus brentq's ``xtol`` (1e-12) and 4 eps relative on each of the two runs."""
+    design = DESIGNERS[kind]
+    unit = design(1.0, zeta)
+    want = shaping.insensitivity(unit, 1.0, zeta)
+    phi = math.sqrt(1.0 - zeta * zeta) * unit.duration
+    b = 16 * _EPS * (len(unit) + 10 * phi)
+    h = 1e-6
+    slopes = [abs(float(np.diff(shaping.residual_vibration(unit, [r - h, r + h], zeta))[0])) / (2 * h) for r in want]
+    tols = [2 * (1e-12 + 4 * _EPS * r) + 2 * b / s for r, s in zip(want, slopes)]
+    for wn in WIDE_WN:
+        try:
+            s = design(wn, zeta)
+        except ValueError:
+            continue  # times that overflow (test_every_designer_keeps_its_residual_at_every_frequency)
+        got = _no_warning(shaping.insensitivity, s, wn, zeta)
+        for g, w, tol in zip(got, want, tols):
+            assert abs(g - w) <= tol, (wn, got, want)
+
+
+@pytest.mark.parametrize("level", [1e-12, 0.05, 0.5, 0.999])
+def test_insensitivity_of_a_shaper_above_level_at_wn_is_nan(level):
+    """No band contains 1 when the residual at ``wn`` exceeds ``level``: ``(nan, nan)``, the documented value
+    (flexctl.plot.residual_vibration labels such a shaper '> level at wn'). A pass-through leaves 1 everywhere."""
+    passthrough = shaping.custom([1.0], [0.0])
+    for wn in (1e-300, 10.0, _DBL_MAX):
+        assert float(shaping.residual_vibration(passthrough, wn)) == 1.0
+        lo, hi = _no_warning(shaping.insensitivity, passthrough, wn, 0.0, level)
+        assert math.isnan(lo) and math.isnan(hi)
+    with pytest.raises(TypeError, match="^shaper: expected a Shaper"):
+        shaping.insensitivity([1.0], 10.0)

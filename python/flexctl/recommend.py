@@ -32,6 +32,7 @@ MAX_MIXED_MODES = 3
 #: flexctl.ImpulseShaper's capacity: impulses of a design, samples of delay (python/bindings/impulse_shaper.cpp).
 MAX_IMPULSES = 128
 MAX_DELAY_SAMPLES = 65535
+_DBL_MAX = float(np.finfo(np.float64).max)
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,9 +92,9 @@ class Ranking(list):
         width = max(6, *(len(r.name) for r in self))
         lines = [f"{'shaper':{width}s} {'residual':>9s} {'duration s':>11s}"]
         for r in self:
-            lines.append(f"{r.name:{width}s} {100 * r.residual:8.2f}% {r.duration:11.4f}")
+            lines.append(f"{r.name:{width}s} {100 * r.residual:8.2f}% {r.duration:11.5g}")
         lines.append(f"suggested shaper: {self.best.name} (residual {100 * self.best.residual:.2f} % over "
-                     f"+/-{100 * self.band:g} %, delay {self.best.duration:.4f} s)")
+                     f"+/-{100 * self.band:g} %, delay {self.best.duration:.5g} s)")
         return "\n".join(lines)
 
 
@@ -253,7 +254,8 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
         the factors convolved so far exceed that (the work is polynomial in the number of modes).
     target : float
         Residual deemed good enough, in (0, 1) (also the EI designs' ``vtol``): those at or below it are
-        ranked shortest first, ahead of the rest.
+        ranked shortest first, ahead of the rest. A target at which an EI design cannot be set up (far below
+        1e-4 or above 0.5, see :func:`flexctl.shaping.ei2`) is refused.
 
     Returns
     -------
@@ -264,7 +266,8 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
     ------
     ValueError
         Naming ``modes`` (empty, bad mode; no candidate fits 128 impulses), ``dt`` (a band above the Nyquist
-        frequency; no candidate fits 65535 samples of delay), ``band``,
+        frequency; no candidate fits 65535 samples of delay; every design's impulse times in s overflow, as at
+        ``dt`` near DBL_MAX), ``band``,
         ``target`` or ``max_duration`` (no design that short), or the spectrum's input (``f_hz``, ``psd``).
     """
     dt = v.positive(dt, "dt")
@@ -285,6 +288,17 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
     # one tuned factor per (mode, design), made when a candidate first needs it: a candidate that cannot fit is
     # given up after its first few factors, so the factors of the modes after those are never designed
     units, factors = {}, {}
+    for kind in KINDS:
+        if kind.startswith("ei"):
+            # target is the EI designs' vtol: one that cannot be set up is refused as shaping's EI designers
+            # refuse it (which vtol fit depends on vtol alone, not on zeta), not silently left out
+            try:
+                units[kind, 0.0] = getattr(shaping, kind)(1.0, 0.0, target)
+            except ValueError as exc:
+                if not str(exc).startswith("vtol: "):
+                    raise
+                raise ValueError(f"target: {str(exc)[6:]} (target is the EI designs' vtol)") from None
+    unrepresentable = []  # (name, mode): a factor whose impulse times in s exceed the largest float
 
     def factor(i: int, kind: str) -> shaping.Shaper | None:
         if (i, kind) not in factors:
@@ -292,6 +306,12 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
             if (kind, zeta) not in units:
                 units[kind, zeta] = _design_unit(kind, zeta, target)
             unit = units[kind, zeta]
+            if unit is not None and not math.isfinite(unit.duration / ((1.0 - band) * wn)):
+                # its tuned times (at most duration / ((1 - band) wn) s) are not floats: flexctl.ImpulseShaper
+                # takes times in s, so it cannot hold this design at any dt (at dt near DBL_MAX a mode of
+                # wn dt ~ 1 rad per sample needs delays of several samples, beyond the largest float in s)
+                unrepresentable.append((kind, i))
+                unit = None
             factors[i, kind] = None if unit is None else _tuned(unit, kind, wn, zeta, band)
         return factors[i, kind]
 
@@ -338,6 +358,10 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
                          f"{MAX_IMPULSES} impulses: every candidate convolves one factor per mode and has more "
                          f"(the furthest, {name}, exceeds {MAX_IMPULSES} after {k} of its {len(mode_list)} factors){also}; shape "
                          "fewer modes at once (the strongest), or shape the others elsewhere")
+    if not entries and unrepresentable:
+        raise ValueError(f"dt: no design fits flexctl.ImpulseShaper at dt = {dt!r} s: the modes' designs need "
+                         "delays of several samples, whose impulse times in s exceed the largest float "
+                         f"({_DBL_MAX!r}); use a shorter sample period (or measure time in other units)")
     if not entries and too_long:
         raise ValueError(f"dt: no design fits flexctl.ImpulseShaper at dt = {dt!r} s (at most "
                          f"{MAX_DELAY_SAMPLES} samples of delay): use a longer sample period")

@@ -102,7 +102,13 @@ class Shaper:
             raise ValueError("times: must be >= 0")
         if np.any(np.diff(t) < 0.0):
             raise ValueError("times: must be ascending")
-        total = float(np.sum(a))
+        with np.errstate(over="ignore", invalid="ignore"):
+            total = float(np.sum(a))
+        if not math.isfinite(total) and np.all(np.isfinite(a)):
+            # finite amplitudes whose sum overflows ([1e308, 1e308]): normalise them scaled by a power of two
+            # (exact), so the shaper is the one of the same amplitudes in smaller units
+            a = np.ldexp(a, -int(np.frexp(np.max(np.abs(a)))[1]))
+            total = float(np.sum(a))
         if not math.isfinite(total) or total == 0.0:
             raise ValueError("amplitudes: must sum to a finite non-zero value")
         a, t = _merge(a / total, t - t[0])
@@ -336,8 +342,10 @@ def _ei_closed_form(humps: int, vtol: float) -> np.ndarray:
     if humps == 1:
         a = [(1 + vtol) / 4, (1 - vtol) / 2, (1 + vtol) / 4]
     elif humps == 2:
-        x = (vtol**2 * (math.sqrt(1 - vtol**2) + 1)) ** (1.0 / 3.0)
-        a1 = (3 * x * x + 2 * x + 3 * vtol**2) / (16 * x)
+        # x = (vtol^2 (sqrt(1 - vtol^2) + 1))^(1/3) and a1 = (3 x^2 + 2 x + 3 vtol^2) / (16 x), written so that
+        # neither underflows for a tiny vtol (vtol^2 is 0 below 1e-162; x stays a normal float down to 5e-324)
+        x = vtol ** (2.0 / 3.0) * (math.sqrt(1 - vtol * vtol) + 1) ** (1.0 / 3.0)
+        a1 = (3 * x + 2 + 3 * vtol * (vtol / x)) / 16
         a = [a1, 0.5 - a1, 0.5 - a1, a1]
     else:
         a1 = (1 + 3 * vtol + 2 * math.sqrt(2 * vtol * (vtol + 1))) / 16
@@ -666,10 +674,18 @@ def insensitivity(shaper: Shaper, wn: float, zeta: float = 0.0, level: float = 0
     ValueError
         A parameter out of range; the message starts with its name.
     """
+    if not isinstance(shaper, Shaper):
+        raise TypeError(f"shaper: expected a Shaper, got {type(shaper).__name__}")
     wn = v.positive(wn, "wn")
     zeta = v.damping(zeta)
     level = v.open_unit(level, "level")
     slack = level * (1.0 + 1e-9) + 1e-12
+    # the residual depends on the products w t only: scan the shaper with its times in units of 1 / wn at ratios
+    # r, so that r wn (up to 10 wn) never overflows for a wn near the largest float
+    with np.errstate(over="ignore"):
+        unit_times = shaper.times * wn
+    if np.all(np.isfinite(unit_times)):
+        shaper, wn = Shaper(shaper.amplitudes, unit_times, shaper.name), 1.0
 
     def excess(r: float) -> float:
         return float(residual_vibration(shaper, r * wn, zeta)) - slack
