@@ -357,3 +357,158 @@ def test_commas_with_blanks_and_trailing_commas_are_separators(tmp_path):
     # "0, 5," is no decimal comma: integers separated by a comma and a blank, a trailing comma
     y, dt = identify.read_csv(write_text(tmp_path, "0, 5,\n1, 6,\n2, 7,\n"))
     assert y.tolist() == [5.0, 6.0, 7.0] and dt == 1.0
+
+
+# --- empty fields (issue 20): a column left blank is refused naming its line and column, in every dialect --------
+
+FIELD_SEPARATORS = {k: v for k, v in SEPARATORS.items() if k != "blanks"}
+
+
+@pytest.mark.parametrize("sep", FIELD_SEPARATORS)
+@pytest.mark.parametrize("quote", [False, True], ids=["bare", "quoted"])
+@pytest.mark.parametrize("header", [None, ("t", "x", "y")], ids=["no header", "t,x,y"])
+@pytest.mark.parametrize("empty", [0, 1, 2], ids=["first column", "middle column", "last column"])
+def test_an_empty_field_is_refused_naming_its_line_and_column(capsys, tmp_path, sep, quote, header, empty):
+    """A ``t, x, y`` export whose ``x`` (or ``t``, or ``y`` before a last separator) was left blank is three
+    columns of which one is empty: never read as the two others. Each row writes the empty field bare or as
+    ``""``."""
+    s = SEPARATORS[sep]
+    cols = [SHORT_T, SHORT_Y, SHORT_Y]
+    lines = [] if header is None else [s.join(header)]
+    for i in range(len(SHORT_Y)):
+        fields = [f'"{float(c[i])!r}"' if quote else repr(float(c[i])) for c in cols]
+        fields[empty] = '""' if quote and i % 2 else ""
+        lines.append(s.join(fields) + (s if empty == 2 else ""))  # an empty last field: then a separator ends it
+    path = write_text(tmp_path, "\n".join(lines) + "\n")
+    line = 1 if header is None else 2
+    message = rf"^path: {re.escape(str(path))}: line {line}, column {empty + 1}: empty field in "
+    with pytest.raises(ValueError, match=message):
+        identify.read_csv(path)
+    code, out, err = run(capsys, path)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1 and re.search(message[1:], err), err
+
+
+@pytest.mark.parametrize("text", ["0.0   1.0\n0.5  2.0\n1.0 3.0\n", "  0.0  1.0  \n0.5 \u00a0    2.0\n 1.0 3.0\n"])
+def test_a_blank_separated_file_counts_a_run_of_blanks_as_one_separator(tmp_path, text):
+    y, dt = identify.read_csv(write_text(tmp_path, text))
+    assert y.tolist() == [1.0, 2.0, 3.0] and dt == 0.5
+
+
+# --- what is not a regular file, or not a record, is refused without reading it whole (issue 20) -------------------
+
+def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path):
+    import os
+    import threading
+
+    fifo = tmp_path / "fifo.csv"
+    os.mkfifo(fifo)
+    got = {}
+    worker = threading.Thread(target=lambda: got.setdefault("out", _refusal(identify.read_csv, fifo)), daemon=True)
+    worker.start()
+    worker.join(30.0)
+    if worker.is_alive():  # unblock the reader (it waits for a writer), then fail
+        with open(fifo, "w"):
+            pass
+        worker.join(30.0)
+        pytest.fail("read_csv blocked on a FIFO")
+    assert re.match(rf"^path: {re.escape(str(fifo))}: not a regular file \(a FIFO\)", got["out"]), got
+
+
+def _refusal(f, *args):
+    try:
+        f(*args)
+    except ValueError as exc:
+        return str(exc)
+    return "no refusal"
+
+
+@pytest.mark.parametrize("path, kind", [("/dev/zero", "a character device"), ("/dev/urandom", "a character device"),
+                                        ("/dev/null", "a character device"), (".", "a directory")])
+def test_devices_and_directories_are_not_regular_files(path, kind):
+    """/dev/zero and /dev/urandom never end: read whole, they grow until memory runs out."""
+    with pytest.raises(ValueError, match=rf"^path: {re.escape(path)}: not a regular file \({kind}\)"):
+        identify.read_csv(path, DT)
+
+
+@pytest.mark.parametrize("content, why", [
+    (b"\0" * (identify.MAX_LINE * 3), r"line 1: longer than \d+ characters"),
+    (b"0,1\n" + b"7" * (identify.MAX_LINE * 3), r"line 2: longer than \d+ characters"),
+    (b"0,1\n0.5,2\n" + bytes(range(128, 256)) * (identify.MAX_LINE // 32), r"cannot be read \(not UTF-8 text"),
+], ids=["NULs", "digits", "binary"])
+def test_a_file_that_is_no_record_is_refused_at_its_first_bad_line(tmp_path, monkeypatch, content, why):
+    """Read line by line: what follows the first bad line is never read (each line read is counted)."""
+    import builtins
+
+    path = tmp_path / "big.csv"
+    path.write_bytes(content)
+    read = []
+
+    class Counted:
+        def __init__(self, fh):
+            self.fh = fh
+
+        def readline(self, *args):
+            read.append(None)
+            out = self.fh.readline(*args)
+            read[-1] = len(out)
+            return out
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.fh.close()
+
+    monkeypatch.setattr(identify, "open", lambda *a, **k: Counted(builtins.open(*a, **k)), raising=False)
+    with pytest.raises(ValueError, match=rf"^path: {re.escape(str(path))}: {why}"):
+        identify.read_csv(path)
+    assert 1 <= len(read) <= 3 and sum(r or 0 for r in read) <= len(content) // 2, (read, len(content))
+
+
+# --- numbers printed in general formats (issue 20): a record's time may be in any unit ---------------------------
+
+@pytest.mark.parametrize("scale", [1e-300, 2.0**-600, 1e-3, 1.0, 2.0**600, 1e300])
+def test_calibrate_prints_every_number_in_a_general_format(capsys, tmp_path, scale):
+    """Time in units of ``scale`` s: the frequencies scale by ``1 / scale`` and the delays by ``scale``, and each
+    prints as the JSON value to the format's precision (%.6g: half a unit in the 6th digit, 5e-6 relative; %.4g
+    for zeta; %.5g for the table's delays), in lines of ordinary length (no 300-digit or 0.0000 Hz fields)."""
+    path = write_text(tmp_path, dialect(T * scale, Y))
+    code, out, err = run(capsys, path, "--json")
+    assert code == 0, err
+    result = json.loads(out)
+    code, out, err = run(capsys, path)
+    assert code == 0, err
+    lines = out.strip().splitlines()
+    assert max(map(len, lines)) < 100, lines
+    modes = result["modes"]
+    for m, line in zip(modes, lines[1:1 + len(modes)]):
+        words = line.split()
+        assert words[1] == "Hz" and words[2] == "zeta", line
+        assert float(words[0]) == pytest.approx(m["f_hz"], rel=5e-6, abs=0.0), line
+        assert float(words[3]) == pytest.approx(m["zeta"], rel=5e-4, abs=0.0), line
+    table = lines[1 + len(modes) + 1:-1]
+    assert len(table) == len(result["ranking"])
+    for r, line in zip(result["ranking"], table):
+        assert line.split()[0] == r["name"]
+        assert float(line.split()[-1]) == pytest.approx(r["duration"], rel=5e-5, abs=0.0), line
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1.0, 1e300])
+def test_the_demo_report_prints_every_number_in_a_general_format(scale):
+    """demo.report of metrics in other units (frequencies times 1 / scale, delays times scale; a zeta of 1e-43 as
+    identify clamps a growing record's; a p2p of 1e-200): every number reads back to its format's precision."""
+    f = 4.0 / scale
+    metrics = {"true_modes": [{"f_hz": f}], "modes": [{"f_hz": f * (1 + 2.5e-5), "zeta": 1e-43}],
+               "frequency_errors": [2.5e-5], "fit_nrmse": 0.08, "band": 0.1, "true_band_residual": 0.04,
+               "ranking": [{"name": "zv", "residual": 0.15, "duration": 0.125 * scale}], "suggested": "zv",
+               "simulated": [{"ratio": 0.9, "shaped": 1e-200, "unshaped": 1.9}]}
+    lines = demo.report(metrics).splitlines()
+    assert max(map(len, lines)) < 100, lines
+    true_f, _, got_f, _, zeta, err, _ = lines[1].split()
+    assert float(true_f) == pytest.approx(f, rel=5e-4, abs=0.0)  # %.4g
+    assert float(got_f) == pytest.approx(f * (1 + 2.5e-5), rel=5e-6, abs=0.0)  # %.6g
+    assert float(zeta.removeprefix("z=")) == pytest.approx(1e-43, rel=5e-4, abs=0.0)
+    assert float(err) == pytest.approx(2.5e-3, rel=5e-3, abs=0.0)  # %.3g of the error in %
+    assert float(lines[3].split()[-2]) == pytest.approx(0.125 * scale, rel=5e-6, abs=0.0)
+    words = lines[-1].replace("(", " ").replace(")", " ").split()
+    assert float(words[words.index("p2p") + 1]) == pytest.approx(1e-200, rel=5e-4, abs=0.0)

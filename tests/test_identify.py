@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -398,3 +399,29 @@ def test_a_spectrum_without_a_peak_is_refused_naming_psd():
     # was numpy's "zero-size array to reduction operation maximum which has no identity"
     with pytest.raises(ValueError, match=r"^psd: no resonance peak"):
         identify.modes_from_psd(F, np.linspace(1.0, 2.0, F.size))
+
+
+# -- modes_from_psd names what is wrong with the pair before what psd alone would show (issue 20) -----------------
+
+@pytest.mark.parametrize("n", [1, 10, identify.MIN_SAMPLES - 1, identify.MIN_SAMPLES, F.size - 1, F.size + 1])
+@pytest.mark.parametrize("kind", ["spectrum", "constant"])
+def test_a_psd_of_another_length_than_f_hz_is_refused_as_such(n, kind):
+    """Whatever else is wrong with psd (too short, constant), a length other than f_hz's is the message."""
+    f = np.linspace(0.0, 50.0, n) if kind == "constant" else F  # either side the wrong length
+    p = np.ones(F.size) if kind == "constant" else spectrum(np.linspace(0.0, 50.0, n), PEAKS)
+    with pytest.raises(ValueError, match=rf"^f_hz: expected {p.size} frequencies, one per psd value \(f_hz and "
+                                         rf"psd differ in length\), got shape \({f.size},\)"):
+        identify.modes_from_psd(f, p)
+
+
+@pytest.mark.parametrize("n", [10, identify.MIN_SAMPLES, F.size])
+@pytest.mark.parametrize("kind", ["all -1", "one bin", "-0 and -tiny"])
+def test_negative_psd_values_are_refused_as_such(n, kind):
+    """A negative bin is the message, also in a psd that is constant or too short as well."""
+    f = np.linspace(0.0, 50.0, n)
+    p = {"all -1": -np.ones(n), "one bin": np.where(np.arange(n) == n // 2, -2.0, spectrum(f, PEAKS)),
+         "-0 and -tiny": np.where(np.arange(n) == n - 1, -5e-324, np.full(n, -0.0))}[kind]
+    bad = int(np.flatnonzero(p < 0.0)[0])
+    with pytest.raises(ValueError, match=rf"^psd: must be >= 0 \(a power spectral density; bin {bad} is "
+                                         rf"{re.escape(repr(float(p[bad])))}\)"):
+        identify.modes_from_psd(f, p)

@@ -109,7 +109,8 @@ def _calibrate(args) -> int:
         return 0
     print(f"{len(found)} mode(s), fit nrmse {found.nrmse:.3g}:")
     for m in found:
-        print(f"  {m.f_hz:10.4f} Hz  zeta {m.zeta:.4f}  amplitude {m.amplitude:.4g}")
+        # general formats: a record's time may be in any unit (1e-300 s gives a frequency of 1e300 Hz)
+        print(f"  {m.f_hz:10.6g} Hz  zeta {m.zeta:.4g}  amplitude {m.amplitude:.4g}")
     print(ranking.table())
     if target is not None:
         print(f"plot written to {target}")

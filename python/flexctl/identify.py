@@ -488,16 +488,21 @@ def modes_from_psd(f_hz, psd, n_modes: int | None = None) -> Modes:
         Naming ``f_hz`` (not ascending, negative, not finite, wrong length), ``psd`` (too short, constant,
         negative, non-finite, no peak) or ``n_modes``.
     """
-    p = _record(psd, "psd")
+    # what is wrong with the pair first (lengths, then negative bins), before what the record checks would
+    # report of psd alone (too short, constant)
+    p = v.real_array(psd, "psd")
     f = v.real_array(f_hz, "f_hz")
-    if f.ndim != 1 or f.size != p.size:
-        raise ValueError(f"f_hz: expected {p.size} frequencies (one per psd value), got shape {f.shape}")
+    if p.ndim == 1 and (f.ndim != 1 or f.size != p.size):
+        raise ValueError(f"f_hz: expected {p.size} frequencies, one per psd value (f_hz and psd differ in length), "
+                         f"got shape {f.shape}")
+    if p.ndim == 1 and np.any(p < 0.0):
+        bad = int(np.argmax(p < 0.0))
+        raise ValueError(f"psd: must be >= 0 (a power spectral density; bin {bad} is {float(p[bad])!r})")
+    p = _record(p, "psd")
     if not np.all(np.isfinite(f)):
         raise ValueError("f_hz: must be finite")
     if np.any(f < 0.0) or np.any(np.diff(f) <= 0.0):
         raise ValueError("f_hz: must be >= 0 and strictly ascending")
-    if np.any(p < 0.0):
-        raise ValueError("psd: must be >= 0")
     want = _n_modes(n_modes)
     # bins at 0 Hz (the mean) and empty bins carry no resonance: fit the rest in the log domain
     use = (f > 0.0) & (p > 0.0)
@@ -589,8 +594,10 @@ _DECIMAL_COMMA = re.compile(r"[-+]?(?:[0-9]+,[0-9]*|,[0-9]+)(?:[eE][-+]?[0-9]+)?
 _DECIMAL_COMMA_BETWEEN_DIGITS = re.compile(r"[-+]?[0-9]+,[0-9]+(?:[eE][-+]?[0-9]+)?")
 _INTEGER = re.compile(r"[-+]?[0-9]+")
 _QUOTED = re.compile(r'("[^"]*")')
-_COMMA_SEP = re.compile(r"[,\s]+")
-_SEMICOLON_SEP = re.compile(r"[;\s]+")
+#: The longest line read_csv reads, characters: a line of samples holds a few numbers (a longer one is no record)
+MAX_LINE = 1 << 20
+#: Blanks other than tabs at either end of a line.
+_EDGE_BLANKS = re.compile(r"^[^\S\t]+|[^\S\t]+$")
 #: Excel's separator directive on a file's first line (``sep=;``).
 _SEP_DIRECTIVE = re.compile(r"sep=.?")
 
@@ -602,29 +609,46 @@ class _DecimalComma(Exception):
 def _fields(line: str) -> tuple[list[str], bool]:
     """The fields of one line (double quotes removed) and whether its separators were commas.
 
-    A line with a semicolon or a tab outside quotes is separated by those (and blanks): a comma in a field is then
-    a decimal comma. Otherwise commas and blanks separate. Runs of separators count as one. Raises
-    _DecimalComma for a field written with a decimal comma: a quoted or semicolon/tab separated ``1,5``, blank
-    separated ``1,5 2,5``, or a comma-separated line of integers where a field after a comma has a leading zero
-    (``0,001`` is no pair of integers a program writes).
+    A line with a semicolon or a tab outside quotes is separated by those: by semicolons if it has one, else by
+    tabs; a comma in a field is then a decimal comma. Otherwise commas separate, or blanks alone when there is
+    no comma outside quotes. Each field is one value: blanks around it are dropped and runs of blanks inside
+    one separate values (``0.5 1.0,2.0`` is three), but two separators with nothing between them (``0.0,,1.0``)
+    are an empty field, returned as ``""``; one separator ending the line (``0, 5,``) ends it and makes no
+    field. Blank separated lines count a run of blanks as one separator. Raises _DecimalComma for a field
+    written with a decimal comma: a quoted or semicolon/tab separated ``1,5``, blank separated ``1,5 2,5``, or
+    a comma-separated line of integers where a field after a comma has a leading zero (``0,001`` is no pair of
+    integers a program writes).
     """
     parts = _QUOTED.split(line) if '"' in line else [line]
     outside = "".join(parts[0::2])
     by_comma = ";" not in outside and "\t" not in outside
-    sep = _COMMA_SEP if by_comma else _SEMICOLON_SEP
-    fields: list[str] = []
+    primary = ("," if "," in outside else None) if by_comma else (";" if ";" in outside else "\t")
+    cells: list[list[tuple[bool, str]]] = [[]]  # the line cut at its separators: (quoted, text) pieces each
     for i, part in enumerate(parts):
         if i % 2:  # a quoted field: one field, whatever it holds
-            text = part[1:-1].strip()
-            if "," in text and _DECIMAL_COMMA.fullmatch(text):
-                raise _DecimalComma(text)
-            fields.append(text)
+            cells[-1].append((True, part[1:-1]))
             continue
         if by_comma and "," in part:
             blanks = part.split()
             if len(blanks) > 1 and all(_DECIMAL_COMMA_BETWEEN_DIGITS.fullmatch(b) for b in blanks):
                 raise _DecimalComma(blanks[0])
-        fields += [x for x in sep.split(part) if x]
+        pieces = part.split(primary) if primary else [part]
+        cells[-1].append((False, pieces[0]))
+        cells += [[(False, q)] for q in pieces[1:]]
+    if len(cells) > 1 and all(not quoted and not text.strip() for quoted, text in cells[-1]):
+        cells.pop()  # a separator ending the line
+    fields: list[str] = []
+    for cell in cells:
+        values = []
+        for quoted, text in cell:
+            if quoted:
+                text = text.strip()
+                if "," in text and _DECIMAL_COMMA.fullmatch(text):
+                    raise _DecimalComma(text)
+                values.append(text)
+            else:
+                values += text.split()
+        fields += values if values else [""]
     if not by_comma and "," in outside:
         for x in fields:
             if _DECIMAL_COMMA.fullmatch(x):
@@ -636,6 +660,31 @@ def _fields(line: str) -> tuple[list[str], bool]:
     return fields, by_comma
 
 
+def _open_regular(name: str, where: str):
+    """``name`` opened as UTF-8 text (a byte-order mark skipped), or a ValueError starting ``where``: missing,
+    unreadable, or not a regular file (a FIFO, device or directory, which could block or never end). Opened
+    without blocking (O_NONBLOCK: a FIFO with no writer) and checked on the open file itself."""
+    import stat
+
+    try:
+        fd = os.open(name, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except FileNotFoundError:
+        raise ValueError(f"{where}: no such file") from None
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{where}: cannot be read ({exc.__class__.__name__}: {exc})") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = ("a directory" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode) else
+                    "a character device" if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode) else
+                    "a socket" if stat.S_ISSOCK(mode) else "not a file")
+            raise ValueError(f"{where}: not a regular file ({kind}); give the record's CSV file")
+        return open(fd, encoding="utf-8-sig", newline=None)
+    except BaseException:
+        os.close(fd)
+        raise
+
+
 def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
     """``(y, dt)`` from a CSV file of samples.
 
@@ -643,7 +692,10 @@ def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
     column is ``y`` alone and needs ``dt``. The dialects spreadsheets and loggers write are read:
 
     - UTF-8, with or without a byte-order mark; any line ending (LF, CRLF, CR); blank lines anywhere.
-    - Comma, semicolon, tab or blank separated; fields may be double-quoted (``"0.5","1.25"``).
+    - Comma, semicolon, tab or blank separated; fields may be double-quoted (``"0.5","1.25"``). With commas,
+      semicolons or tabs every field holds a number: an empty one (``0.0,,1.0``, a column left blank) is an
+      error naming its line and column, while one separator ending a line (``0, 5,``) is allowed. In a blank
+      separated file a run of blanks is one separator.
     - One header line: the first line, when none of its fields is a number, is skipped (names such as
       ``t,y``); any later line that is not numbers is an error with its line number. Excel's separator
       directive (a first line ``sep=;``) may precede it.
@@ -656,7 +708,8 @@ def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
     Parameters
     ----------
     path : str or os.PathLike
-        The CSV file (UTF-8).
+        The CSV file (UTF-8): a regular file (a FIFO, device or directory is refused, not waited on), read line
+        by line, each at most :data:`MAX_LINE` characters.
     dt : float, optional
         Sample period, s, > 0: required for a one-column file, not allowed for a two-column one.
 
@@ -672,54 +725,71 @@ def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
     TypeError
         ``path`` not a file name (str, bytes or os.PathLike), or ``dt`` not a number.
     ValueError
-        Starting ``path: FILE:`` (missing or unreadable, no samples, not numbers, a decimal comma, wrong
-        column count, non-finite value with its line, too short or non-uniform time), or ``dt:`` (missing, not
-        allowed, or not > 0).
+        Starting ``path: FILE:`` (missing, unreadable or not a regular file, a line too long, no samples, not
+        numbers, an empty field with its line and column, a decimal comma, wrong column count, non-finite value
+        with its line, too short or non-uniform time), or ``dt:`` (missing, not allowed, or not > 0).
     """
     try:
         name = os.fsdecode(os.fspath(path))
     except TypeError:
         raise TypeError(f"path: expected a file name (str or os.PathLike), got {type(path).__name__}") from None
     where = f"path: {name}"
-    try:
-        with open(name, encoding="utf-8-sig", newline=None) as fh:
-            text = fh.read()
-    except FileNotFoundError:
-        raise ValueError(f"{where}: no such file") from None
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{where}: cannot be read (not UTF-8 text: {exc})") from None
-    except (OSError, ValueError) as exc:
-        raise ValueError(f"{where}: cannot be read ({exc.__class__.__name__}: {exc})") from None
+    fh = _open_regular(name, where)
     rows = []
     seen_line = False  # a header may only be the first line that is not blank or a comment
     integers_only = True  # every field so far a comma-separated integer (a decimal comma cannot be ruled out)
-    for number, raw in enumerate(text.splitlines(), 1):
-        line = raw.split("#", 1)[0].strip()
-        if not line:
-            continue
-        first, seen_line = not seen_line, True
-        if first and _SEP_DIRECTIVE.fullmatch(line):
-            seen_line = False  # the header may follow the directive
-            continue
-        try:
-            fields, by_comma = _fields(line)
-        except _DecimalComma as exc:
-            raise ValueError(f"{where}: line {number}: {str(exc)!r} has a decimal comma; write the numbers with a "
-                             f"decimal point (0.5, not 0,5)") from None
-        numeric = [bool(_NUMBER.fullmatch(x)) for x in fields]
-        if not all(numeric):
-            if first and not any(numeric):
-                continue  # the header
-            raise ValueError(f"{where}: line {number}: not a number in {line!r}")
-        values = [float(x) for x in fields]
-        integers_only = integers_only and by_comma and not any(c in line for c in ".eEnN") and all(
-            _INTEGER.fullmatch(x) for x in fields)
-        if not all(math.isfinite(x) for x in values):
-            raise ValueError(f"{where}: line {number}: must be finite, got {line!r}")
-        if rows and len(values) != len(rows[0][1]):
-            raise ValueError(f"{where}: line {number}: {len(values)} columns, the first row has "
-                             f"{len(rows[0][1])}" + _comma_hint(integers_only))
-        rows.append((number, values))
+    number = 0
+    with fh:
+        # line by line, each at most MAX_LINE characters: a huge or endless file is refused at its first bad
+        # line, not read whole first
+        while True:
+            try:
+                chunk = fh.readline(MAX_LINE)
+            except UnicodeDecodeError as exc:
+                raise ValueError(f"{where}: cannot be read (not UTF-8 text: {exc})") from None
+            except (OSError, ValueError) as exc:
+                raise ValueError(f"{where}: cannot be read ({exc.__class__.__name__}: {exc})") from None
+            if not chunk:
+                break
+            if len(chunk) == MAX_LINE and chunk[-1] != "\n":
+                raise ValueError(f"{where}: line {number + 1}: longer than {MAX_LINE} characters (no record of "
+                                 "samples; is it a text file of numbers?)")
+            for raw in chunk.splitlines():  # also the line ends universal newlines leave (FF, U+2028)
+                number += 1
+                line = raw.split("#", 1)[0].strip()
+                if not line:
+                    continue
+                first, seen_line = not seen_line, True
+                if first and _SEP_DIRECTIVE.fullmatch(line):
+                    seen_line = False  # the header may follow the directive
+                    continue
+                body = raw.split("#", 1)[0]
+                if "\t" in body.rstrip():
+                    # tab separated: tabs at the line's ends are separators too (an empty first column), blanks
+                    # are not
+                    line = _EDGE_BLANKS.sub("", body)
+                try:
+                    fields, by_comma = _fields(line)
+                except _DecimalComma as exc:
+                    raise ValueError(f"{where}: line {number}: {str(exc)!r} has a decimal comma; write the numbers "
+                                     f"with a decimal point (0.5, not 0,5)") from None
+                numeric = [bool(_NUMBER.fullmatch(x)) for x in fields]
+                if not all(numeric):
+                    if first and not any(numeric):
+                        continue  # the header
+                    if "" in fields:
+                        raise ValueError(f"{where}: line {number}, column {fields.index('') + 1}: empty field in "
+                                         f"{line!r} (every column needs a number on every line)")
+                    raise ValueError(f"{where}: line {number}: not a number in {line!r}")
+                values = [float(x) for x in fields]
+                integers_only = integers_only and by_comma and not any(c in line for c in ".eEnN") and all(
+                    _INTEGER.fullmatch(x) for x in fields)
+                if not all(math.isfinite(x) for x in values):
+                    raise ValueError(f"{where}: line {number}: must be finite, got {line!r}")
+                if rows and len(values) != len(rows[0][1]):
+                    raise ValueError(f"{where}: line {number}: {len(values)} columns, the first row has "
+                                     f"{len(rows[0][1])}" + _comma_hint(integers_only))
+                rows.append((number, values))
     if not rows:
         raise ValueError(f"{where}: no samples in the file")
     data = np.array([r[1] for r in rows])

@@ -91,14 +91,14 @@ def report(metrics: dict) -> str:
     lines = ["true      identified        error"]
     for tm, err in zip(metrics["true_modes"], metrics["frequency_errors"]):
         m = min(metrics["modes"], key=lambda q: abs(q["f_hz"] - tm["f_hz"]))
-        lines.append(f"{tm['f_hz']:6.3f} Hz {m['f_hz']:8.4f} Hz z={m['zeta']:.4f} {100 * err:7.3f} %")
+        lines.append(f"{tm['f_hz']:6.4g} Hz {m['f_hz']:8.6g} Hz z={m['zeta']:.4g} {100 * err:7.3g} %")
     lines.append(f"fit nrmse {metrics['fit_nrmse']:.3g}; ranking (best 5 of {len(metrics['ranking'])}):")
     for r in metrics["ranking"][:5]:
-        lines.append(f"  {r['name']:10s} {100 * r['residual']:6.2f} %  {r['duration']:.4f} s")
+        lines.append(f"  {r['name']:10s} {100 * r['residual']:6.2f} %  {r['duration']:.6g} s")
     lines.append(f"suggested shaper: {metrics['suggested']}: worst residual on the true machine over "
                  f"+/-{100 * metrics['band']:g} %: {100 * metrics['true_band_residual']:.2f} %")
     for s in metrics["simulated"]:
-        lines.append(f"  frequencies x{s['ratio']:.1f}: shaped step p2p {s['shaped']:.4f} (unshaped {s['unshaped']:.4f})")
+        lines.append(f"  frequencies x{s['ratio']:.1f}: shaped step p2p {s['shaped']:.4g} (unshaped {s['unshaped']:.4g})")
     return "\n".join(lines)
 
 
