@@ -14,6 +14,8 @@ from flexctl import _testing as testing
 from flexctl.demos import two_mass as tm
 from flexctl.plants import TwoMass
 
+import _bounds as bounds
+
 NAN, INF = math.nan, math.inf
 
 
@@ -132,25 +134,104 @@ def test_empty_run_and_default_arguments():
     assert s.shape == (6, 2) and u.shape == (5, 1)
 
 
-# -- C++ == the reference controller's loop ----------------------------------------------------------------------------
+# -- C++ == the reference controller, replayed along the C++ run -------------------------------------------------------
+class Replay:
+    """A controller that returns the inputs of a recorded run, one per step: the Python loop then propagates the
+    plant alone."""
+
+    def __init__(self, m, n, inputs):
+        self.M, self.N, self._u = m, n, iter(inputs)
+
+    def step(self, x, xd):
+        return next(self._u)
+
+
+def index_order_dot(p, z):
+    """p @ z summed column by column in index order, as the C++ loop and sim.run_closed_loop's Python loop sum."""
+    acc = p[:, 0] * z[0]
+    for j in range(1, p.shape[1]):
+        acc = acc + p[:, j] * z[j]
+    return acc
+
+
+def input_difference_bound(cfg, y, xd, u):
+    """Componentwise bound E_k on |u_core(k) - u_ref(k)| when both controllers (the C++ core and
+    flexctl.reference.Smcpe, which evaluate eq. 10-15 of Jalili & Olgac (1998) with different operations: k (s /
+    eps) against k (s (1/eps)), LAPACK's B^-1 against a closed-form one) are stepped along the same measurements
+    ``y`` (T, M, N), with no fault.
+
+    Rounding model of Higham (2002), sec. 2.2 and 3.1 (gamma(n) of tests/_bounds.py), first order, each bound for
+    one implementation against exact arithmetic and doubled for the difference of two:
+
+    * s (eq. 10) and xi (eq. 13) are sums of N terms c e with e = x - xd: within gamma(N + 2) of the sums of
+      |c| (|x| + |xd|) (Higham eq. 3.5, any order);
+    * k sat(s / eps) (eq. 14) is k / eps Lipschitz in s (clip is 1-Lipschitz) plus gamma(3) k |s| / eps of its own;
+    * w adds five terms (gamma(5) of their moduli) and xhat = (x_N-1 - x_last) / dt (eq. 15) rounds three times
+      (1 / dt, the difference, the product);
+    * B^-1: each inverse is within gamma(4 M + 4) |B^-1| |B| |B^-1| of the exact one (the scaling by max|B_ij| and the
+      closed form or LU, Higham 2002, sec. 14.1 and Thm. 14.3, first order);
+    * B^-1 d is M products (gamma(M));
+    * the increment form u_k = clip(u_(k-1) + B^-1 d_k) carries the difference of u_(k-1) on (clip is 1-Lipschitz)
+      and rounds the sum once: E_k = E_(k-1) (1 + 2 u) + rho_k + 2 u |u_k|, a bound linear in the run's length.
+    """
+    dt, c, P, k, eps, b = (np.asarray(cfg[f], float) for f in ("dt", "surface", "P", "k", "eps", "B"))
+    m, n = y.shape[1], y.shape[2]
+    b_inv = np.linalg.inv(b)
+    abs_inv = np.abs(b_inv)
+    d_inv = 2.0 * bounds.gamma(4 * m + 4) * (abs_inv @ np.abs(b) @ abs_inv)
+    g_sum = bounds.gamma(n + 2)
+    out = np.empty((y.shape[0], m))
+    e_prev = np.zeros(m)
+    for t in range(y.shape[0]):
+        x, r = np.abs(y[t]), np.abs(xd[t])
+        s_abs = x[:, n - 1] + r[:, n - 1] + np.sum(np.abs(c) * (x[:, : n - 1] + r[:, : n - 1]), axis=1)
+        xi_abs = np.sum(np.abs(c) * (x[:, 1:] + r[:, 1:n]), axis=1)
+        ds = g_sum * s_abs
+        dsat = np.minimum(k * ds / eps + bounds.gamma(3) * k * s_abs / eps, 2.0 * k)
+        w_abs = P * s_abs + k + r[:, n] + xi_abs
+        dw = P * ds + dsat + g_sum * xi_abs + bounds.gamma(5) * w_abs
+        xhat_abs = (x[:, n - 1] + np.abs(y[t - 1, :, n - 1])) / dt if t > 0 else np.zeros(m)
+        dd = 2.0 * (dw + bounds.gamma(3) * xhat_abs + bounds.gamma(2) * (w_abs + xhat_abs))
+        d_abs = w_abs + xhat_abs
+        rho = abs_inv @ dd + d_inv @ d_abs + 2.0 * bounds.gamma(m) * (abs_inv @ d_abs)
+        e_prev = e_prev * (1.0 + 2.0 * bounds.U) + rho + 2.0 * bounds.U * np.abs(u[t])
+        out[t] = e_prev
+    return bounds.inflate(out, 8 * (m + n) + 8)
+
+
+def assert_reference_replay(a, b, c, xd, x0, cfg, ref):
+    """The C++ closed loop is (1) bitwise the plant x' = A x + B u propagated in index order with its own inputs
+    (the core is built with -ffp-contract=off, so the same operations in the same order round alike), and (2) its
+    inputs are the reference controller's, stepped along the same measurements, within the derived
+    :func:`input_difference_bound`. Comparing two closed loops directly would let the loop's feedback amplify
+    rounding differences by a factor no operation count bounds."""
+    s1, u1 = _core.Smcpe(**cfg).run_linear_plant(a, b, c, xd, x0) if isinstance(cfg, dict) else cfg
+    m = u1.shape[1]
+    n = xd.shape[-1] - 1
+    s2, u2 = sim.run_closed_loop(Replay(m, n, u1), a, b, c, xd, x0)
+    assert s1.tobytes() == s2.tobytes()
+    y = np.array([index_order_dot(np.asarray(c, float), s1[t]).reshape(m, n) for t in range(xd.shape[0])])
+    xd3 = np.asarray(xd, float).reshape(xd.shape[0], m, n + 1)
+    u_ref = np.array([ref.step(y[t], xd3[t]) for t in range(xd.shape[0])])
+    bound = input_difference_bound(ref.config, y, xd3, u1)
+    err = np.abs(u1 - u_ref)
+    assert np.all(err <= bound), float(np.max(err / bound))
+    return float(np.max(err / bound))
+
+
 @pytest.mark.parametrize("k", [0.5, 3.5])
 def test_two_mass_equals_reference_loop(k):
     ad, bd, c, xd = two_mass_loop(k, 2500)
     ctl, ref = tm.controller(), two_mass_reference()
-    s1, u1 = ctl.run_linear_plant(ad, bd, c, xd)
-    s2, u2 = sim.run_closed_loop(ref, ad, bd, c, xd)
-    assert_same(s1, s2)
-    assert_same(u1, u2)
+    run = ctl.run_linear_plant(ad, bd, c, xd)
+    assert_reference_replay(ad, bd, c, xd, np.zeros(ad.shape[0]), run, ref)
     assert ctl.fault_count == ref.fault_count == 0
 
 
 @pytest.mark.parametrize("seed", [6, 7])  # tracking, inside the actuator limits
 def test_random_stable_plant_equals_reference_loop(seed):
     a, b, c, xd, x0, cfg = random_plant(seed, t=2000)
-    s1, u1 = _core.Smcpe(**cfg).run_linear_plant(a, b, c, xd, x0)
-    s2, u2 = sim.run_closed_loop(reference.Smcpe(**cfg), a, b, c, xd, x0)
-    assert_same(s1, s2)
-    assert_same(u1, u2)
+    assert_reference_replay(a, b, c, xd, x0, cfg, reference.Smcpe(**cfg))
 
 
 # -- divergence ------------------------------------------------------------------------------------------------------------
