@@ -244,10 +244,12 @@ def eigvals_first_order_bound(m_float, m_error) -> np.ndarray:
     m_float = np.asarray(m_float, dtype=float)
     n = m_float.shape[0]
     w, vr = np.linalg.eig(m_float)
-    vl = np.linalg.inv(vr).conj().T  # left eigenvectors: the rows of V^-1 (first order)
-    s = np.abs(np.sum(vl.conj() * vr, axis=0)) / (np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0))
+    with np.errstate(over="ignore", invalid="ignore"):  # a defective pair makes V^-1 huge: its s_i is then ~0
+        vl = np.linalg.inv(vr).conj().T  # left eigenvectors: the rows of V^-1 (first order)
+        s = np.abs(np.sum(vl.conj() * vr, axis=0)) / (np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0))
     eta = n * n * U * np.linalg.norm(m_float) + np.linalg.norm(np.asarray(m_error, dtype=float))
-    return w, eta / s
+    with np.errstate(divide="ignore", invalid="ignore"):  # a defective eigenvalue has no such bound (inf or nan)
+        return w, eta / s
 
 
 class SchurRecursion:
@@ -295,3 +297,164 @@ class SchurRecursion:
         """Advance by one step whose local error is bounded by ``rho``; return the bound on |z(k) - M^k z(0)|."""
         self._s = (self.abs_n @ self._s + self.abs_t_inv @ np.asarray(rho, dtype=float)) * self._grow
         return (self.abs_t @ self._s) * (1.0 + gamma(self.n))
+
+
+def solve_error_bound(a, x_hat, a_error=0.0, b_error=0.0) -> float:
+    """A bound on ||x_hat - x||_2 (x_hat a vector, or the 2-norm of a matrix of columns), x the exact solution of
+    A x = b with A the test's exact matrix and x_hat ``numpy.linalg.solve(a, b)`` for the double ``a``
+    (LAPACK xGESV: LU with partial pivoting); ``a_error`` and ``b_error`` bound the 2-norms of a - A and of the
+    double b minus the exact one (0 when the doubles are the exact data).
+
+    Higham (2002), Thm. 9.4: the computed solution satisfies (a + da) x_hat = b with |da| <= gamma(3 n) |L||U| for
+    the computed factors; so A (x_hat - x) = (b - B) - (da + a - A) x_hat exactly and
+    ||x_hat - x|| <= ||A^-1|| (||da + a - A|| ||x_hat|| + ||b - B||) (the normwise perturbation bound, Higham 2002,
+    Thm. 7.2, in this form). First order: ||a^-1||_2 and |L||U| are evaluated from the computed quantities (an
+    O(u kappa) relative change), and ||A^-1|| <= ||a^-1|| / (1 - ||a^-1|| ||a - A||) covers the model's inverse.
+    """
+    import scipy.linalg
+
+    a = np.asarray(a, dtype=float)
+    n = a.shape[0]
+    _, l, uu = scipy.linalg.lu(a)
+    da = gamma(3 * n) * np.linalg.norm(np.abs(l) @ np.abs(uu)) + float(a_error)
+    inv_norm = np.linalg.norm(np.linalg.inv(a), 2)
+    if inv_norm * a_error >= 0.5:
+        raise ValueError("a: too ill-conditioned for a first-order bound")
+    inv_norm /= 1.0 - inv_norm * a_error
+    rhs = da * np.linalg.norm(np.asarray(x_hat, dtype=float), 2) + float(b_error)
+    return float(inflate(inv_norm * rhs, 4 * n))
+
+
+def expm_exact(y, terms: int = 40):
+    """exp(Y) for an exact (Fraction) matrix Y by its Taylor series to ``terms`` terms, in rational arithmetic,
+    and a bound on the remainder in the Frobenius norm (a consistent norm, ||Y^k||_F <= ||Y||_F^k):
+    ||sum_{k > K} Y^k / k!||_F <= t^(K+1) / (K+1)! / (1 - t / (K+2)), t = ||Y||_F (a geometric tail)."""
+    y = np.asarray(y, dtype=object)
+    n = y.shape[0]
+    term = exact(np.eye(n))
+    total = term.copy()
+    for k in range(1, terms + 1):
+        term = (term @ y) / k
+        total = total + term
+    t = frobenius_up(y)
+    if t >= terms + 2:
+        raise ValueError("terms: too few for ||Y||_F")
+    rem = t ** (terms + 1) / math.factorial(terms + 1) / (1.0 - t / (terms + 2))
+    return total, rem * (1.0 + gamma(terms + 4))
+
+
+#: scipy.linalg.expm's largest Pade degree and its theta (Al-Mohy & Higham 2009, Table 3.1, m = 13).
+_THETA_13 = 5.371920351148152
+
+
+def expm_error_bound(x) -> float:
+    """A first-order bound on ||expm(X) - exp(X)||_2 for scipy.linalg.expm of the double matrix X, the scaling and
+    squaring method with a [m/m] Pade approximant r_m = q_m^-1 p_m, m <= 13 (Al-Mohy & Higham, SIAM J. Matrix
+    Anal. Appl. 31, 2009; Higham, "Functions of Matrices", 2008, sec. 10.3), in the spectral norm (consistent,
+    ||I||_2 = 1; an entry's modulus is at most the norm):
+
+    * truncation: m and s are chosen so that r_m(2^-s X)^(2^s) = exp(X + dX) with ||dX|| <= u ||X|| (the theta_m of
+      the paper, for the unit roundoff u), and ||exp(X + dX) - exp(X)|| <= ||dX|| e^(||X|| + ||dX||) (Higham 2008,
+      Lemma 10.15, from the integral form of exp(A + E) - exp(A));
+    * evaluation of p_m(Y) and q_m(Y) = p_m(-Y), Y = 2^-s X: their coefficients have modulus <= 2^-k / k!, so any
+      scheme of products and sums (at most 2 m (n + 1) roundings per term) is within gamma(2 m (n + 1)) p_m(|Y|)
+      entrywise (Higham 2002, sec. 3.1 and 3.5), of 2-norm <= gamma(2 m (n + 1)) e^(|| |Y| ||_2 / 2);
+    * the solve q r = p: r_hat - r = q^-1 (dp - (dq + dQ) r_hat) with dQ the LU backward error gamma(3 n) |L||U|
+      (Higham 2002, Thm. 9.4), so ||r_hat - r|| <= ||q^-1|| (||dp|| + (||dq|| + ||dQ||) ||r_hat||);
+    * s squarings R <- R^2: each rounds within gamma(n) |R|^2 entrywise and maps an inherited error e to at most
+      2 ||R|| e + e^2: e <- 2 ||R|| e + e^2 + gamma(n) || |R| ||^2.
+
+    First order: q, its inverse and factors, r and the squares R are the computed doubles (O(u) relative changes of
+    terms that are already O(u)). m and s are not part of scipy's interface: the bound is the largest over
+    m = 13 (whose rounding count covers every lower degree) and s = s0, s0 + 1, s0 = max(0, ceil(log2(||X||_1 /
+    theta_13))) (the paper's ell-correction adds at most a squaring for matrices of this size and normality).
+    """
+    import scipy.linalg
+
+    x = np.asarray(x, dtype=float)
+    n = x.shape[0]
+    m = 13
+    nx = float(np.linalg.norm(x, 2))
+    s0 = max(0, math.ceil(math.log2(max(np.linalg.norm(x, 1), 1e-300) / _THETA_13)))
+    c = [math.factorial(2 * m - k) * math.factorial(m) / (math.factorial(2 * m) * math.factorial(k)
+                                                          * math.factorial(m - k)) for k in range(m + 1)]
+    worst = 0.0
+    for s in (s0, s0 + 1):
+        y = x / 2.0 ** s
+        pw = [np.eye(n)]
+        for _ in range(m):
+            pw.append(pw[-1] @ y)
+        p = sum(ck * yk for ck, yk in zip(c, pw))
+        q = sum(ck * (-1) ** k * yk for k, (ck, yk) in enumerate(zip(c, pw)))
+        r = np.linalg.solve(q, p)
+        _, l, uu = scipy.linalg.lu(q)
+        dpq = gamma(2 * m * (n + 1)) * math.exp(np.linalg.norm(np.abs(y), 2) / 2.0)
+        dlu = gamma(3 * n) * np.linalg.norm(np.abs(l) @ np.abs(uu), 2)
+        e = np.linalg.norm(np.linalg.inv(q), 2) * (dpq + (dpq + dlu) * np.linalg.norm(r, 2))
+        for _ in range(s):
+            e = 2.0 * np.linalg.norm(r, 2) * e + e * e + gamma(n) * np.linalg.norm(np.abs(r), 2) ** 2
+            r = r @ r
+        worst = max(worst, e)
+    trunc = U * nx * math.exp(nx * (1.0 + U))
+    return float(inflate(worst + trunc, 8 * n))
+
+
+def zoh_exact_and_bound(a, b, dt):
+    """The exact zero-order hold of the double (a, b) at the double dt, exp([[a, b], [0, 0]] dt) as Fractions (its
+    Taylor series, :func:`expm_exact`, whose Frobenius-norm remainder bounds the 2-norm), and a bound on the 2-norm
+    (so on every entry) of the error of ``flexctl.plants._lti.zoh`` (scipy.signal.cont2discrete, method "zoh":
+    scipy.linalg.expm of the double X = fl(dt [[a, b], [0, 0]])) against it: the rounding of X (|dX| <= u |X|,
+    ||dX||_2 <= u || |X| ||_2, propagated by
+    ||exp(X + dX) - exp(X)|| <= ||dX|| e^(||X|| + ||dX||), Higham 2008, Lemma 10.15), :func:`expm_error_bound`,
+    and the Taylor remainder. Returns (ad, bd, bound) with ad, bd the blocks of the exact reference."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    n, m = b.shape
+    em = np.zeros((n + m, n + m))
+    em[:n, :n], em[:n, n:] = a, b
+    x = dt * em
+    ref, rem = expm_exact(exact(em) * Fraction(float(dt)))
+    nx = float(np.linalg.norm(x, 2))
+    dx = U * float(np.linalg.norm(np.abs(x), 2))
+    bound = dx * math.exp(nx + dx) + expm_error_bound(x) + rem
+    return ref[:n, :n], ref[:n, n:], float(inflate(bound, 4))
+
+
+def match(computed, targets) -> np.ndarray:
+    """For each target the index of the nearest computed value; a ValueError unless that is one-to-one."""
+    computed, targets = np.asarray(computed, dtype=complex), np.asarray(targets, dtype=complex)
+    idx = np.array([int(np.argmin(np.abs(computed - t))) for t in targets])
+    if sorted(idx.tolist()) != list(range(computed.size)):
+        raise ValueError("computed: not one-to-one with the targets")
+    return idx
+
+
+def eigvals_at_poles(m_float, model_error, poles, pole_error):
+    """The eigenvalues of the double matrix ``m_float`` at the requested ``poles``, with a derived bound each.
+
+    The double matrix is within ``model_error`` (a bound on the Frobenius norm of m_float - M*) of a model matrix
+    M* whose eigenvalues are within ``pole_error`` (per pole) of the double ``poles`` (e.g. the closed form of a
+    realisation, rounded). Then:
+
+    * the exact Bauer-Fike radius r of :func:`eigen_enclosure` (every eigenvalue of the double matrix, taken
+      exactly, within r of its pole) is, to first order, at most kappa (n^2 u ||M||_F + model_error) +
+      max pole_error: the residual of the computed basis (a backward-stable eigensolver, LAPACK Users' Guide,
+      sec. 4.8) and the model's perturbation (Bauer & Fike 1960, kappa = ||X||_F ||X^-1||_F of the basis), plus
+      the poles' own rounding; the enclosure is asserted to be within that, and one-to-one (disjoint discs);
+    * each computed eigenvalue is within r plus its first-order error (:func:`eigvals_first_order_bound`, as an
+      eigenvalue of the double matrix taken exactly) of its pole.
+
+    Returns (w, bound, r, r_bound): the computed eigenvalues in the order of ``poles``, their bounds, the radius
+    and its a priori bound.
+    """
+    m_float = np.asarray(m_float, dtype=float)
+    poles = np.asarray(poles, dtype=complex)
+    n = m_float.shape[0]
+    r, kappa = eigen_enclosure(exact(m_float), poles)
+    r_bound = float(inflate(kappa * (n * n * U * np.linalg.norm(m_float) + model_error)
+                            + np.max(pole_error), 4))
+    assert r <= r_bound, (r, r_bound)
+    gaps = [abs(p - q) for i, p in enumerate(poles) for q in poles[i + 1:]]
+    assert not gaps or 2.0 * r < min(gaps), "poles: the enclosure discs overlap"
+    w, fb = eigvals_first_order_bound(m_float, np.zeros((n, n)))
+    idx = match(w, poles)
+    return w[idx], r + fb[idx], r, r_bound

@@ -154,11 +154,11 @@ def index_order_dot(p, z):
     return acc
 
 
-def input_difference_bound(cfg, y, xd, u):
+def input_difference_bound(cfg, y, xd, u, faults=None):
     """Componentwise bound E_k on |u_core(k) - u_ref(k)| when both controllers (the C++ core and
     flexctl.reference.Smcpe, which evaluate eq. 10-15 of Jalili & Olgac (1998) with different operations: k (s /
     eps) against k (s (1/eps)), LAPACK's B^-1 against a closed-form one) are stepped along the same measurements
-    ``y`` (T, M, N), with no fault.
+    ``y`` (T, M, N), with faults exactly at the steps where ``faults`` (T,) is true (none by default).
 
     Rounding model of Higham (2002), sec. 2.2 and 3.1 (gamma(n) of tests/_bounds.py), first order, each bound for
     one implementation against exact arithmetic and doubled for the difference of two:
@@ -171,18 +171,29 @@ def input_difference_bound(cfg, y, xd, u):
     * B^-1: each inverse is within gamma(4 M + 4) |B^-1| |B| |B^-1| of the exact one (the scaling by max|B_ij| and the
       closed form or LU, Higham 2002, sec. 14.1 and Thm. 14.3, first order);
     * B^-1 d is M products (gamma(M));
-    * the increment form u_k = clip(u_(k-1) + B^-1 d_k) carries the difference of u_(k-1) on (clip is 1-Lipschitz)
-      and rounds the sum once: E_k = E_(k-1) (1 + 2 u) + rho_k + 2 u |u_k|, a bound linear in the run's length.
+    * the increment form u_k = clip(base + B^-1 d_k) carries the difference of its base on (clip is 1-Lipschitz)
+      and rounds the sum once: E_k = E_base (1 + 2 u) + rho_k + 2 u |u_k|, a bound linear in the run's length.
+      A primed step has base u_(k-1) and the fresh xhat; a step after a fault (or the first) is not primed: its
+      base is u_e, the output before the last primed commit, and its xhat is xhat_e, that commit's estimate
+      (the class docstring of flexctl.reference.Smcpe), so it carries the bound of that older output and of that
+      older estimate. A fault holds u in both, exactly: E_k = E_(k-1).
     """
     dt, c, P, k, eps, b = (np.asarray(cfg[f], float) for f in ("dt", "surface", "P", "k", "eps", "B"))
     m, n = y.shape[1], y.shape[2]
+    faults = np.zeros(y.shape[0], bool) if faults is None else np.asarray(faults, bool)
     b_inv = np.linalg.inv(b)
     abs_inv = np.abs(b_inv)
     d_inv = 2.0 * bounds.gamma(4 * m + 4) * (abs_inv @ np.abs(b) @ abs_inv)
     g_sum = bounds.gamma(n + 2)
     out = np.empty((y.shape[0], m))
-    e_prev = np.zeros(m)
+    e_prev = np.zeros(m)  # bound for the held u
+    e_base_e, xhat_abs_e = np.zeros(m), np.zeros(m)  # for u_e and xhat_e (0 after reset, exactly)
+    primed, last = False, None
     for t in range(y.shape[0]):
+        if faults[t]:
+            out[t] = e_prev
+            primed = False
+            continue
         x, r = np.abs(y[t]), np.abs(xd[t])
         s_abs = x[:, n - 1] + r[:, n - 1] + np.sum(np.abs(c) * (x[:, : n - 1] + r[:, : n - 1]), axis=1)
         xi_abs = np.sum(np.abs(c) * (x[:, 1:] + r[:, 1:n]), axis=1)
@@ -190,12 +201,18 @@ def input_difference_bound(cfg, y, xd, u):
         dsat = np.minimum(k * ds / eps + bounds.gamma(3) * k * s_abs / eps, 2.0 * k)
         w_abs = P * s_abs + k + r[:, n] + xi_abs
         dw = P * ds + dsat + g_sum * xi_abs + bounds.gamma(5) * w_abs
-        xhat_abs = (x[:, n - 1] + np.abs(y[t - 1, :, n - 1])) / dt if t > 0 else np.zeros(m)
+        if primed:
+            xhat_abs, e_base = (x[:, n - 1] + np.abs(y[last, :, n - 1])) / dt, e_prev
+        else:
+            xhat_abs, e_base = xhat_abs_e, e_base_e
         dd = 2.0 * (dw + bounds.gamma(3) * xhat_abs + bounds.gamma(2) * (w_abs + xhat_abs))
         d_abs = w_abs + xhat_abs
         rho = abs_inv @ dd + d_inv @ d_abs + 2.0 * bounds.gamma(m) * (abs_inv @ d_abs)
-        e_prev = e_prev * (1.0 + 2.0 * bounds.U) + rho + 2.0 * bounds.U * np.abs(u[t])
+        if primed:
+            xhat_abs_e, e_base_e = xhat_abs, e_prev
+        e_prev = e_base * (1.0 + 2.0 * bounds.U) + rho + 2.0 * bounds.U * np.abs(u[t])
         out[t] = e_prev
+        primed, last = True, t
     return bounds.inflate(out, 8 * (m + n) + 8)
 
 
@@ -212,8 +229,14 @@ def assert_reference_replay(a, b, c, xd, x0, cfg, ref):
     assert s1.tobytes() == s2.tobytes()
     y = np.array([index_order_dot(np.asarray(c, float), s1[t]).reshape(m, n) for t in range(xd.shape[0])])
     xd3 = np.asarray(xd, float).reshape(xd.shape[0], m, n + 1)
-    u_ref = np.array([ref.step(y[t], xd3[t]) for t in range(xd.shape[0])])
-    bound = input_difference_bound(ref.config, y, xd3, u1)
+    faults = ~np.all(np.isfinite(xd3), axis=(1, 2))  # a non-finite xd always faults (flexctl.reference.Smcpe)
+    u_ref, ref_faults = [], []
+    for t in range(xd.shape[0]):
+        u_ref.append(ref.step(y[t], xd3[t]))
+        ref_faults.append(ref.fault)
+    u_ref = np.array(u_ref)
+    np.testing.assert_array_equal(ref_faults, faults)  # the discrete decision: the same steps, by construction
+    bound = input_difference_bound(ref.config, y, xd3, u1, faults)
     err = np.abs(u1 - u_ref)
     assert np.all(err <= bound), float(np.max(err / bound))
     return float(np.max(err / bound))
@@ -273,16 +296,19 @@ def test_bound_applies_to_every_state():
 # -- faults --------------------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("where", [[100], [100, 101, 102, 700], [1499]])
 def test_faults_match(where):
+    """Faults on NaN desired values: the C++ loop is bitwise the Python loop with the same controller and bitwise
+    its own plant replayed; the reference controller, stepped along the C++ run's measurements, faults at the same
+    steps, holds the same inputs and otherwise stays within :func:`input_difference_bound` (which follows the
+    unprimed steps after each fault)."""
     ad, bd, c, xd = two_mass_loop(1.0, 1500)
     xd = xd.copy()
     for i in where:
         xd[i, 3 if i % 2 else 4] = NAN  # a desired derivative of the surface (3) or the feed-forward (4)
     core, slow, ref = tm.controller(), tm.controller(), two_mass_reference()
     s, u = sim.run_closed_loop(core, ad, bd, c, xd)
-    for obj in (PythonLoop(slow), ref):
-        s2, u2 = sim.run_closed_loop(obj, ad, bd, c, xd)
-        assert_same(s, s2)
-        assert_same(u, u2)
+    s2, u2 = sim.run_closed_loop(PythonLoop(slow), ad, bd, c, xd)
+    assert s.tobytes() == s2.tobytes() and u.tobytes() == u2.tobytes()  # the same controller, the same operations
+    assert_reference_replay(ad, bd, c, xd, np.zeros(ad.shape[0]), (s, u), ref)
     assert np.all(np.isfinite(s))
     for i in where:
         assert u[i, 0] == u[i - 1, 0]  # held

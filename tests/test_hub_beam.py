@@ -11,6 +11,8 @@ from flexctl.plants._lti import zoh
 from flexctl.plants.hub_beam import HubBeam, clamped_free_eigenvalues
 from flexctl.sim import run_linear
 
+import _bounds as bounds
+
 DT = 1e-3
 
 
@@ -140,6 +142,50 @@ def test_linearize_is_the_jacobian_at_rest(plant):
     assert b[plant.n_modes + 1, 0] == pytest.approx(1.0 / plant.I_high_frequency)
 
 
+def assert_state_matrix_has_the_modes(plant, wn):
+    """eig(A) of :meth:`linearize` at +-i W_j, W_j = ``wn`` of :meth:`linear_modes`, within a derived bound.
+
+    A = [[0, I], [G, 0]] (no damping) with G's first column zero (theta is cyclic): its eigenvalues are the
+    square roots of G's, {0, 0} and +-sqrt(mu_j) for the eigenvalues mu_j of the q block G_qq = A[n+2:, 1:n+1].
+    The model G* = -(I + b b^T / c0*) diag(w^2), c0* = I_t / (rho A) - b.b exactly, is the q block of -M^-1 K for
+    the pencil (K, M) of linear_modes (the Schur complement of M's first entry), so its eigenvalues are -W_j^2
+    exactly. Then (tests/_bounds.py: eigvals_at_poles, with the targets -fl(wn^2)):
+
+    * G_qq against G*: c0 = fl(fl(I_t - fl(rho fl(b.b))) / rho) is within gamma(6) (I_t / rho + b.b) of c0*, and
+      the entry fl(-w_j^2 delta_ij - fl(b_i fl(fl(b_j w_j^2) / c0))) rounds 4 times (Higham 2002, Lemma 3.1);
+    * wn^2 against W^2: LAPACK's xSYGV (Cholesky reduction) has eigenvalue errors of order
+      u ||K||_2 ||M^-1||_2 (Golub & Van Loan 2013, sec. 8.7.2; n^2 u with the modest constant, as in the LAPACK
+      Users' Guide bounds), the rounded M[0, 0] = fl(I_t / rho) moves lambda by at most
+      lambda u M[0, 0] ||M^-1||_2 (lambda = x^T K x with x^T M x = 1), and fl(fl(sqrt(lambda))^2) rounds 3 times;
+    * each mu_j real (a disc about a real target holding one eigenvalue of a real matrix) and negative, so A has
+      exactly +-i sqrt(-mu_j), and |sqrt(-mu_j) - wn_j| <= (r + u wn_j^2) / wn_j (r the enclosure radius);
+    * the computed eigenvalues of A within eigvals_first_order_bound of A's exact ones.
+    """
+    n = plant.n_modes
+    a = plant.linearize()[0]
+    g_qq = a[n + 2 :, 1 : n + 1]
+    b, w2, c0 = np.asarray(plant.b), np.asarray(plant._w2), plant._c0
+    it = plant.I_total / plant.mass_per_length
+    dc0 = bounds.gamma(6) * (it + float(b @ b))
+    outer = np.abs(np.outer(b, b * w2))
+    forming = bounds.gamma(4) * (np.diag(w2) + outer / c0) + outer * dc0 / (c0 * (c0 - dc0))
+    m = np.eye(n + 1)
+    m[0, 0] = it
+    m[0, 1:] = m[1:, 0] = b
+    m_inv = np.linalg.norm(np.linalg.inv(m), 2)
+    lam2 = wn * wn
+    pole_error = ((n + 1) ** 2 * bounds.U * np.linalg.norm(w2) * m_inv + lam2 * bounds.U * it * m_inv
+                  + bounds.gamma(3) * lam2)
+    _, _, r, _ = bounds.eigvals_at_poles(g_qq, np.linalg.norm(forming), -lam2, pole_error)
+    assert np.all(r + bounds.U * lam2 < lam2)  # every mu_j < 0
+    w_tol = (r + bounds.U * lam2) / wn
+    lam, fb = bounds.eigvals_first_order_bound(a, np.zeros_like(a))
+    for j in range(n):
+        for sign in (1.0, -1.0):
+            i = int(np.argmin(np.abs(lam - sign * 1j * wn[j])))
+            assert abs(lam[i] - sign * 1j * wn[j]) <= fb[i] + w_tol[j]
+
+
 def test_linear_modes_secular_equation_and_interlacing(plant):
     wn, zeta = plant.linear_modes()
     w = plant.frequencies
@@ -157,7 +203,7 @@ def test_linear_modes_secular_equation_and_interlacing(plant):
     np.testing.assert_allclose(wn, [20.128, 82.757, 224.996], rtol=1e-4)
     # The state matrix has the rigid double zero and +-i W.
     lam = np.linalg.eigvals(plant.linearize()[0])
-    np.testing.assert_allclose(np.sort(np.abs(lam.imag))[2::2], wn, rtol=1e-9)
+    assert_state_matrix_has_the_modes(plant, wn)
     assert np.sum(np.abs(lam) < 1e-6) == 2
     assert np.all(np.abs(lam.real) < 1e-9)
 
@@ -203,6 +249,40 @@ def deflected_state(plant):
     return x0
 
 
+def elimination_bound(plant, xi, torque, m, rhs, got):
+    """Entrywise bound on |(theta'', q'') of plant.derivatives - x*|, x* the exact solution of the test's double
+    bordered system (m, rhs) of A5/A6 (Higham 2002, sec. 2.2 and 3.1, first order in u).
+
+    x* is the exact Schur-complement elimination of (m, rhs): theta''* = (rhs_0 - b.rhs_q) / (m_00 - b.b),
+    q''* = rhs_q - b theta''*. The plant evaluates theta'' = num / den with num = T1 - T2 + T3 (T1 = tau / (rho A),
+    T2 = 2 theta' q.q', T3 = sum b_i (w_i^2 - theta'^2) q_i) and den = c0 + q.q. Against the exact real
+    values N and D = I_t / (rho A) - b.b + q.q, each of num and rhs_0 - b.rhs_q is within gamma(n + 6)
+    (|T1| + |T2| + S3), S3 = sum |b_i q_i| (w_i^2 + theta'^2) (at most n + 6 roundings on each term's path: the dot
+    products, theta'^2, the differences, the products and the sums); den is within gamma(6) (I_t / rho + b.b) (c0)
+    + gamma(n) q.q + u (c0 + q.q), m_00 - b.b within u I_t / rho + gamma(n) q.q + u m_00. Exactly,
+    a / b - c / d = (a - c) / b + (c / d) (d - b) / b, and the plant's quotient rounds once more. The plant's
+    (theta'^2 - w^2) q_i is rhs_i exactly (fl(x - y) = -fl(y - x)), so q'' = fl(rhs_i - fl(b_i theta'')) differs
+    from q''* by |b_i| |d theta''| + gamma(2) (|rhs_i| + |b_i theta''|).
+    """
+    n = plant.n_modes
+    q, thd, qd = xi[1 : n + 1], xi[n + 1], xi[n + 2 :]
+    b, w2, c0 = np.abs(plant.b), plant._w2, plant._c0
+    it = plant.I_total / plant.mass_per_length
+    t1, t2 = abs(torque / plant.mass_per_length), 2.0 * abs(thd) * float(np.abs(q) @ np.abs(qd))
+    s3 = float(np.sum(b * np.abs(q) * (w2 + thd * thd)))
+    d_num = 2.0 * bounds.gamma(n + 6) * (t1 + t2 + s3)
+    qq = float(q @ q)
+    d_den = (bounds.gamma(6) * (it + float(b @ b)) + bounds.gamma(n) * qq + bounds.U * (c0 + qq)
+             + bounds.U * it + bounds.gamma(n) * qq + bounds.U * m[0, 0])
+    den = c0 + qq
+    thdd_star = abs(got[0]) * (1.0 + 2.0 * bounds.U)  # |theta''*| to first order
+    d_thdd = (d_num + thdd_star * d_den) / den + bounds.U * abs(got[0])
+    out = np.empty(n + 1)
+    out[0] = d_thdd
+    out[1:] = b * d_thdd + bounds.gamma(2) * (np.abs(rhs[1:]) + b * abs(got[0]))
+    return bounds.inflate(out, 16)
+
+
 def test_derivatives_solve_the_lagrange_equations(plant):
     rng = np.random.default_rng(1)
     n = plant.n_modes
@@ -224,7 +304,9 @@ def test_derivatives_solve_the_lagrange_equations(plant):
     )
     assert np.abs(r5).max() < 1e-9 * np.abs(qdd).max()
     assert np.abs(r6).max() < 1e-9 * np.abs(torque / rho_a).max()
-    # Same as a generic linear solve of the (n+1)x(n+1) system.
+    # Same as a generic linear solve of the (n+1)x(n+1) system: both against the exact solution x* of the double
+    # (m, rhs) (rational arithmetic), numpy's solve within the bound of Higham 2002, Thm. 9.4 / 7.2
+    # (tests/_bounds.py: solve_error_bound), the plant's elimination within elimination_bound.
     for idx in np.ndindex(4, 5):
         xi = x[idx]
         m = np.eye(n + 1)
@@ -236,7 +318,11 @@ def test_derivatives_solve_the_lagrange_equations(plant):
                 -(plant.frequencies**2 - xi[n + 1] ** 2) * xi[1 : n + 1],
             )
         )
-        np.testing.assert_allclose(d[idx][n + 1 :], np.linalg.solve(m, rhs), rtol=1e-10, atol=1e-12)
+        x_exact = bounds.solve(bounds.exact(m), bounds.exact(rhs))
+        x_hat = np.linalg.solve(m, rhs)
+        assert np.all(bounds.abs_diff(x_hat, x_exact) <= bounds.solve_error_bound(m, x_hat))
+        assert np.all(bounds.abs_diff(d[idx][n + 1 :], x_exact) <= elimination_bound(plant, xi, torque[idx], m, rhs,
+                                                                                      d[idx][n + 1 :]))
     np.testing.assert_allclose(plant.hub_acceleration(x, torque), thdd, rtol=1e-14)
 
 

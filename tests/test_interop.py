@@ -14,6 +14,8 @@ from flexctl import _core, interop, plants, shaping, sim
 from flexctl import _testing as testing
 from flexctl.demos import two_mass as tm
 
+import _bounds as bounds
+
 
 def mode_tf(wn, zeta, gain=1.0):
     return control.tf([gain * wn * wn], [1.0, 2.0 * zeta * wn, wn * wn])
@@ -128,8 +130,18 @@ def test_two_mass_linear_is_the_closed_form_and_feeds_python_control():
     # pole placement by python-control on the plant's matrices
     want_poles = [-1.0, -2.0, -1.5 + 1.0j, -1.5 - 1.0j]
     gain = control.place(g.A, g.B, want_poles)
-    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(g.A - g.B @ gain)), np.sort_complex(want_poles),
-                               atol=1e-8)
+    # Derived, not measured (tests/_bounds.py: eigvals_at_poles): the exact A - B K has its eigenvalues at the
+    # poles up to the backward error of the placement (scipy's place_poles, Kautsky, Nichols & Van Dooren 1985:
+    # QR factorisations and one LU solve, each backward stable, a residual <= n^3 u (||A||_F + ||B||_F ||K||_F +
+    # ||Lambda||_F) ||X||_F, Higham 2002, Thm. 19.4 and 9.4); the double A - B K rounds each entry twice (the
+    # single-input product and the difference: gamma(2) (|A| + |B| |K|)).
+    a, b, k = np.asarray(g.A), np.asarray(g.B), np.asarray(gain)
+    n = a.shape[0]
+    forming = np.linalg.norm(bounds.gamma(2) * (np.abs(a) + np.abs(b) @ np.abs(k)))
+    placement = n ** 3 * bounds.U * (np.linalg.norm(a) + np.linalg.norm(b) * np.linalg.norm(k)
+                                     + np.linalg.norm(want_poles))
+    w, tol, _, _ = bounds.eigvals_at_poles(a - b @ k, forming + placement, want_poles, np.zeros(n))
+    assert np.all(np.abs(w - np.asarray(want_poles)) <= tol)
 
 
 def test_pzt_linear_matches_eq_1():

@@ -7,12 +7,14 @@ import math
 import numpy as np
 import pytest
 from scipy import signal
-from scipy.linalg import eigvals, expm
+from scipy.linalg import eigvals
 
 from flexctl import hysteresis as hy
 from flexctl.plants import PZT
 from flexctl.plants.pzt import DT
 from flexctl.reference import Preisach
+
+import _bounds as bounds
 
 TWO_PI = 2.0 * math.pi
 
@@ -23,25 +25,71 @@ def transfer(p: PZT, s):
 
 
 def test_dc_gain_is_table_one_closed_form():
+    """Each step against an exact value, within a derived rounding bound (Higham 2002, sec. 2.2 and 3.1)."""
     p = PZT()
     expected = 97000.0 * (1643.0 / 242.0) ** 2 / (TWO_PI * 777.0) ** 2  # K w_z^2 / (w_1^2 w_2^2), um/V
-    assert p.dc_gain == pytest.approx(expected, rel=1e-14)
-    assert p.dc_gain == pytest.approx(0.18759, rel=1e-4)
-    assert (-p.c @ np.linalg.solve(p.a, p.b))[0, 0] == pytest.approx(expected, rel=1e-12)
+    # Both are Q = K f_z^2 / (f_1^2 f_2^2 tau^2), tau = 2.0 * math.pi (the same double in both), rounded: a
+    # product or quotient rounds once (u), x ** 2 (pow, within 1 ulp) counts twice, and a rounded factor that is
+    # squared counts twice. dc_gain: w_z, w_1 (2 each, squared), the ratio (2), its square (2), K * (1), w_2 (2),
+    # its square (2), the quotient (1): 14 roundings; expected: 1643 / 242 (2), its square (2), 97000 * (1),
+    # tau * 777 (2), its square (2), the quotient (1): 10. So |dc_gain - expected| <= (gamma(14) + gamma(10)) Q
+    # with Q <= expected (1 + gamma(10)) (Higham 2002, Lemma 3.1).
+    rel = (bounds.gamma(14) + bounds.gamma(10)) * (1.0 + bounds.gamma(10))
+    assert abs(p.dc_gain - expected) <= rel * expected
+    assert p.dc_gain == pytest.approx(0.18759, rel=1e-4)  # Table I to the 5 digits quoted
+    # The realisation's exact DC gain: -A^-1 b = (1, 0, 1, 0) (the first rows of each section give eta_i = 0,
+    # xi_1 = u, xi_2 = xi_1, exactly for the doubles), so -c A^-1 b = c_0 + c_2 = fl(g fl(r r)) +
+    # fl(g fl(1 - fl(r r))) = g (1 + d), |d| <= gamma(2) (0 < r r < 1).
+    a, b, c = p.a, p.b, p.c
+    x_exact = -bounds.solve(bounds.exact(a), bounds.exact(b))
+    g_exact = (bounds.exact(c) @ x_exact)[0, 0]
+    assert abs(float(g_exact - bounds.Fraction(p.dc_gain))) <= bounds.gamma(2) * p.dc_gain
+    # numpy's solve against it: Higham 2002, Thm. 9.4 and 7.2 (tests/_bounds.py: solve_error_bound), and the
+    # 4-term dot product with c (gamma(4) |c| |x_hat|)
+    x_hat = np.linalg.solve(a, b)
+    got = (-c @ x_hat)[0, 0]
+    tol = np.linalg.norm(c) * bounds.solve_error_bound(a, x_hat) + bounds.gamma(4) * (np.abs(c) @ np.abs(x_hat))[0, 0]
+    assert abs(float(bounds.Fraction(got) - g_exact)) <= bounds.inflate(tol, 4)
+    # The discrete DC gain c (I - Ad)^-1 Bd of the exact ZOH is -c A^-1 b exactly ((I - e^(A T))^-1 int_0^T e^(A s)
+    # ds b = -A^-1 b); the computed (Ad, Bd) are within beta of the exact ones (tests/_bounds.py:
+    # zoh_exact_and_bound, in the 2-norm), and I - Ad rounds once more (u |I - Ad|, of 2-norm <= u ||I - Ad||_F).
     ad, bd = p.discretize(DT)
-    assert (p.c @ np.linalg.solve(np.eye(4) - ad, bd))[0, 0] == pytest.approx(expected, rel=1e-10)
+    _, _, beta = bounds.zoh_exact_and_bound(a, b, DT)
+    i_ad = np.eye(4) - ad
+    y_hat = np.linalg.solve(i_ad, bd)
+    got = (c @ y_hat)[0, 0]
+    sb = bounds.solve_error_bound(i_ad, y_hat, a_error=beta + bounds.U * np.linalg.norm(i_ad), b_error=beta)
+    tol = np.linalg.norm(c) * sb + bounds.gamma(4) * (np.abs(c) @ np.abs(y_hat))[0, 0]
+    assert abs(float(bounds.Fraction(got) - g_exact)) <= bounds.inflate(tol, 4)
 
 
 def test_poles_and_damping_match_table_one():
+    """eig(A) at the closed-form poles within a derived bound (tests/_bounds.py: eigvals_at_poles). The model
+    matrix has exactly the poles w_i (-zeta_i +- j sqrt(1 - zeta_i^2)) of the doubles w_i, zeta_i (the sections'
+    characteristic polynomials s^2 + 2 zeta w s + w^2); the double A differs from it only in -2 zeta_i w_i
+    (one rounding: 2 zeta is exact), and poles() rounds each part at most 3 times (zeta w; zeta^2, 1 - zeta^2,
+    sqrt, w *, amplified by zeta^2 / (1 - zeta^2) < 1 in 1 - zeta^2): |pole error| <= gamma(5) |pole|."""
     p = PZT()
-    eig = eigvals(p.a)
-    for zeta, f in ((0.008, 242.0), (0.39, 777.0)):
-        w = TWO_PI * f
-        near = eig[np.argsort(np.abs(np.abs(eig) - w))[:2]]
-        assert np.allclose(np.abs(near), w, rtol=1e-12)
-        assert np.allclose(-near.real / np.abs(near), zeta, rtol=1e-10)
-        assert near[0].imag == pytest.approx(-near[1].imag, rel=1e-12)
-    np.testing.assert_allclose(np.sort_complex(eig), np.sort_complex(p.poles()), rtol=1e-12)
+    a = p.a
+    poles = p.poles()
+    model_error = bounds.U * math.hypot(a[1, 1], a[3, 3])
+    w, tol, _, _ = bounds.eigvals_at_poles(a, model_error, poles, bounds.gamma(5) * np.abs(poles))
+    assert np.all(np.abs(w - poles) <= tol)
+    # LAPACK's real Schur form standardises a 2 x 2 block to an exact conjugate pair (xLANV2 returns
+    # (rt1r, rt1i), (rt1r, -rt1i)): the pairs are conjugate exactly
+    assert np.all(w[1::2] == np.conj(w[0::2]))
+    for i, (zeta, f) in enumerate(((0.008, 242.0), (0.39, 777.0))):
+        wn = TWO_PI * f
+        near, t = w[2 * i : 2 * i + 2], tol[2 * i : 2 * i + 2]
+        # |pole| = w (1 + gamma(5)) (the parts' relative errors), np.abs (hypot) within 1 ulp
+        assert np.all(np.abs(np.abs(near) - wn) <= t + bounds.gamma(8) * wn)
+        # Re z / |z| moves by at most 2 |dz| / |z| under a perturbation dz; the pole's ratio is zeta (1 + gamma(6)),
+        # the computed one rounds twice more (abs, the quotient)
+        assert np.all(np.abs(-near.real / np.abs(near) - zeta) <= 2.0 * t / np.abs(near) * (1.0 + bounds.gamma(8))
+                      + bounds.gamma(10) * zeta)
+    # scipy's eigvals is the same LAPACK driver (xGEEV without vectors): the same bound holds for its values
+    ws = eigvals(a)
+    assert np.all(np.abs(ws[bounds.match(ws, poles)] - poles) <= tol)
 
 
 def test_zeros_are_the_non_minimum_phase_pair():
@@ -83,14 +131,25 @@ def test_the_zero_pair_choice_costs_360_degrees_of_phase():
 
 
 def test_zoh_is_exact():
+    """(Ad, Bd) against the exact exp([[A, B], [0, 0]] T) of the double (A, B, T) (its Taylor series in rational
+    arithmetic, remainder bounded), within the derived bound beta of scipy's expm (tests/_bounds.py:
+    zoh_exact_and_bound); eig(Ad) at exp(p_i T) within eigvals_at_poles' bound."""
     p = PZT()
     ad, bd = p.discretize(DT)
-    np.testing.assert_allclose(ad, expm(p.a * DT), rtol=1e-12, atol=1e-14)
-    sd = signal.cont2discrete((p.a, p.b, p.c, np.zeros((1, 1))), DT, method="zoh")
-    np.testing.assert_allclose(ad, sd[0], rtol=1e-11, atol=1e-13)
-    np.testing.assert_allclose(bd, sd[1], rtol=1e-11, atol=1e-13)
-    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(ad)), np.sort_complex(np.exp(p.poles() * DT)),
-                               rtol=1e-12)
+    ad_exact, bd_exact, beta = bounds.zoh_exact_and_bound(p.a, p.b, DT)
+    assert np.all(bounds.abs_diff(ad, ad_exact) <= beta)
+    assert np.all(bounds.abs_diff(bd, bd_exact) <= beta)
+    # The model exp(A T) (A the double matrix) is within beta of Ad in the 2-norm (so sqrt(n) beta in the
+    # Frobenius norm); its eigenvalues are exp(lambda_i T) with lambda_i the eigenvalues of the double A, within
+    # r_A of the double poles (eigen_enclosure: |exp(lambda T) - exp(p T)| <= |exp(p T)| expm1(r_A T)); the
+    # targets z = fl(exp(fl(p T))) round p T once per part (a relative change <= u |p T| of z) and the complex exp
+    # (exp, cos, sin within 1 ulp each, two products): gamma(6) |z|.
+    poles = p.poles()
+    r_a, _ = bounds.eigen_enclosure(bounds.exact(p.a), poles)
+    z = np.exp(poles * DT)
+    pole_error = np.abs(z) * (math.expm1(r_a * DT) + 2.0 * bounds.U * np.abs(poles * DT) + bounds.gamma(6))
+    w, tol, _, _ = bounds.eigvals_at_poles(ad, math.sqrt(ad.shape[0]) * beta, z, pole_error)
+    assert np.all(np.abs(w - z) <= tol)
     # a held unit step is reproduced exactly at the samples: the analytic step response from partial fractions
     num, den = p.transfer_function()
     r, poles, _ = signal.residue(num, np.polymul(den, [1.0, 0.0]))

@@ -12,6 +12,8 @@ from flexctl import _core, shaping, sim
 from flexctl.demos import shaping as demo
 from flexctl.plants import TwoMass
 
+import _bounds as bounds
+
 
 def residual(shaper, ratio, rounding="split"):
     t, states, _ = demo.simulate(shaper, ratio) if rounding == "split" else _nearest(shaper, ratio)
@@ -28,7 +30,12 @@ def _nearest(shaper, ratio):
 def test_two_mass_zoh_is_exact():
     p = TwoMass(m1=1.3, m2=0.7, k=2.1)
     ad, bd = p.discretize(0.01)
-    np.testing.assert_allclose(ad, expm(p.a * 0.01), rtol=1e-13, atol=1e-15)
+    # against the exact exp([[A, B], [0, 0]] T) of the doubles (Taylor series in rational arithmetic, remainder
+    # bounded), within the derived error bound of the ZOH through scipy's expm (tests/_bounds.py:
+    # zoh_exact_and_bound: the rounding of X = T [[A, B], [0, 0]], the Pade truncation, evaluation and solve)
+    ad_exact, bd_exact, beta = bounds.zoh_exact_and_bound(p.a, p.b, 0.01)
+    assert np.all(bounds.abs_diff(ad, ad_exact) <= beta)
+    assert np.all(bounds.abs_diff(bd, bd_exact) <= beta)
     assert p.wn == pytest.approx(math.sqrt(2.1 * 2.0 / (1.3 * 0.7)))
     x = sim.run_linear(p, np.ones(100), 0.01)
     # momentum theorem: total momentum = force * time
