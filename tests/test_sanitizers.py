@@ -88,7 +88,9 @@ def test_python_bindings_clean_under_asan_ubsan(sanitize_module_build, tmp_path,
     assert built, list(sanitize_module_build.iterdir())
     shutil.copy2(built[0], pkg / built[0].name)
     env = dict(os.environ, LD_PRELOAD=" ".join(preload), PYTHONMALLOC="malloc", PYTHONPATH=str(pkg.parent),
-               ASAN_OPTIONS="detect_leaks=0:abort_on_error=1", UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1")
+               # allocator_may_return_null: a request beyond any memory (run(10**12)) is numpy's MemoryError, as
+               # without ASan, instead of ASan's own abort
+               ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:allocator_may_return_null=1", UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1")
     cmd = [sys.executable, "-c", "import flexctl._core as c, sys; print(c.__file__)"]
     where = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
     assert where.returncode == 0 and where.stdout.strip().startswith(str(pkg)), where.stdout + where.stderr
@@ -97,6 +99,6 @@ def test_python_bindings_clean_under_asan_ubsan(sanitize_module_build, tmp_path,
     proc = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                           timeout=1800)
     out = proc.stdout
-    assert "AddressSanitizer" not in out and "runtime error" not in out, out[-8000:]
+    assert "ERROR: AddressSanitizer" not in out and "runtime error" not in out, out[-8000:]
     assert proc.returncode == 0, out[-8000:]
     assert " passed" in out and " failed" not in out, out[-3000:]
