@@ -66,8 +66,10 @@ def sanitize_module_build(tmp_path_factory, request):
 
 
 # the Python tests that call the bindings in the oddest ways: arguments whose conversion calls back into the
-# object, odd argument types and shapes, objects without __init__, NaN/Inf bursts
-ASAN_MODULES = ("test_reentrant_conversion.py", "test_bindings.py", "test_fault_safety.py")
+# object, odd argument types and shapes, objects without __init__, NaN/Inf bursts, extreme tables, every
+# registry row's contract (fast tier of each: about 90 s under the sanitizers)
+ASAN_MODULES = ("test_reentrant_conversion.py", "test_bindings.py", "test_fault_safety.py", "test_extreme_tables.py",
+                "test_decision_boundaries.py", "test_contract.py")
 
 
 def test_python_bindings_clean_under_asan_ubsan(sanitize_module_build, tmp_path, root):
