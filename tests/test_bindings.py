@@ -521,3 +521,29 @@ def test_a_run_too_long_to_allocate_names_n(cls):
     row = next(r for r in REGISTRY if r.core is getattr(_core, cls))
     with pytest.raises(MemoryError, match=r"^n: the \(1000000000000, \d+\) float64 result cannot be allocated"):
         row.make("core").run(10**12)
+
+
+def _with_inputs():
+    from contract import WITH_INPUTS
+
+    return [pytest.param(r, id=r.id) for r in WITH_INPUTS]
+
+
+@pytest.mark.parametrize("row", _with_inputs())
+def test_a_batch_too_large_to_copy_names_its_array(row):
+    """A broadcast record of 10**11 samples (no memory of its own) must be copied to run: the MemoryError names
+    the argument, as every refusal does, instead of numpy's unnamed message."""
+    from flexctl import _testing as testing
+
+    args = [np.asarray(a) for a in row.batch(row.inputs(testing.rng(0), 2))]
+    args[0] = np.broadcast_to(args[0][:1], (10**11,) + args[0].shape[1:])
+    with pytest.raises(MemoryError, match=r"^[A-Za-z_]\w*: .* cannot be allocated"):
+        row.make("core").run(*args)
+
+
+def test_an_object_that_only_claims_to_be_an_integer_is_refused_naming_the_parameter():
+    class Claims:
+        __class__ = np.int64  # isinstance(x, np.integer) is True, but it is no integer
+
+    with pytest.raises(TypeError, match=r"^n: expected an integer"):
+        _core.TimeOptimalTrajectory(distance=1.0, inertia=1.0, u_max=1.0).run(Claims())

@@ -290,3 +290,25 @@ def test_every_registry_class_has_call_back_cases():
             params = [p for p in sig[sig.index("(") + 1:sig.index(")")].split(",")[1:] if p.strip()]
             if params:
                 assert row.method_args.get(name), (row.id, name, sig)
+
+
+def test_cnia_configure_while_its_model_is_held_changes_nothing():
+    """Cnia.configure takes its model first: refused (RuntimeError) while another call holds the model, with the
+    Cnia's own configuration left as it was."""
+    e = np.array([[0, 0, 0], [2, 0, 0], [6, 1, 0]], float)
+    model = _core.Preisach(e, -1.0, 1.0)
+    inv = _core.Cnia(model, rel_eps=1e-3)
+    before = inv.config.eps, inv.config.rel_eps
+    seen = []
+
+    class Retune:
+        def __array__(self, dtype=None, copy=None):
+            try:
+                inv.configure(_core.Cnia.Config(eps=0.0123))
+            except RuntimeError as exc:
+                seen.append(str(exc))
+            return np.asarray(0.5)
+
+    model.apply(Retune())
+    assert seen and seen[0].startswith("Preisach: in use")
+    assert (inv.config.eps, inv.config.rel_eps) == before

@@ -15,22 +15,24 @@ void bind_bench_floor(py::module_& m) {
   m.def(
       "_bench_floor_arrays",
       [](py::handle a, py::handle b) {
-        const RealArray va = real_array(a, "a"), vb = real_array(b, "b");
-        return (va.size ? va.data[0] : 0.0) + (vb.size ? vb.data[0] : 0.0);
+        RealArray v[2];
+        real_arrays({a, b}, {"a", "b"}, v);
+        return (v[0].size ? v[0].data[0] : 0.0) + (v[1].size ? v[1].data[0] : 0.0);
       },
       py::arg("a"), py::arg("b"), "Benchmark floor: view two float64 arrays, return a[0] + b[0] (no controller).");
   m.def(
       "_bench_floor_arrays3",
       [](py::handle a, py::handle b, py::handle c) {
-        const RealArray va = real_array(a, "a"), vb = real_array(b, "b"), vc = real_array(c, "c");
-        return (va.size ? va.data[0] : 0.0) + (vb.size ? vb.data[0] : 0.0) + (vc.size ? vc.data[0] : 0.0);
+        RealArray v[3];
+        real_arrays({a, b, c}, {"a", "b", "c"}, v);
+        return (v[0].size ? v[0].data[0] : 0.0) + (v[1].size ? v[1].data[0] : 0.0) + (v[2].size ? v[2].data[0] : 0.0);
       },
       py::arg("a"), py::arg("b"), py::arg("c"), "Benchmark floor: view three float64 arrays (no controller).");
   m.def(
       "_bench_floor_arrays5",
       [](py::handle a, py::handle b, py::handle c, py::handle d, py::handle e) {
-        const RealArray v[5] = {real_array(a, "a"), real_array(b, "b"), real_array(c, "c"), real_array(d, "d"),
-                                real_array(e, "e")};
+        RealArray v[5];
+        real_arrays({a, b, c, d, e}, {"a", "b", "c", "d", "e"}, v);
         double sum = 0.0;
         for (const RealArray& x : v) sum += x.size ? x.data[0] : 0.0;
         return sum;

@@ -11,13 +11,16 @@ namespace flexctl_py {
 namespace {
 // A C-contiguous, aligned copy (or view) of raw with element type descr (a stolen reference),
 // converted as numpy's forcecast does; the caller owns the new reference.
-PyObject* contiguous(const py::array& raw, PyObject* descr) {
+PyObject* contiguous(const py::array& raw, PyObject* descr, const char* name) {
   PyObject* c = globals().api->PyArray_FromAny_(
       raw.ptr(), descr, 0, 0,
       npy_api::NPY_ARRAY_C_CONTIGUOUS_ | npy_api::NPY_ARRAY_ALIGNED_ | npy_api::NPY_ARRAY_FORCECAST_ |
           npy_api::NPY_ARRAY_ENSUREARRAY_,
       nullptr);
-  if (!c) throw py::error_already_set();
+  if (!c) {
+    py::error_already_set e;  // a broadcast array of a huge shape: its copy
+    raise_memory(e, name, "a C-contiguous float64 copy of shape " + shape_str(static_cast<int>(raw.ndim()), raw.shape()));
+  }
   return c;
 }
 }  // namespace
@@ -81,7 +84,7 @@ RealArray real_array_slow(py::handle obj, const char* name) {
   }
   const Globals& g = globals();
   Py_INCREF(g.f64);  // stolen
-  PyObject* c = contiguous(raw, g.f64);
+  PyObject* c = contiguous(raw, g.f64, name);
   RealArray v;
   v.keep = py::reinterpret_steal<py::object>(c);
   fill_view(c, v);
@@ -109,7 +112,11 @@ std::int64_t index_slow(py::handle obj, const char* name) {
   const bool integer = (PyLong_Check(o) && !PyBool_Check(o)) || PyObject_IsInstance(o, globals().np_integer) == 1;
   if (!integer) raise_type(name, "expected an integer (int or numpy integer)", obj);
   py::object i = py::reinterpret_steal<py::object>(PyNumber_Index(o));
-  if (!i) throw py::error_already_set();
+  if (!i) {
+    py::error_already_set e;  // an object that only claims to be a numpy integer (its __class__)
+    if (!e.matches(PyExc_TypeError)) throw;
+    raise_type(name, "expected an integer (int or numpy integer)", obj);
+  }
   int overflow = 0;
   const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
   if (v == -1 && PyErr_Occurred()) throw py::error_already_set();
@@ -132,7 +139,7 @@ IndexArray index_array(py::handle obj, const char* name) {
                          std::string(py::str(raw.dtype())));
   const bool u64 = kind == 'u' && raw.itemsize() == 8;  // read as uint64: a cast to int64 would wrap
   const Globals& g = globals();
-  PyObject* c = contiguous(raw, g.api->PyArray_DescrFromType_(u64 ? npy_api::NPY_UINT64_ : npy_api::NPY_INT64_));
+  PyObject* c = contiguous(raw, g.api->PyArray_DescrFromType_(u64 ? npy_api::NPY_UINT64_ : npy_api::NPY_INT64_), name);
   IndexArray v;
   v.keep = py::reinterpret_steal<py::object>(c);
   const auto* a = py::detail::array_proxy(c);
@@ -145,15 +152,6 @@ IndexArray index_array(py::handle obj, const char* name) {
     }
   }
   return v;
-}
-
-void RealArray::check_unchanged(const char* name) const {
-  if (!keep || !PyObject_TypeCheck(keep.ptr(), globals().api->PyArray_Type_)) return;
-  const auto* a = py::detail::array_proxy(keep.ptr());
-  py::ssize_t n = 1;
-  for (int i = 0; i < a->nd; ++i) n *= a->dimensions[i];
-  if (a->data != reinterpret_cast<const char*>(data) || n != size)
-    raise_value(name, "the array was resized while the call's other arguments were converted");
 }
 
 namespace {

@@ -96,10 +96,11 @@ inline std::string shape_str(int nd, const py::ssize_t* shape) {
 
 // -- converters ----------------------------------------------------------------------------------
 
-/// A read-only C-contiguous float64 view, its shape copied (a conversion run later may reshape the
-/// array in place, which frees numpy's own copy of the shape). Fast path (a float64, aligned,
-/// native-order, C-contiguous ndarray): points into the caller's array, which `keep` pins. Otherwise
-/// `keep` owns the converted copy.
+/// A read-only C-contiguous float64 view, its shape copied (numpy frees its own copy of the shape when
+/// the array is reshaped in place). Fast path (a float64, aligned, native-order, C-contiguous ndarray):
+/// points into the caller's array, which `keep` pins; no Python runs in it. Otherwise `keep` owns the
+/// converted copy (a conversion that may run Python). A view must not outlive a later conversion of the
+/// same call (that Python may resize the array's base under it): several arrays go through real_arrays().
 struct RealArray {
   static constexpr int kMaxDims = 64;  // numpy's NPY_MAXDIMS (32 before numpy 2)
   const double* data = nullptr;
@@ -110,10 +111,6 @@ struct RealArray {
 
   bool is(py::ssize_t n0) const noexcept { return ndim == 1 && shape[0] == n0; }
   bool is(py::ssize_t n0, py::ssize_t n1) const noexcept { return ndim == 2 && shape[0] == n0 && shape[1] == n1; }
-  /// ValueError naming `name` unless the array still holds `data` with `size` entries: a view taken before
-  /// a later argument's conversion ran Python (which may have resized the array under it), checked once
-  /// every argument of the call is converted.
-  void check_unchanged(const char* name) const;
 };
 
 namespace detail {
@@ -154,6 +151,17 @@ inline RealArray real_array(py::handle obj, const char* name) {
     return v;
   }
   return detail::real_array_slow(obj, name);
+}
+
+/// real_array() of K arguments: first every conversion that may run Python, then the views (which run
+/// none), so that no Python of this call runs while a view exists.
+template <int K>
+void real_arrays(const py::handle (&obj)[K], const char* const (&name)[K], RealArray (&out)[K]) {
+  bool viewed[K];
+  for (int i = 0; i < K; ++i)
+    if (!(viewed[i] = detail::fast_f64(obj[i].ptr(), 0))) out[i] = detail::real_array_slow(obj[i], name[i]);
+  for (int i = 0; i < K; ++i)
+    if (viewed[i]) out[i] = real_array(obj[i], name[i]);  // a cast of an ndarray at worst: no Python
 }
 
 /// A real scalar (Python float/int read with the C API; numpy scalars and 0-d arrays too).
@@ -206,17 +214,23 @@ inline py::array new_f64(py::ssize_t n0, py::ssize_t n1) {
   const py::ssize_t s[2] = {n0, n1};
   return new_f64(2, s);
 }
-/// new_f64(n0, n1) for a result sized by argument `name`: a MemoryError names it.
-inline py::array new_f64(py::ssize_t n0, py::ssize_t n1, const char* name) {
+/// Raise the pending MemoryError again as "name: <what> cannot be allocated" (other errors unchanged).
+[[noreturn]] inline void raise_memory(py::error_already_set& e, const char* name, const std::string& what) {
+  if (!e.matches(PyExc_MemoryError)) throw;
+  PyErr_SetString(PyExc_MemoryError, (std::string(name) + ": " + what + " cannot be allocated").c_str());
+  throw py::error_already_set();
+}
+/// new_f64 for a result sized by argument `name`: a MemoryError names it.
+inline py::array new_f64(int nd, const py::ssize_t* shape, const char* name) {
   try {
-    return new_f64(n0, n1);
+    return new_f64(nd, shape);
   } catch (py::error_already_set& e) {
-    if (!e.matches(PyExc_MemoryError)) throw;
-    const std::string msg = std::string(name) + ": the (" + std::to_string(n0) + ", " + std::to_string(n1) +
-                            ") float64 result cannot be allocated";
-    PyErr_SetString(PyExc_MemoryError, msg.c_str());
-    throw py::error_already_set();
+    raise_memory(e, name, "the " + shape_str(nd, shape) + " float64 result");
   }
+}
+inline py::array new_f64(py::ssize_t n0, py::ssize_t n1, const char* name) {
+  const py::ssize_t s[2] = {n0, n1};
+  return new_f64(2, s, name);
 }
 inline double* data_of(const py::array& a) noexcept {
   return reinterpret_cast<double*>(py::detail::array_proxy(a.ptr())->data);
@@ -343,7 +357,8 @@ class Lease {
     if constexpr (std::is_base_of_v<Bound, W>) {
       if (w_.calls > 0)
         throw std::runtime_error(std::string(W::kName) +
-                                 ": in use by another call on this object (an argument's conversion called back into it)");
+                                 ": in use by another call on this object (called back from one of its arguments' "
+                                 "conversions, or from another thread)");
       ++w_.calls;
     }
   }

@@ -105,12 +105,14 @@ template <int K>
 struct Records {
   RealArray a[K];
   py::ssize_t T = 0;
+  const char* first = "";  ///< the first array's name (T's)
   static constexpr int kFlat[K] = {};
 
   Records(const py::handle (&obj)[K], const char* const (&name)[K], const int (&n)[K], bool flat_ok = true,
           const int (&rows)[K] = kFlat) {
+    first = name[0];
+    real_arrays(obj, name, a);
     for (int i = 0; i < K; ++i) {
-      a[i] = real_array(obj[i], name[i]);
       const RealArray& r = a[i];
       const bool fits = (r.ndim == 2 && r.shape[1] == n[i] && rows[i] <= 1) ||
                         (r.ndim == 3 && rows[i] > 0 && r.shape[1] == rows[i] && r.shape[2] == n[i]) ||
@@ -126,7 +128,6 @@ struct Records {
                                (i == 0 ? std::string() : std::string(" (T from ") + name[0] + ")") + ", got " +
                                shape_str(r.ndim, r.shape));
     }
-    for (int i = 0; i < K; ++i) a[i].check_unchanged(name[i]);  // the views, once no more Python runs
   }
   /// Row t of array i (n values: the product of its trailing dimensions).
   const double* row(int i, py::ssize_t t, int n) const noexcept { return a[i].data + t * n; }
@@ -134,7 +135,7 @@ struct Records {
   /// into a new (T, n_out) array; the GIL released when long (w marked busy).
   template <class W, class Step>
   py::array run(W& w, int n_out, Step&& step) const {
-    py::array out = new_f64(T, n_out);
+    py::array out = new_f64(T, n_out, first);
     double* o = data_of(out);
     batch(w, T * n_out, [&] {
       for (py::ssize_t t = 0; t < T; ++t) std::copy_n(step(t).data(), n_out, o + t * n_out);

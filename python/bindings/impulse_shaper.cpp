@@ -76,7 +76,7 @@ class Shaper : public Tuned<Sized<Core>, Spec, Core> {  // ~1 MiB of history: on
   py::array run(py::handle x) {
     const RealArray in = real_array(x, "x");
     if (in.ndim != 1) raise_value("x", "expected a 1-D array, got shape " + shape_str(in.ndim, in.shape));
-    py::array y = new_f64(in.size);
+    py::array y = new_f64(1, &in.size, "x");
     double* out = data_of(y);
     constexpr py::ssize_t kChunk = std::numeric_limits<int>::max();
     batch(*this, in.size, [&] {

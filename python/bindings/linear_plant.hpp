@@ -13,10 +13,10 @@
 
 namespace flexctl_py {
 
-/// A, B, C as row-major views (checked against the controller's nu inputs and ny measured values),
-/// x0 copied (zeros by default), the divergence bound.
+/// A, B, C row-major (checked against the controller's nu inputs and ny measured values) and x0 (zeros by
+/// default), all copied before any later argument is converted; the divergence bound.
 struct LinearPlant {
-  RealArray a, b, c;
+  std::vector<double> a, b, c;
   std::vector<double> x0;
   double bound = std::numeric_limits<double>::infinity();
   py::ssize_t nx = 0;
@@ -25,19 +25,20 @@ struct LinearPlant {
   static LinearPlant make(int nu, int ny, const char* ny_rule, py::handle A, py::handle B, py::handle C, py::handle x0,
                           py::handle bound) {
     LinearPlant p;
-    p.a = real_array(A, "A");
-    if (!(p.a.ndim == 2 && p.a.shape[0] == p.a.shape[1] && p.a.shape[0] >= 1))
-      raise_value("A", "expected a square (nx, nx) array with nx >= 1, got shape " + shape_str(p.a.ndim, p.a.shape));
-    p.nx = p.a.shape[0];
+    RealArray abc[3];
+    real_arrays({A, B, C}, {"A", "B", "C"}, abc);
+    const RealArray &a = abc[0], &b = abc[1], &c = abc[2];
+    if (!(a.ndim == 2 && a.shape[0] == a.shape[1] && a.shape[0] >= 1))
+      raise_value("A", "expected a square (nx, nx) array with nx >= 1, got shape " + shape_str(a.ndim, a.shape));
+    p.nx = a.shape[0];
     const std::string nx = std::to_string(p.nx), m = std::to_string(nu);
-    p.b = real_array(B, "B");
-    if (!(p.b.is(p.nx, nu) || (nu == 1 && p.b.is(p.nx))))
+    if (!(b.is(p.nx, nu) || (nu == 1 && b.is(p.nx))))
       raise_value("B", "expected shape (" + nx + ", " + m + ")" + (nu == 1 ? " or (" + nx + ",)" : "") +
-                           " (nx from A), got " + shape_str(p.b.ndim, p.b.shape));
-    p.c = real_array(C, "C");
-    if (!p.c.is(ny, p.nx))
+                           " (nx from A), got " + shape_str(b.ndim, b.shape));
+    if (!c.is(ny, p.nx))
       raise_value("C", "expected shape (" + std::to_string(ny) + ", " + nx + ") (" + ny_rule + ", nx from A), got " +
-                           shape_str(p.c.ndim, p.c.shape));
+                           shape_str(c.ndim, c.shape));
+    p.a.assign(a.data, a.data + a.size), p.b.assign(b.data, b.data + b.size), p.c.assign(c.data, c.data + c.size);
     p.x0.assign(static_cast<std::size_t>(p.nx), 0.0);
     if (!x0.is_none()) {
       const RealArray v = real_array(x0, "x0");
@@ -54,7 +55,6 @@ struct LinearPlant {
   /// that is not finite or beyond the bound ends the run: the rest is NaN.
   template <int NU, int NY, class Step>
   py::tuple run(Bound& owner, py::ssize_t T, Step&& step) const {
-    a.check_unchanged("A"), b.check_unchanged("B"), c.check_unchanged("C");  // every argument converted by now
     py::array states = new_f64(T + 1, nx), inputs = new_f64(T, NU);
     double* xs = data_of(states);
     double* us = data_of(inputs);
@@ -66,11 +66,11 @@ struct LinearPlant {
         const double* x = xs + k * nx;
         double* u = us + k * NU;
         double* xn = xs + (k + 1) * nx;
-        for (int r = 0; r < NY; ++r) y[r] = dot(c.data + r * nx, x, nx);
+        for (int r = 0; r < NY; ++r) y[r] = dot(c.data() + r * nx, x, nx);
         step(y, k, u);
         bool ok = true;
         for (py::ssize_t r = 0; r < nx; ++r) {
-          xn[r] = dot(a.data + r * nx, x, nx) + dot(b.data + r * NU, u, NU);
+          xn[r] = dot(a.data() + r * nx, x, nx) + dot(b.data() + r * NU, u, NU);
           ok &= std::isfinite(xn[r]) && std::abs(xn[r]) <= bound;
         }
         if (!ok) break;

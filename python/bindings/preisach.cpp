@@ -30,7 +30,7 @@ template <class W, class F>
 py::array batch_1d(W& w, py::handle x, const char* name, F&& f) {
   const RealArray in = real_array(x, name);
   if (in.ndim != 1) raise_value(name, "expected a 1-D array, got shape " + shape_str(in.ndim, in.shape));
-  py::array y = new_f64(in.size);
+  py::array y = new_f64(1, &in.size, name);
   double* out = data_of(y);
   batch(w, in.size, [&] {
     for (py::ssize_t i = 0; i < in.size; ++i) out[i] = f(in.data[i]);
@@ -120,8 +120,9 @@ class Cnia : public Single<Inverse> {
     return c;
   }
   void configure(py::handle c) {  // then reset(), the model's state included
+    const Lease<Preisach> m = model();  // first: refused with nothing changed while another call holds the model
     adopt(arg_of<CniaConfig>(c, "config"));
-    (*model()).core().reset();
+    (*m).core().reset();
   }
   static PyResult validate(py::handle c) { return result_of<Inverse>(Inverse::validate(arg_of<CniaConfig>(c, "config").c)); }
   void adopt(const CniaConfig& c) { raise_if_rejected<Inverse>(core_.configure(c.c)); }
