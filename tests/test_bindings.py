@@ -547,3 +547,12 @@ def test_an_object_that_only_claims_to_be_an_integer_is_refused_naming_the_param
 
     with pytest.raises(TypeError, match=r"^n: expected an integer"):
         _core.TimeOptimalTrajectory(distance=1.0, inertia=1.0, u_max=1.0).run(Claims())
+
+
+@pytest.mark.parametrize("row,name", list(_choice_fields()))
+def test_a_refused_choice_is_shown_cut_short(row, name):
+    """A 10 MB value is not repeated in the message: the first characters (whole UTF-8 characters) and '...'."""
+    for bad in ("x" * 10**6, "\u00e9" * 10**5):
+        with pytest.raises(ValueError, match=rf"^{name}: ") as err:
+            row.make("core", **{name: bad})
+        assert len(str(err.value)) < 300 and str(err.value).endswith("...'")

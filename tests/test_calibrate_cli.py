@@ -433,7 +433,8 @@ def test_devices_and_directories_are_not_regular_files(path, kind):
 @pytest.mark.parametrize("content, why", [
     (b"\0" * (identify.MAX_LINE * 3), r"line 1: longer than \d+ characters"),
     (b"0,1\n" + b"7" * (identify.MAX_LINE * 3), r"line 2: longer than \d+ characters"),
-    (b"0,1\n0.5,2\n" + bytes(range(128, 256)) * (identify.MAX_LINE // 32), r"cannot be read \(not UTF-8 text"),
+    (b"0,1\n0.5,2\n" + bytes(range(128, 256)) * (identify.MAX_LINE // 32),
+     r"line 3: cannot be read \(not UTF-8 text: byte 0x80 at byte offset 10 of the file\)"),
 ], ids=["NULs", "digits", "binary"])
 def test_a_file_that_is_no_record_is_refused_at_its_first_bad_line(tmp_path, monkeypatch, content, why):
     """Read line by line: what follows the first bad line is never read (each line read is counted)."""
@@ -452,6 +453,9 @@ def test_a_file_that_is_no_record_is_refused_at_its_first_bad_line(tmp_path, mon
             out = self.fh.readline(*args)
             read[-1] = len(out)
             return out
+
+        def fileno(self):
+            return self.fh.fileno()
 
         def __enter__(self):
             return self
@@ -512,3 +516,50 @@ def test_the_demo_report_prints_every_number_in_a_general_format(scale):
     assert float(lines[3].split()[-2]) == pytest.approx(0.125 * scale, rel=5e-6, abs=0.0)
     words = lines[-1].replace("(", " ").replace(")", " ").split()
     assert float(words[words.index("p2p") + 1]) == pytest.approx(1e-200, rel=5e-4, abs=0.0)
+
+
+# --- second review: line numbers and byte offsets of a bad byte, the MAX_LINE bound, messages of bounded length ----
+
+@pytest.mark.parametrize("before, newline", [(0, "\n"), (1, "\n"), (401, "\r\n"), (401, "\r"), (3000, "\n"),
+                                             (20000, "\r\n")])
+@pytest.mark.parametrize("bom", [b"", b"\xef\xbb\xbf"])
+def test_a_byte_that_is_not_utf8_is_reported_by_line_and_file_offset(tmp_path, before, newline, bom):
+    """Second review: a Latin-1 byte late in a file was reported at a position inside the reader's buffer (2749
+    for file offset 10941, line 402) with no line number. Now its line and its byte offset in the file are given,
+    for any line end (a CRLF split by the 64 KiB block boundary of the scan included) and with a byte-order mark."""
+    head = bom + "".join(f"{i * 1e-3!r},{math.sin(i)!r}{newline}" for i in range(before)).encode()
+    bad = "0.5,1.0 # caf".encode() + b"\xe9"
+    path = tmp_path / "latin1.csv"
+    path.write_bytes(head + bad + newline.encode() + b"1.0,2.0" + newline.encode())
+    with pytest.raises(ValueError) as info:
+        identify.read_csv(path)
+    assert str(info.value) == (f"path: {path}: line {before + 1}: cannot be read (not UTF-8 text: byte 0xe9 at byte "
+                               f"offset {len(head) + len(bad) - 1} of the file); save it as UTF-8")
+
+
+@pytest.mark.parametrize("end", ["", "\n", "\r\n", "\r"])
+def test_a_line_of_exactly_max_line_characters_is_read(tmp_path, end):
+    """Second review: a last line of exactly MAX_LINE characters (no newline) was refused as longer than MAX_LINE;
+    one of MAX_LINE characters is read (a one-column file: one number padded with blanks), MAX_LINE + 1 is not."""
+    line = "2.5".ljust(identify.MAX_LINE)
+    y, dt = identify.read_csv(write_text(tmp_path, "1.5\n" + line + end), dt=0.1)
+    assert y.tolist() == [1.5, 2.5] and dt == 0.1
+    with pytest.raises(ValueError, match=rf"^path: .*: line 2: longer than {identify.MAX_LINE} characters"):
+        identify.read_csv(write_text(tmp_path, "1.5\n" + line + " " + end), dt=0.1)
+
+
+@pytest.mark.parametrize("line, why, bad", [
+    ("0.5," + "1" * 400 + "e999", r"line 2: must be finite, got ", None),
+    ("0.5,x" + "7" * 1000, r"line 2: not a number in ", None),
+    ("0.5,," + "7" * 1000, r"line 2, column 2: empty field in ", None),
+    ('"0,' + "5" * 1000 + '";1', r"line 2: '0,5+'\.\.\. has a decimal comma", "0," + "5" * 1000),
+], ids=["finite", "number", "empty", "decimal comma"])
+def test_a_message_shows_at_most_the_first_characters_of_a_bad_line(tmp_path, line, why, bad):
+    """Second review: a 1 MB bad line was repeated whole in the message. At most identify.SHOWN characters of it
+    (or of the bad field), as a repr and then "...", are shown."""
+    path = write_text(tmp_path, "0,1\n" + line + "\n")
+    with pytest.raises(ValueError, match=rf"^path: .*: {why}") as info:
+        identify.read_csv(path)
+    msg = str(info.value)
+    assert repr((line if bad is None else bad)[:identify.SHOWN]) + "..." in msg, msg
+    assert len(msg) <= len(str(path)) + identify.SHOWN + 140, msg

@@ -18,6 +18,7 @@ from pathlib import Path
 import _export_cases as cases
 import numpy as np
 import pytest
+from contract import CNIA_MODEL, REGISTRY
 
 from flexctl import _core, _testing, export, shaping
 
@@ -187,7 +188,9 @@ NAME_CORPUS = (
     "environ kill tms read write open close pipe fork sleep alarm pause dup dup2 link unlink sync nice stat "
     "optarg optind opterr optopt getopt access chdir chown sbrk brk lseek fsync truncate getpid getuid execv "
     "execl sysconf pathconf ttyname isatty usleep sigaction umask mkdir rmdir chmod fchmod lstat fstat fcntl "
-    "flock creat openat times si_pid st_mtime sigset tee lseek64 stat64 ttyname_r readlink fdatasync utime").split()
+    "flock creat openat times si_pid st_mtime sigset tee lseek64 stat64 ttyname_r readlink fdatasync utime "
+    # C17 7.3 <complex.h> names, g++ built-ins (an error under -Werror=builtin-declaration-mismatch), and neighbours
+    "cabs cabsf conj conjl creal crealf cimagl csqrt cpowf cexpl carg cproj ctanh casinhf cargo conjure crealm").split()
 
 #: Headers an embedded project includes before an exported one: the names they declare at global scope are refused
 #: (flexctl.export.cpp's docstring), so every accepted name must compile after them too.
@@ -223,7 +226,10 @@ def _compile_errors(build, headers: dict[str, str], std: str, tmp_path) -> dict[
                                + "".join(f'#include "{f}"\n' for f in headers) + "int main() { return 0; }\n")
     cxx = shutil.which("c++") or shutil.which("g++")
     assert cxx, "a C++ compiler is needed (the package build used one)"
-    p = subprocess.run([cxx, f"-std={std}", "-fsyntax-only", "-fmax-errors=0", "-I", str(build / "prefix" / "include"),
+    # -Werror=builtin-declaration-mismatch: a namespace named as a g++ built-in (cabs) warns by default, and a
+    # firmware build with -Werror fails on it
+    p = subprocess.run([cxx, f"-std={std}", "-fsyntax-only", "-fmax-errors=0", "-Werror=builtin-declaration-mismatch",
+                        "-I", str(build / "prefix" / "include"),
                         "-I", str(_eigen_include()), str(d / "all.cpp")], capture_output=True, text=True, timeout=600)
     errors = {}
     for line in p.stderr.splitlines():
@@ -251,8 +257,8 @@ def test_every_accepted_name_compiles_and_every_other_is_refused(package_build, 
         accepted.append(name)
     refused = set(corpus) - set(accepted)
     assert {"NAN", "INFINITY", "main", "linux", "sin", "std", "flexctl", "Eigen", "_Foo", "x__y",
-            "read", "environ", "tms", "stat", "kill", "optarg", "si_pid"} <= refused
-    assert {"axis_shaper", "too_big", "tool", "Matrix3d", "config"} <= set(accepted)
+            "read", "environ", "tms", "stat", "kill", "optarg", "si_pid", "cabs", "conjl", "crealf"} <= refused
+    assert {"axis_shaper", "too_big", "tool", "Matrix3d", "config", "cargo", "conjure"} <= set(accepted)
     for kind, c in controllers.items():
         headers = {f"n{i}.hpp": export.cpp(c, name) for i, name in enumerate(accepted)}
         # the harness sees a bad name: the same header with its namespace renamed NAN does not compile
@@ -265,10 +271,50 @@ def test_every_accepted_name_compiles_and_every_other_is_refused(package_build, 
 @pytest.mark.parametrize("name", ["NAN", "INFINITY", "main", "linux", "unix", "sin", "errno", "timezone", "size_t",
                                   "Eigen", "std", "posix", "_Foo", "_x", "x__y", "requires", "M_PIl", "lgammaf_r",
                                   "read", "write", "kill", "stat", "environ", "optarg", "sleep", "tms", "si_pid",
-                                  "lseek64", "utime"])
+                                  "lseek64", "utime", "cabs", "conj", "crealf", "csqrtl", "cimag", "cpowl"])
 def test_names_that_cannot_stand_as_a_namespace_are_refused(name):
     """Issue 20 (no compiler here; the slow test above compiles a corpus): macros and global names of the headers
     an exported header includes, keywords and reserved names are refused, naming ``name``."""
     s = _core.ImpulseShaper(shaping.zv(5.0, 0.1), dt=1e-3)
     with pytest.raises(ValueError, match=rf"^name: '{name}' cannot name the header's namespace: "):
         export.cpp(s, name)
+
+
+# -- subclasses (second review): an entry is found by the class object, never by the class's name ------------------
+
+_ROW_OF_KIND = {r.core.__name__: r for r in REGISTRY if r.core.__name__ in export.ENTRIES}
+
+
+def _subclass_instance(row, cls_name: str):
+    """A configured instance of a Python subclass of ``row``'s core class named ``cls_name``."""
+    sub = type(cls_name, (row.core,), {})
+    if row.factory is None:
+        return sub(**row.good)
+    assert row.core is _core.Cnia  # the one row with a factory: Cnia takes its model first
+    return sub(_core.Preisach(**CNIA_MODEL), **row.good)
+
+
+@pytest.mark.parametrize("cls_name", ["MyController", *export.ENTRIES])
+@pytest.mark.parametrize("kind", sorted(export.ENTRIES))
+def test_a_subclass_of_any_controller_is_refused_whatever_its_name(kind, cls_name):
+    """A subclass of each exportable class, named as no entry, as its own base or as another entry (before the fix
+    a subclass named like an entry was looked up by that name), is refused naming ``controller``; the base class
+    itself exports."""
+    row = _ROW_OF_KIND[kind]
+    assert export.cpp(row.make("core"), "axis1").startswith("// axis1: a ")
+    with pytest.raises(TypeError, match=rf"^controller: expected one of flexctl\._core\..* got .*\.{cls_name}, "
+                                        rf"a subclass of flexctl\._core\.{kind} "):
+        export.cpp(_subclass_instance(row, cls_name), "axis1")
+
+
+@pytest.mark.parametrize("cls_name", ["MyModel", *export.ENTRIES])
+def test_a_cnia_whose_model_is_a_subclass_is_refused_naming_controller(cls_name):
+    """Second review: a Preisach subclass as a Cnia's model gave KeyError 'MyModel'; one named ImpulseShaper got
+    the shaper's rules (AttributeError); one named Preisach was exported. Each is now a TypeError naming
+    ``controller`` and its model."""
+    sub = type(cls_name, (_core.Preisach,), {})
+    cnia = _core.Cnia(sub(**CNIA_MODEL))
+    with pytest.raises(TypeError, match=rf"^controller: its model must be a flexctl\._core class itself, got "
+                                        rf".*\.{cls_name}, a subclass of flexctl\._core\.Preisach "):
+        export.cpp(cnia, "axis1")
+    assert "using Model = flexctl::PreisachModel<" in export.cpp(_core.Cnia(_core.Preisach(**CNIA_MODEL)), "axis1")

@@ -72,10 +72,13 @@ inline std::string utf8_of(py::handle s) {
   Py_DECREF(b);
   return out;
 }
-/// utf8_of for a message: NUL and other control characters escaped (a message is a C string).
+/// utf8_of for a message: NUL and other control characters escaped (a message is a C string), at most the
+/// first 60 bytes and "..." (a message does not repeat a 10 MB value).
 inline std::string shown(py::handle s) {
   std::string out;
-  for (const char ch : utf8_of(s)) {
+  const std::string text = utf8_of(s);
+  for (const char ch : text) {
+    if (out.size() >= 60 && (static_cast<unsigned char>(ch) & 0xC0) != 0x80) return out + "...";  // at a character
     if (static_cast<unsigned char>(ch) < 0x20) {
       const char* hex = "0123456789abcdef";
       out += "\\x";

@@ -129,6 +129,15 @@ _POSIX_NAMES = frozenset((
     "syncfs syscall sysconf sysv_signal tcgetpgrp tcsetpgrp tee tgkill times tms truncate ttyname ttyslot ualarm "
     "umask unlink unlinkat usleep utimbuf utime utimensat vfork vhangup vmsplice write "
 ).split())
+# The C17 7.3 <complex.h> functions (7.3.5-7.3.9: cabs, carg, cimag, conj, cproj, creal and the complex cacos ...
+# ctanh, cexp, clog, cpow, csqrt), with their f/l variants through _VARIANTS: no header an exported one is used
+# after declares them, but g++ knows them as built-in functions (GCC manual, "Other Built-in Functions Provided by
+# GCC": the ISO C99 functions), so ``namespace cabs {}`` draws -Wbuiltin-declaration-mismatch, a warning on by
+# default and an error under -Werror. The 66 names (22 here, times "", f, l) are those g++ 12 reports so for
+# ``namespace <name> {}`` after the headers below, tried for every 7.3 function name.
+_COMPLEX_NAMES = frozenset((
+    "cabs cacos cacosh carg casin casinh catan catanh ccos ccosh cexp cimag clog conj cpow cproj creal csin csinh "
+    "csqrt ctan ctanh").split())
 _RESERVED_PREFIX = re.compile(r"(?:pthread|sched|clock|timer|posix|atomic|cnd|mtx|thrd|tss)_")  # C17 <threads.h>
 #                                            <stdatomic.h> and POSIX <pthread.h> <sched.h> <time.h> families
 _VARIANTS = ("_unlocked", "_r", "_l", "64", "f32x", "f64x", "f128", "f16", "f32", "f64", "f", "l")
@@ -136,9 +145,9 @@ _NARROWING = re.compile(r"f(?:32|64|128)x?(?:add|sub|mul|div|fma|sqrt)f(?:32|64|
 
 
 def _c_library(name: str, depth: int) -> bool:
-    """``name`` is in _C_LIBRARY_NAMES or _POSIX_NAMES, or is one of them with up to ``depth`` variant suffixes
-    (lgammaf128_r)."""
-    return name in _C_LIBRARY_NAMES or name in _POSIX_NAMES or depth > 0 and any(
+    """``name`` is in _C_LIBRARY_NAMES, _POSIX_NAMES or _COMPLEX_NAMES, or is one of them with up to ``depth``
+    variant suffixes (lgammaf128_r, cabsf)."""
+    return name in _C_LIBRARY_NAMES or name in _POSIX_NAMES or name in _COMPLEX_NAMES or depth > 0 and any(
         name.endswith(v) and len(name) > len(v) and _c_library(name[: -len(v)], depth - 1) for v in _VARIANTS)
 
 
@@ -157,7 +166,8 @@ def _name_problem(name) -> str | None:
     if name.endswith("_t"):
         return "a type name of the C library's form (POSIX reserves every name ending in _t)"
     if _RESERVED_PREFIX.match(name) or _NARROWING.fullmatch(name) or _c_library(name, 3):
-        return "declared at global scope by the C library (or reserved for it) where the header is used"
+        return ("declared at global scope by the C library (or reserved for it) where the header is used, or a "
+                "built-in function of g++ (the <complex.h> ones: cabs, conj)")
     return None
 
 
@@ -408,6 +418,29 @@ def _part(entry: Entry, controller, scalar: str, alias: str, fn: str) -> str:
     return out
 
 
+def _kind(obj) -> str | None:
+    """The key of ``obj``'s entry in :data:`ENTRIES` when its type is exactly that ``flexctl._core`` class (looked
+    up by the class object, not its name), else None."""
+    from flexctl import _core
+
+    for kind in ENTRIES:
+        if type(obj) is getattr(_core, kind, None):
+            return kind
+    return None
+
+
+def _described(obj) -> str:
+    """``obj``'s class for a message, with the ``flexctl._core`` class it derives from, if any."""
+    from flexctl import _core
+
+    t = type(obj)
+    base = next((b for b in t.__mro__[1:] if b.__module__ == _core.__name__ and b.__name__ in ENTRIES), None)
+    text = f"{t.__module__}.{t.__qualname__}"
+    if base is None:
+        return text
+    return f"{text}, a subclass of flexctl._core.{base.__name__} (its Python overrides have no C++ form)"
+
+
 def cpp(controller, name: str, scalar: str = "double") -> str:
     """C++ header source holding ``controller``'s configuration exactly, in namespace ``name``.
 
@@ -416,15 +449,17 @@ def cpp(controller, name: str, scalar: str = "double") -> str:
     controller : flexctl._core controller
         A configured instance of one of the classes in :data:`ENTRIES` (``ImpulseShaper``, ``Smcpe``,
         ``TimeOptimalTrajectory``, ``MirrorDescentIsm``, ``RepetitiveLearningSmc``, ``Preisach``, ``Cnia``,
-        ``StateFeedback``, ``CommandTable``).
+        ``StateFeedback``, ``CommandTable``), of that exact class: a Python subclass is refused (its overrides
+        have no C++ form), and so is a ``Cnia`` whose model is a subclass of ``Preisach``.
     name : str
         A C++ identifier: the namespace of the definitions (and, by convention, the header's file name). A name
         that is accepted compiles (g++ with glibc, -std=c++17 and -std=gnu++17) when the header is included after
         any of <limits>, <cmath>, <cstdint>, <array>, <Eigen/Core>, <cstdio>, <cstdlib>, <cstring>, <csignal>,
         <time.h>, <pthread.h>, <unistd.h>, <fcntl.h>, <sys/types.h>, <sys/stat.h>, <sys/times.h> and
         <utime.h>; names the C library or POSIX declare at global scope there (``sin``, ``read``, ``stat``,
-        ``environ``, ``tms``), their macros (``NAN``, ``si_pid``), keywords and reserved names are refused. Other
-        headers or C libraries may declare more names.
+        ``environ``, ``tms``), their macros (``NAN``, ``si_pid``), the <complex.h> functions g++ knows as
+        built-ins (``cabs``, ``conj``, ``csqrtf``: a warning, an error under -Werror), keywords and reserved
+        names are refused. Other headers or C libraries may declare more names.
     scalar : {"double", "float"}
         The Scalar of the C++ controller. With ``"double"`` the C++ Config is bit for bit the Python one;
         with ``"float"`` each number is its nearest float.
@@ -437,7 +472,8 @@ def cpp(controller, name: str, scalar: str = "double") -> str:
     Raises
     ------
     TypeError
-        ``controller`` is not an exportable controller.
+        ``controller`` is not an exportable controller (or its model is not), the message starting
+        ``controller:``.
     ValueError
         ``name`` is not a C++ identifier, ``scalar`` is not ``"double"``/``"float"``, or a value does not fit
         the Scalar (the message starts with the field name).
@@ -447,17 +483,22 @@ def cpp(controller, name: str, scalar: str = "double") -> str:
     problem = _name_problem(name)
     if problem is not None:
         raise ValueError(f"name: {name!r} cannot name the header's namespace: {problem}")
-    kind = type(controller).__name__
-    entry = ENTRIES.get(kind)
-    if entry is None or type(controller).__module__ != "flexctl._core":
-        raise TypeError(f"controller: expected one of flexctl._core.{', '.join(ENTRIES)}, got {type(controller).__name__}")
+    kind = _kind(controller)
+    if kind is None:
+        raise TypeError(f"controller: expected one of flexctl._core.{', '.join(ENTRIES)} (the class itself), got "
+                        f"{_described(controller)}")
+    entry = ENTRIES[kind]
     if hasattr(controller, "configured") and not controller.configured:
         raise ValueError("controller: not configured")
     parts = []
     headers = [entry.header]
     if entry.model is not None:
         model = getattr(controller, entry.model)
-        mentry = ENTRIES[type(model).__name__]
+        mkind = _kind(model)
+        if mkind is None:
+            raise TypeError(f"controller: its {entry.model} must be a flexctl._core class itself, got "
+                            f"{_described(model)}")
+        mentry = ENTRIES[mkind]
         headers.insert(0, mentry.header)
         parts.append(_part(mentry, model, scalar, "Model", "model_config"))
     parts.append(_part(entry, controller, scalar, "Controller", "config"))

@@ -606,6 +606,41 @@ class _DecimalComma(Exception):
     pass
 
 
+#: The most characters of a bad line (or field) a read_csv message repeats: a 1 MB line is not echoed whole.
+SHOWN = 60
+
+
+def _shown(text: str) -> str:
+    """``repr`` of ``text``'s first :data:`SHOWN` characters, and ``...`` when it has more."""
+    return repr(text[:SHOWN]) + ("..." if len(text) > SHOWN else "")
+
+
+def _decode_error(fd: int) -> tuple[int, int, int] | None:
+    """(line number, byte offset, byte) of the first byte of file ``fd`` that is not UTF-8, or None.
+
+    Read with ``os.pread`` from the start (the text reader's own position is left alone), one block at a time;
+    lines are counted as read_csv counts them (``str.splitlines``: LF, CR, CRLF and the other line ends), so a
+    CRLF cut by a block boundary is one line end.
+    """
+    import codecs
+
+    offset, carry, tail, lines = 0, b"", "", 0  # file offset of carry; undecoded bytes; the line so far; lines
+    while True:
+        block = os.pread(fd, 1 << 16, offset + len(carry))
+        data, final = carry + block, not block
+        try:
+            text, used = codecs.utf_8_decode(data, "strict", final)
+        except UnicodeDecodeError as exc:
+            before = tail + data[: exc.start].decode("utf-8")
+            return lines + len((before + "x").splitlines()), offset + exc.start, data[exc.start]
+        if final:
+            return None
+        parts = (tail + text).splitlines(keepends=True)
+        tail = parts.pop() if parts else ""  # the last line may go on (or its CR be a CRLF's) in the next block
+        lines += len(parts)
+        carry, offset = data[used:], offset + used
+
+
 def _fields(line: str) -> tuple[list[str], bool]:
     """The fields of one line (double quotes removed) and whether its separators were commas.
 
@@ -744,14 +779,20 @@ def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
         # line, not read whole first
         while True:
             try:
-                chunk = fh.readline(MAX_LINE)
+                chunk = fh.readline(MAX_LINE + 1)  # one more: a line of MAX_LINE characters ends at EOF or "\n"
             except UnicodeDecodeError as exc:
-                raise ValueError(f"{where}: cannot be read (not UTF-8 text: {exc})") from None
+                # the reader's message gives a position in its own buffer: find the byte in the file instead
+                found = _decode_error(fh.fileno())
+                if found is None:  # pragma: no cover - the reader found one, so the file holds one
+                    raise ValueError(f"{where}: cannot be read (not UTF-8 text: {exc.reason})") from None
+                line, offset, byte = found
+                raise ValueError(f"{where}: line {line}: cannot be read (not UTF-8 text: byte 0x{byte:02x} at byte "
+                                 f"offset {offset} of the file); save it as UTF-8") from None
             except (OSError, ValueError) as exc:
                 raise ValueError(f"{where}: cannot be read ({exc.__class__.__name__}: {exc})") from None
             if not chunk:
                 break
-            if len(chunk) == MAX_LINE and chunk[-1] != "\n":
+            if len(chunk) > MAX_LINE and chunk[-1] != "\n":
                 raise ValueError(f"{where}: line {number + 1}: longer than {MAX_LINE} characters (no record of "
                                  "samples; is it a text file of numbers?)")
             for raw in chunk.splitlines():  # also the line ends universal newlines leave (FF, U+2028)
@@ -771,21 +812,21 @@ def read_csv(path, dt: float | None = None) -> tuple[np.ndarray, float]:
                 try:
                     fields, by_comma = _fields(line)
                 except _DecimalComma as exc:
-                    raise ValueError(f"{where}: line {number}: {str(exc)!r} has a decimal comma; write the numbers "
-                                     f"with a decimal point (0.5, not 0,5)") from None
+                    raise ValueError(f"{where}: line {number}: {_shown(str(exc))} has a decimal comma; write the "
+                                     f"numbers with a decimal point (0.5, not 0,5)") from None
                 numeric = [bool(_NUMBER.fullmatch(x)) for x in fields]
                 if not all(numeric):
                     if first and not any(numeric):
                         continue  # the header
                     if "" in fields:
                         raise ValueError(f"{where}: line {number}, column {fields.index('') + 1}: empty field in "
-                                         f"{line!r} (every column needs a number on every line)")
-                    raise ValueError(f"{where}: line {number}: not a number in {line!r}")
+                                         f"{_shown(line)} (every column needs a number on every line)")
+                    raise ValueError(f"{where}: line {number}: not a number in {_shown(line)}")
                 values = [float(x) for x in fields]
                 integers_only = integers_only and by_comma and not any(c in line for c in ".eEnN") and all(
                     _INTEGER.fullmatch(x) for x in fields)
                 if not all(math.isfinite(x) for x in values):
-                    raise ValueError(f"{where}: line {number}: must be finite, got {line!r}")
+                    raise ValueError(f"{where}: line {number}: must be finite, got {_shown(line)}")
                 if rows and len(values) != len(rows[0][1]):
                     raise ValueError(f"{where}: line {number}: {len(values)} columns, the first row has "
                                      f"{len(rows[0][1])}" + _comma_hint(integers_only))
