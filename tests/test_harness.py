@@ -145,8 +145,26 @@ def test_no_citation_points_outside_the_repository():
     root = Path(flexctl.__file__).parent
     for path in root.rglob("*.py"):
         text = path.read_text()
-        assert "ALGORITHMS.md" not in text, path
+        assert "ALGORITHMS" + ".md" not in text, path
         assert "seed 00" not in text.lower(), path
+
+
+def test_no_source_points_at_a_transcript_of_a_paper(root):
+    """Comments, docstrings and docs cite the papers (authors, year, equation), never a transcript of them or a
+    file outside the repository: every source and text file of the checkout."""
+    import re
+
+    banned = re.compile(r"\b" + "O" + r"CR\b|" + "ALGORITHMS" + r"\.md|shared/" + "seeds")
+    suffixes = {".py", ".hpp", ".cpp", ".h", ".c", ".md", ".txt", ".cmake", ".toml", ".pyi"}
+    found = []
+    for path in root.rglob("*"):
+        rel = path.relative_to(root)
+        if rel.parts[0] in (".git", "build", "docs") or path.suffix not in suffixes or not path.is_file():
+            continue
+        for n, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+            if banned.search(line):
+                found.append(f"{rel}:{n}: {line.strip()[:80]}")
+    assert not found, "\n".join(found)
 
 
 # -- the simulation harness rejects non-finite results ------------------------------------------------------------

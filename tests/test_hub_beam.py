@@ -108,7 +108,7 @@ def test_inertias(plant):
     assert plant.I_high_frequency == pytest.approx(2.117e-3, rel=1e-3)
     # The table's beam inertia is kept as documentation only.
     assert plant.I_beam_table == 0.1988e-2
-    # The OCR-lost width reproduces the area moment exactly.
+    # The width (not legible in the paper) reproduces the area moment exactly.
     assert plant.h * plant.width**3 / 12 == pytest.approx(plant.area_moment, rel=1e-4)
 
 

@@ -41,7 +41,7 @@ def test_table_ii_ordering(table):
 
 def test_table_ii_magnitudes(table):
     """Stated tolerances: cycle times within 15 %, e_t within a factor 2 and e_r within a factor 2.1 of the seed
-    (D = 5 um and |u| <= 50 V are reconstructions of values the OCR lost; see the README)."""
+    (D = 5 um and |u| <= 50 V are reconstructions of values not legible in the paper; see the README)."""
     for r in table.values():
         assert r["cycle_ms"] == pytest.approx(r["seed_cycle_ms"], rel=0.15), r
         assert 0.5 < r["e_t_um"] / r["seed_e_t_um"] < 2.0, r

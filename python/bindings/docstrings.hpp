@@ -284,7 +284,7 @@ Nazin, Alazki & Poznyak (2023) [1]_, eq. 8-24, for ``x1' = x2``, ``x2' = f + u``
 ``eta = theta d2 + d1`` is fixed by the first good step after ``reset()``; with ``||eta|| <= radius``
 (eq. 19) ``s`` starts at exactly 0 and stays near it (``s' = (t + theta)(f - k_t Sign(s))``), so there
 is no reaching phase; otherwise the controller still runs and ``initial_status`` is
-``Status.OutOfRange`` (field ``radius``). Signs: the OCR of the paper drops them; this is the reading
+``Status.OutOfRange`` (field ``radius``). Signs: they are not legible in the paper (eq. 11, 14, 17); this is the reading
 with ``w = eta - zeta`` and ``zeta' = +a`` under which ``s(0) = 0`` and the loss descends.
 
 Parameters

@@ -29,7 +29,7 @@ which the input is the ramp ``u(N1 + j) = u_T + w0 dt j`` (``w0 = v_d / G(0)``, 
   where ``y_ss`` is the perturbed plant's own steady-state response to the same ramp input (the transient, not the
   ramp's phase lag or gain); ``e_r`` = the largest ``|y(k)|`` after the return (``k >= N1 + Ns + N2``, 400
   samples); both the worst over ``lam`` on 21 points in [0.9, 1.1].
-* Values the OCR lost: scan length ``D = 5 um`` and ``|u| <= 50 V`` (the drive range of the PZT model). Checked
+* Values not legible in the paper: scan length ``D = 5 um`` and ``|u| <= 50 V`` (the drive range of the PZT model). Checked
   alternatives: ``D = 10 um`` or ``|u| <= 20 V`` make the scan infeasible (the ramp alone needs 53 V or 27 V of
   input); ``D = 2 um`` gives cycles 4.0 / 7.4 / 11.2 / 9.4 ms and ``|u| <= 100 V`` 7.0 / 10.2 / 14.0 / 12.2 ms,
   against 7.2 / 10.6 / 14.6 / 12.6 ms here and the paper's 8.4 / 10.4 / 14.8 / 13.4 ms.

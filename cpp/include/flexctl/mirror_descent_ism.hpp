@@ -11,7 +11,7 @@
 // conjugate's gradient is the projection and its Hessian (eq. 20, 23) is
 //   P(w) = grad U*(w) = w (||w|| <= r),  (r / ||w||) w otherwise
 //   H(w) = Hess U*(w) = I (||w|| <= r),  (r / ||w||) (I - w w' / ||w||^2) otherwise.
-// The OCR of the paper drops the signs; the consistent reading (the one whose s starts at 0 and whose
+// The signs of eq. 11, 14 and 17 are not legible in the paper; the consistent reading (the one whose s starts at 0 and whose
 // d1 descends the loss) is, with zeta' = a(d1), zeta(0) = 0 (eq. 11) and w = eta - zeta:
 //   s = (t + theta) d2 + d1 - P(w)                                                      (sec. 4.1)
 //   u = -2 d2 / (t + theta) + x2_ref' - H(w) a / (t + theta) - k_t Sign(s)               (eq. 17)

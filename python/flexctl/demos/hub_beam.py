@@ -25,7 +25,7 @@ References
   desired derivatives. As a diagnostic the same shaper designed on the *clamped-free* frequencies
   (12.7, 79.8, 223.4 rad/s) is run too (``"design": "clamped-free"``): under SMCPE's tight hub-angle loop the
   beam is driven nearly as if clamped to a moving base, so that design leaves much less vibration.
-* Fig. 5's TO case is taken as gamma = 100: the OCR of its legend is illegible ("101i"), but its tip
+* Fig. 5's TO case is taken as gamma = 100: its legend is illegible ("101i"), but its tip
   deflection axis spans +-0.04 m, which only gamma = 100 fits (gamma = 10 leaves ~0.5 m).
 
 Metrics (per case; SI rows have ``gamma = None``)

@@ -14,7 +14,7 @@ Set-up (choices the paper leaves open are stated here; :func:`flexctl.stm.closed
   *identified* Preisach model to the drive voltage.
 * Plant: the true Preisach hysteresis (:func:`flexctl.hysteresis.pzt_everett`) and the linear part with both mode
   frequencies +10 % (zero pair and K fixed, as in the open-loop tests).
-* Cancellation error (the OCR's "0.1"): the identified model is the truth's Gaussian density with the coercive
+* Cancellation error (legible as "0.1" in the paper): the identified model is the truth's Gaussian density with the coercive
   field 10 % smaller (the loop 10 % narrower), so ``H(H_id^-1(v)) - v`` is about 10 % of the loop width.
 
 Published numbers (JSON)

@@ -3,8 +3,8 @@
 Set-up (choices the paper leaves open are stated here; :mod:`flexctl.stm` has the details)
 -----------------------------------------------------------------------------------------
 * Plant: the linear part of :class:`flexctl.plants.PZT` (Table I, eq. 1) at ``dt = 0.2 ms`` (exact ZOH).
-* Scan: ``v_d = 1e3 um/s`` (the OCR's "10°" read as 10^3), scan length ``D = 5 um`` (25 samples) and actuator
-  limit ``|u| <= 50 V``: both lost in the OCR; with them the cycle times, the ordering and the magnitudes of
+* Scan: ``v_d = 1e3 um/s`` (legible as "10°", read as 10^3), scan length ``D = 5 um`` (25 samples) and actuator
+  limit ``|u| <= 50 V``: neither legible in the paper; with them the cycle times, the ordering and the magnitudes of
   Table II come out closest (10 um or 20 V make the scan infeasible; 2 um or 100 V fit the cycle times worse).
   Velocity tolerance 0.1 um/s.
 * Each profile: the fastest cycle (acceleration, scan at ``v_d``, return to rest at 0) with the eq. 18 search

@@ -25,7 +25,7 @@ not, the loop falls into a limit cycle at the actuator limits.
 
 Parameters and why
 ------------------
-* Surface (eq. 29, coefficients not given by the OCR): ``(lambda + 1)^3``, ``C = [C0, C1, C2] = [1, 3, 3]``.
+* Surface (eq. 29, coefficients not legible in the paper): ``(lambda + 1)^3``, ``C = [C0, C1, C2] = [1, 3, 3]``.
   A triple pole at -1 (1 s time constant) is below the nominal flexible mode (sqrt 2 rad/s), so |u| <= 1
   suffices to stay on it, and fast against the ~15 s move; C1 C2 / C0 = 9 (the robustness margin above).
 * ``P = 0``: the paper's runs with the saturated actuator use P = 0 (Fig. 7(b),(d), Fig. 8).

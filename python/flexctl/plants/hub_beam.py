@@ -25,7 +25,7 @@ so the angular momentum about the hub axis ``H = dKE/dtheta' = I_t theta' + rho 
 sum b q')`` obeys ``H' = T``; the Lagrangian has no explicit time, so the energy ``KE + PE`` obeys
 ``E' = T theta'``.
 
-Values the OCR garbled, and what this module uses
+Values illegible in the paper, and what this module uses
 -------------------------------------------------
 * Equations 16 and A5-A11 are garbled; the equations above were re-derived from A1-A4 and agree
   with the legible fragments. In particular the paper's A10/A11 denominator
@@ -111,7 +111,7 @@ class HubBeam:
         Beam height, m. Jalili & Olgac (1998), Table B: 2e-2. Informational (the dynamics use ``area``
         and ``area_moment``).
     width : float
-        Beam width, m. OCR lost it; 8e-4 gives ``h width^3/12 = area_moment``. Informational.
+        Beam width, m. Not legible in the paper; 8e-4 gives ``h width^3/12 = area_moment``. Informational.
     L : float
         Beam length, m. Jalili & Olgac (1998), Table B: 0.575.
     area : float

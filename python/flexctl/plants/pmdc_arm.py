@@ -21,7 +21,7 @@ through the gears ``W``). Links: the paper gives only ``m1 = m2 = 1`` kg; the ma
 ``C`` is built from the Christoffel symbols of ``D`` (``C_ij = sum_k Gamma_ijk q_k'``,
 ``Gamma_ijk = (dD_ij/dq_k + dD_ik/dq_j - dD_jk/dq_i) / 2``), so ``D' - 2 C`` is skew-symmetric (passivity).
 Gravity ``G = dV/dq``, ``V = g (m1 l1 sin phi2 + m2 z)``. The air resistance of eq. 36 (``k_res``) is read as a
-quadratic drag per joint, ``air_i = k_res |q_i'| q_i'`` (the OCR lost the norm bars; this reading is dissipative,
+quadratic drag per joint, ``air_i = k_res |q_i'| q_i'`` (the norm bars are not legible in the paper; this reading is dissipative,
 ``q'.air >= 0``); the paper lists eq. 36 as its whole ``C q'`` term, here it is added to the Coriolis and centripetal
 forces the Lagrangian gives. Energy balance: ``d/dt (1/2 q' D q' + V) = q'.(tau + disturbance - air)``.
 
@@ -38,7 +38,7 @@ the step (the zero-order-hold solution of the armature equation), ``v2 = R_a (I_
 L_a))``; only the drift of the back-EMF within the step is left. For ``R_a dt / L_a -> 0`` this is
 ``L_a (I_ref - I_a) / dt``, eq. 29 integrated over one step.
 
-Values (sec. 6.5): what the OCR leaves ambiguous, and the reading chosen
+Values (sec. 6.5): what the paper leaves ambiguous or illegible, and the reading chosen
 -----------------------------------------------------------------------
 As printed (no units except for ``g``, the masses and the lengths): ``W`` and ``K_a`` full symmetric 3x3 matrices,
 ``W = [[0.05, 0.04, 0.06], [0.04, 0.044, 0.022], [0.06, 0.022, 0.057]]``,
@@ -49,8 +49,8 @@ not a drive: ``W K_a`` has a condition number of ~2e3 and gains of ~1e-3 N m/A, 
 demo's start takes ~3e5 A; ``W`` and ``K_a`` are indefinite (a current pattern whose torque opposes it); a ``2`` H
 armature needs kilovolts to change its current by amperes within a 1 ms sample; and a PMDC motor's torque and
 back-EMF constants are the same number in SI units (N m/A = V s/rad), while the printed ``K_a`` (0.02-0.1) and
-``K_e`` (70-151) are three orders of magnitude apart. The reading chosen (each printed number kept where the OCR
-shows it; the units, the layout and one exponent are what is read):
+``K_e`` (70-151) are three orders of magnitude apart. The reading chosen (each printed number kept where the paper
+shows it legibly; the units, the layout and one exponent are what is read):
 
 * **One motor per joint** (eq. 25: "n independent PMDC motors", fully allocated control; the text defines ``J``,
   ``K_e``, ``L_a``, ``R_a`` as diagonal): ``W``, ``K_a`` and ``J`` are diagonal, their printed diagonals kept and

@@ -2,7 +2,7 @@
 eq. 1, Table I; the STM scanner paper).
 
 The paper models the actuator as a hysteresis ``H`` (a classical Preisach operator) whose output ``u_c``
-drives a linear part ``G`` (its Fig. 1). Eq. 1 lost its form in the OCR: what survives is a numerator
+drives a linear part ``G`` (its Fig. 1). Eq. 1 is not legible in full in the paper: what survives is a numerator
 ``K (s^2 - 2 zeta w s + w^2)`` and two mode factors, with Table I giving an "NMP zero" (zeta 0.70, 1643 Hz), a
 first mode (0.008, 242 Hz), a second mode (0.39, 777 Hz) and K = 97000. The form used here is the only one
 consistent with all of that (a non-minimum-phase zero *pair*, two lightly/moderately damped pole pairs, one

@@ -21,7 +21,7 @@ has the gradient ``grad U*(w) = P(w)``, the projection of ``w`` onto the ball (e
 
 Signs
 -----
-The OCR of eq. 11, 14 and 17 loses the minus signs. The consistent reading, used here, is
+The minus signs of eq. 11, 14 and 17 are not legible in the paper. The consistent reading, used here, is
 ``zeta' = a(d1)``, ``zeta(0) = 0``, ``w = eta - zeta`` and the desired regime ``(t + theta) d1' + d1 = P(eta - zeta)``:
 mirror *descent* (``w`` moves against the subgradient) and, by Remark 1, ``d1`` a convex combination of points of
 ``D``. Taking ``P(zeta - eta)`` literally gives ``s(0) = 2 eta`` and ascends the loss.
@@ -145,7 +145,7 @@ def hessian_times(w, a, radius: float) -> np.ndarray:
 class MirrorDescentIsm(Faults):
     r"""Mirror-descent / average-subgradient integral sliding mode control (Nazin, Alazki & Poznyak 2023, eq. 17).
 
-    See the module docstring for the law, the signs chosen where the OCR lost them and the derivation that
+    See the module docstring for the law, the signs chosen where the paper's are not legible and the derivation that
     ``s = 0`` is invariant.
 
     Parameters
