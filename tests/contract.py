@@ -63,6 +63,12 @@ def out(v) -> np.ndarray:
     return np.atleast_1d(np.asarray(v, dtype=float))
 
 
+def rel_err(a, b) -> float:
+    """max |a - b| / max(1, |b|): the registry's core == reference measure (1e-12)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b)))) if a.size else 0.0
+
+
 # -- ImpulseShaper ---------------------------------------------------------------------------------------------------
 SHAPER_GOOD = dict(amplitudes=[0.25, 0.5, 0.25], times=[0.0, 0.2503, 0.5006], dt=1e-3, rounding="split",
                    y_min=-3.0, y_max=3.0)

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from contract import REGISTRY, SHAPE, VALUE, WITH_INPUTS, WITHOUT_INPUTS, out, traj_reference
+from contract import REGISTRY, SHAPE, VALUE, WITH_INPUTS, WITHOUT_INPUTS, out, rel_err, traj_reference
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -229,11 +229,6 @@ def test_one_huge_value_never_makes_a_moderate_input_fault(row, seed, at, exp, s
 
 
 # -- core == reference, determinism ----------------------------------------------------------------------------------
-def rel_err(a, b) -> float:
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b)))) if a.size else 0.0
-
-
 @settings(max_examples=4)
 @given(seed=st.integers(0, 2**32 - 1))
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")

@@ -12,16 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from contract import WITH_INPUTS, out
+from contract import WITH_INPUTS, out, rel_err
 
 from flexctl import _testing as testing
 
 BOUNDED = [r for r in WITH_INPUTS if hasattr(r.make("core"), "input_bound")]
-
-
-def rel_err(a, b) -> float:
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b)))) if a.size else 0.0
 
 
 def replay(row, impl, inp, t):

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from contract import CNIA_MODEL, REGISTRY, out
+from contract import CNIA_MODEL, REGISTRY, out, rel_err
 
 from flexctl import _core, reference
 from flexctl import _testing as testing
@@ -88,8 +88,7 @@ def _same_outputs(row, a: np.ndarray, b: np.ndarray) -> bool:
     fin = np.isfinite(a)
     if not np.array_equal(a[~fin], b[~fin], equal_nan=True):
         return False
-    # the registry's core == reference measure (test_contract.rel_err): relative, floored at 1
-    return bool(np.all(np.abs(a[fin] - b[fin]) <= 1e-12 * np.maximum(1.0, np.abs(b[fin]))))
+    return rel_err(a[fin], b[fin]) <= 1e-12  # the registry's core == reference measure
 
 
 def _check(row, name: str, table: np.ndarray, what: str) -> str:

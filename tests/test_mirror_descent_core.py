@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from contract import mdism_input_bound
+from contract import mdism_input_bound, rel_err
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -18,11 +18,6 @@ from flexctl.reference import MirrorDescentIsm as Reference
 
 Core = _core.MirrorDescentIsm
 GOOD = dict(dt=1e-3, radius=0.6, theta=0.1, c0=0.8, c1=0.1, c2=0.2, rho=0.2)
-
-
-def rel_err(a, b) -> float:
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b)))) if a.size else 0.0
 
 
 def zeros(n=3):

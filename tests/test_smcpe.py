@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from contract import rel_err
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -36,10 +37,6 @@ def random_inputs(gen: np.random.Generator, t: int, m: int, n: int, faults: bool
             arr[idx] = gen.choice([np.nan, np.inf, -np.inf], size=int(idx.sum()))
     return X, XD
 
-
-def rel_err(a, b) -> float:
-    a, b = np.asarray(a), np.asarray(b)
-    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b))))
 
 
 @pytest.mark.parametrize("m,n", SHAPES)

@@ -432,14 +432,18 @@ template <class R>
 struct made { using type = R; };
 template <class W>
 struct made<std::unique_ptr<W>> { using type = W; };
+/// The body of every pybind11 __init__ of W: make() (the factory's result), constructed once.
+template <class W, class Make>
+void construct_once(py::detail::value_and_holder& v_h, Make&& make) {
+  if (v_h.holder_constructed()) return;
+  auto made = make();
+  if (v_h.holder_constructed()) return;
+  py::detail::initimpl::construct<py::class_<W>>(v_h, std::move(made), false);
+}
 template <class R, class... A>
 auto init(R (*make)(A...)) {
-  using W = typename made<R>::type;
   return [make](py::detail::value_and_holder& v_h, A... a) {
-    if (v_h.holder_constructed()) return;
-    auto made = make(std::forward<A>(a)...);
-    if (v_h.holder_constructed()) return;
-    py::detail::initimpl::construct<py::class_<W>>(v_h, std::move(made), false);
+    construct_once<typename made<R>::type>(v_h, [&] { return make(std::forward<A>(a)...); });
   };
 }
 #define FLEXCTL_INIT(factory) "__init__", ::flexctl_py::init(factory), ::pybind11::detail::is_new_style_constructor()

@@ -70,11 +70,8 @@ struct Signature {
     cls.def(
         "__init__",
         [f](py::detail::value_and_holder& v_h, Arg<I>... a, Arg<R + J>... b) {
-          if (v_h.holder_constructed()) return;  // as init(): a second __init__ is ignored
           const py::handle h[] = {a..., b...};
-          auto made = f(h);
-          if (v_h.holder_constructed()) return;
-          py::detail::initimpl::construct<py::class_<V>>(v_h, std::move(made), false);
+          construct_once<V>(v_h, [&] { return f(h); });
         },
         py::detail::is_new_style_constructor(), py::arg(names[I])..., py::arg_v(names[R + J], defaults[J])...);
   }
