@@ -3,11 +3,11 @@
 // hysteresis loops (mirrored by 06_preisach.py).
 #include <cstdio>
 
-#include "flexctl/preisach_model.hpp"
+#include "flexctl/preisach.hpp"
 
 int main() {
   constexpr int G = 17;
-  using Model = flexctl::PreisachModel<double, G, 32>;
+  using Model = flexctl::Preisach<double, G, 32>;
   static Model::Config c;  // static: the table is the largest object here
   c.grid = G;
   c.u_min = 0.0;

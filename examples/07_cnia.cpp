@@ -4,12 +4,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "flexctl/cnia_inverse.hpp"
-#include "flexctl/preisach_model.hpp"
+#include "flexctl/cnia.hpp"
+#include "flexctl/preisach.hpp"
 
 int main() {
   constexpr int G = 17;
-  using Model = flexctl::PreisachModel<double, G, 32>;
+  using Model = flexctl::Preisach<double, G, 32>;
   static Model::Config mc;
   mc.grid = G;
   mc.u_min = 0.0;
@@ -20,8 +20,8 @@ int main() {
       mc.everett[i * G + j] = 0.5 * (a - b) * (a - b);
     }
   static Model model;
-  static flexctl::CniaInverse<double> cnia;
-  flexctl::CniaInverse<double>::Config c;  // rel_eps 0.002 of the output span, at most 60 evaluations
+  static flexctl::Cnia<double> cnia;
+  flexctl::Cnia<double>::Config c;  // rel_eps 0.002 of the output span, at most 60 evaluations
   if (!model.configure(mc).ok() || !cnia.configure(c).ok()) return 2;
   double worst = 0.0;
   for (int k = 0; k <= 400; ++k) {

@@ -198,13 +198,13 @@ SLOW = [
     "test_hub_beam.py::test_simulate_closed_loop_matches_open_loop",
     # long core == reference runs (8 shapes x 1e4 steps; 1e4 steps an example); the contract and the short
     # hypothesis runs keep core == reference in the fast tier
-    "test_smcpe.py::test_cpp_equals_reference_long_random_run",
-    "test_mirror_descent_core.py::test_core_equals_reference_over_long_runs",
+    "test_smcpe_core.py::test_cpp_equals_reference_long_random_run",
+    "test_mirror_descent_ism_core.py::test_core_equals_reference_over_long_runs",
     # 1.5e4 closed-loop steps through a Python-loop controller at three stiffnesses (test_faults_match and the
     # reference-loop tests keep that equality in the fast tier)
     "test_closed_loop.py::test_two_mass_equals_python_loop",
     # 100 hypothesis examples near the float range (the contract's huge-value runs of smcpe_1x1 stay)
-    "test_smcpe.py::test_cpp_equals_reference_at_the_edge_of_the_float_range",
+    "test_smcpe_core.py::test_cpp_equals_reference_at_the_edge_of_the_float_range",
     # the EI family's defining properties at vtol 0.02 and 0.1 (12 root findings each; vtol 0.05 stays)
     *(f"test_shaping.py::test_ei_family_defining_properties[{vtol}-{zeta}]"
       for vtol in (0.02, 0.1) for zeta in (0.0, 0.02, 0.1, 0.2)),

@@ -317,4 +317,4 @@ def test_a_cnia_whose_model_is_a_subclass_is_refused_naming_controller(cls_name)
     with pytest.raises(TypeError, match=rf"^controller: its model must be a flexctl\._core class itself, got "
                                         rf".*\.{cls_name}, a subclass of flexctl\._core\.Preisach "):
         export.cpp(cnia, "axis1")
-    assert "using Model = flexctl::PreisachModel<" in export.cpp(_core.Cnia(_core.Preisach(**CNIA_MODEL)), "axis1")
+    assert "using Model = flexctl::Preisach<" in export.cpp(_core.Cnia(_core.Preisach(**CNIA_MODEL)), "axis1")

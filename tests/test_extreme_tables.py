@@ -3,7 +3,7 @@ tables"): every Config field of every row that takes an array (a table, a matrix
 Preisach table behind the Cnia row, gets a huge entry (near the largest double), a subnormal one, -0.0, NaN and
 +-inf, one position at a time (every position for the non-finite values), and whole tables scaled by powers of
 two to the top and the bottom of the range. The core and the reference must both refuse, naming the same field,
-or both accept and give the same outputs: to the bit for Preisach and Cnia (the rule of preisach_model.hpp's
+or both accept and give the same outputs: to the bit for Preisach and Cnia (the rule of preisach.hpp's
 Decisions: the same operations in the same order), to the registry's core == reference tolerance otherwise.
 
 A new row of tests/contract.py whose Config takes an array is covered without anyone listing it here.
@@ -28,7 +28,7 @@ NON_FINITE = (math.nan, math.inf, -math.inf)
 #: whole-table scalings: near the top of the range and subnormal (powers of two: exact scalings)
 SCALES = (2.0**1000, 2.0**-1060)
 STEPS = 120
-BITWISE = {_core.Preisach, _core.Cnia}  # core == reference to the bit (preisach_model.hpp, Decisions)
+BITWISE = {_core.Preisach, _core.Cnia}  # core == reference to the bit (preisach.hpp, Decisions)
 CNIA_TABLE_FIELD = "model.everett"  # the Cnia row's table is its model's
 
 

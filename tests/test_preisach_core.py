@@ -255,7 +255,7 @@ MERGE_HISTORY = [11.2, -0.26, 3.3, 8.3, -3.74, -1.45]
 
 
 def _same_state(pc, pr, c=None, r=None, memory=True):
-    """Core and reference in the same state, to the bit (the rule of preisach_model.hpp's Decisions)."""
+    """Core and reference in the same state, to the bit (the rule of preisach.hpp's Decisions)."""
     assert pc.output == pr.output and pc.input == pr.input and pc.merges == pr.merges
     assert not memory or pc.memory.tobytes() == pr.memory.tobytes()
     if c is not None:

@@ -10,7 +10,7 @@
 // gain bound c0, c2 of eq. 4). For MD, final_error is max_i |x_i(40 s) - x_ref,i| and overshoot is
 // max(0, max_t x_0 - 1).
 // and, separately, the hysteresis compensation of a piezoactuator (Xu & Meckl, Fig. 2): a triangle-and-
-// decaying desired output through CniaInverse into a PreisachModel<Scalar,16,16> (one "hysteresis=" line:
+// decaying desired output through Cnia into a Preisach<Scalar,16,16> (one "hysteresis=" line:
 // the inversion error must stay within its tolerance, the uncompensated error far above it).
 // and the closed loop of Xu & Meckl's Fig. 8 on its own axis:
 //   SF: CommandTable (u_ff and the nominal state x_ref, designed offline on the nominal model) ->
@@ -40,11 +40,11 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "flexctl/cnia_inverse.hpp"
+#include "flexctl/cnia.hpp"
 #include "flexctl/command_table.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
-#include "flexctl/preisach_model.hpp"
+#include "flexctl/preisach.hpp"
 #include "flexctl/repetitive_learning_smc.hpp"
 #include "flexctl/smcpe.hpp"
 #include "flexctl/state_feedback.hpp"
@@ -420,8 +420,8 @@ Metrics run_case(Path path, double k_true) {
 // grid over [0, 1] (mass on the diagonal plus a uniform density: output span [-1, 1]). The desired output
 // is a triangle of period 0.4 s whose amplitude decays (nested minor loops), 4 s at 1 kHz. Uncompensated,
 // the input is the desired output mapped linearly onto [u_min, u_max].
-using Hysteresis = flexctl::PreisachModel<Scalar, 16, 16>;
-using Inverse = flexctl::CniaInverse<Scalar>;
+using Hysteresis = flexctl::Preisach<Scalar, 16, 16>;
+using Inverse = flexctl::Cnia<Scalar>;
 Hysteresis g_hyst;
 Inverse g_cnia;
 constexpr std::uint32_t kHystSteps = 4000;

@@ -2,7 +2,7 @@
 //
 // FLEXCTL_PROBE: 0 baseline (startup + empty main), 1 ImpulseShaper<float,8,2048>,
 // 2 Smcpe<float,1,4>, 3 Smcpe<float,3,2>, 4 TimeOptimalTrajectory<float>,
-// 5 PreisachModel<float,16,16> inverted by CniaInverse<float> (g_probe is the model),
+// 5 Preisach<float,16,16> inverted by Cnia<float> (g_probe is the model),
 // 6 MirrorDescentIsm<float,3>, 7 RepetitiveLearningSmc<float,3,32,256>,
 // 8 StateFeedback<float,4,1,1>, 9 CommandTable<float,256,5>.
 // Each probe configures from volatile values (so nothing constant-folds away),
@@ -89,11 +89,11 @@ int main() {
 }
 
 #elif FLEXCTL_PROBE == 5
-#include "flexctl/cnia_inverse.hpp"
-#include "flexctl/preisach_model.hpp"
-using Probe = flexctl::PreisachModel<float, 16, 16>;
+#include "flexctl/cnia.hpp"
+#include "flexctl/preisach.hpp"
+using Probe = flexctl::Preisach<float, 16, 16>;
 Probe g_probe;
-flexctl::CniaInverse<float> g_inverse;
+flexctl::Cnia<float> g_inverse;
 int main() {
   Probe::Config c;  // the 1 KiB table, filled at run time (as from a calibration)
   c.grid = 16;
@@ -101,7 +101,7 @@ int main() {
   for (int i = 0; i < 16; ++i)
     for (int j = 0; j < i; ++j) c.everett[i * 16 + j] = g_in * float((i - j) * (i - j));
   if (!ok(g_probe.configure(c))) return 1;
-  if (!ok(g_inverse.configure(flexctl::CniaInverse<float>::Config{}))) return 1;
+  if (!ok(g_inverse.configure(flexctl::Cnia<float>::Config{}))) return 1;
   g_probe.reset(g_in);
   for (int i = 0; i < g_steps; ++i) g_out = g_probe.apply(g_in) + g_inverse.step(g_probe, g_in);
   return 0;

@@ -28,7 +28,7 @@ PROBES = {
     "smcpe_1x4": "Smcpe<float,1,4>",
     "smcpe_3x2": "Smcpe<float,3,2>",
     "time_optimal_trajectory": "TimeOptimalTrajectory<float>",
-    "preisach_cnia": "PreisachModel<float,16,16> + CniaInverse<float>",
+    "preisach_cnia": "Preisach<float,16,16> + Cnia<float>",
     "mirror_descent_ism_3": "MirrorDescentIsm<float,3>",
     "repetitive_learning_smc": "RepetitiveLearningSmc<float,3,32,256>",
     "state_feedback_4": "StateFeedback<float,4,1,1>",

@@ -20,19 +20,19 @@ template class flexctl::Smcpe<double, 2, 3>;
 template class flexctl::TimeOptimalTrajectory<float>;
 template class flexctl::TimeOptimalTrajectory<double>;
 
-#include "flexctl/cnia_inverse.hpp"
-#include "flexctl/preisach_model.hpp"
+#include "flexctl/cnia.hpp"
+#include "flexctl/preisach.hpp"
 
-template class flexctl::PreisachModel<float, 16, 8>;
-template class flexctl::PreisachModel<double, 16, 8>;
-template class flexctl::PreisachModel<double, 128, 64>;
-template class flexctl::CniaInverse<float>;
-template class flexctl::CniaInverse<double>;
+template class flexctl::Preisach<float, 16, 8>;
+template class flexctl::Preisach<double, 16, 8>;
+template class flexctl::Preisach<double, 128, 64>;
+template class flexctl::Cnia<float>;
+template class flexctl::Cnia<double>;
 // the member templates, on the model they are written for
-template float flexctl::CniaInverse<float>::step(flexctl::PreisachModel<float, 16, 8>&, float) noexcept;
-template double flexctl::CniaInverse<double>::step(flexctl::PreisachModel<double, 16, 8>&, double) noexcept;
-template void flexctl::CniaInverse<float>::run(flexctl::PreisachModel<float, 16, 8>&, const float*, float*, int) noexcept;
-template void flexctl::CniaInverse<double>::run(flexctl::PreisachModel<double, 16, 8>&, const double*, double*, int) noexcept;
+template float flexctl::Cnia<float>::step(flexctl::Preisach<float, 16, 8>&, float) noexcept;
+template double flexctl::Cnia<double>::step(flexctl::Preisach<double, 16, 8>&, double) noexcept;
+template void flexctl::Cnia<float>::run(flexctl::Preisach<float, 16, 8>&, const float*, float*, int) noexcept;
+template void flexctl::Cnia<double>::run(flexctl::Preisach<double, 16, 8>&, const double*, double*, int) noexcept;
 
 #include "flexctl/mirror_descent_ism.hpp"
 

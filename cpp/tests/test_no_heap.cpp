@@ -8,11 +8,11 @@
 #include "alloc_counter.hpp"
 #include "bench_cases.hpp"
 #include "check.hpp"
-#include "flexctl/cnia_inverse.hpp"
+#include "flexctl/cnia.hpp"
 #include "flexctl/command_table.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
-#include "flexctl/preisach_model.hpp"
+#include "flexctl/preisach.hpp"
 #include "flexctl/repetitive_learning_smc.hpp"
 #include "flexctl/smcpe.hpp"
 #include "flexctl/state_feedback.hpp"
@@ -159,7 +159,7 @@ void no_heap_every_controller() {
           }) == 0u);
   }
   {  // Preisach (apply, trial, run, wipe-outs and merges) and Cnia (step, run) on it
-    using P = flexctl::PreisachModel<Scalar, 16, 8>;
+    using P = flexctl::Preisach<Scalar, 16, 8>;
     static P p;
     auto configure = [](P& o) {
       static typename P::Config c;
@@ -187,7 +187,7 @@ void no_heap_every_controller() {
             CHECK(o.merges() > 0u);  // nested extrema: the memory of 4 merged
             CHECK(std::isfinite(static_cast<double>(acc + buf[999])));
           }) == 0u);
-    using C = flexctl::CniaInverse<Scalar>;
+    using C = flexctl::Cnia<Scalar>;
     C inv;
     CHECK(allocations_of("Cnia", inv, [&](C& o) {
             typename C::Config c;

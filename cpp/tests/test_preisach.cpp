@@ -1,4 +1,4 @@
-// PreisachModel and CniaInverse: closed forms on the nodes and between them, the Preisach properties
+// Preisach and Cnia: closed forms on the nodes and between them, the Preisach properties
 // (wiping-out, return-point memory, congruency of minor loops, monotone branches), the bounded memory
 // and its merges, trial() == apply(), faults, CNIA's tolerance and cap, rejected configs.
 #include <cmath>
@@ -8,15 +8,15 @@
 #include <type_traits>
 
 #include "check.hpp"
-#include "flexctl/cnia_inverse.hpp"
-#include "flexctl/preisach_model.hpp"
+#include "flexctl/cnia.hpp"
+#include "flexctl/preisach.hpp"
 #include "random.hpp"
 
 namespace {
 
 constexpr int kG = 16;
 template <typename Scalar, int MaxMemory = 32>
-using Model = flexctl::PreisachModel<Scalar, kG, MaxMemory>;
+using Model = flexctl::Preisach<Scalar, kG, MaxMemory>;
 using flexctl::Status;
 
 constexpr double kLo = -1.0, kHi = 2.0;
@@ -417,8 +417,8 @@ FLEXCTL_TEST(preisach_would_merge_is_the_merge_of_apply) {
 // jumps past the target, so no input reaches it. The decision is exact: the committed u is u0 (the output
 // y0 is nearer the target than the merged branch's start) or the double next to u0 (when that is nearer).
 FLEXCTL_TEST(cnia_merge_gap_is_decided_exactly) {
-  using M = flexctl::PreisachModel<double, 4, 2>;
-  using C = flexctl::CniaInverse<double>;
+  using M = flexctl::Preisach<double, 4, 2>;
+  using C = flexctl::Cnia<double>;
   static M m;
   M::Config mc;
   mc.grid = 4, mc.u_min = -1.0, mc.u_max = 1.0, mc.max_memory = 2;
@@ -452,7 +452,7 @@ FLEXCTL_TEST(cnia_merge_gap_is_decided_exactly) {
 template <typename Scalar>
 void cnia_inverts_within_tolerance() {
   using M = Model<Scalar, 32>;
-  using C = flexctl::CniaInverse<Scalar>;
+  using C = flexctl::Cnia<Scalar>;
   static M m;
   C inv;
   flexctl_test::Rng r(21);
@@ -509,7 +509,7 @@ FLEXCTL_TEST(cnia_inverts_within_tolerance) {
 }
 
 FLEXCTL_TEST(cnia_rejected_configs) {
-  using C = flexctl::CniaInverse<double>;
+  using C = flexctl::Cnia<double>;
   C inv;
   C::Config good;
   CHECK(C::validate(good).ok());

@@ -1,4 +1,4 @@
-// Binding of flexctl::PreisachModel<double, 128, 64> and flexctl::CniaInverse<double>.
+// Binding of flexctl::Preisach<double, 128, 64> and flexctl::Cnia<double>.
 #include <algorithm>
 #include <limits>
 #include <memory>
@@ -7,8 +7,8 @@
 #include "common.hpp"
 #include "declare.hpp"
 #include "docstrings.hpp"
-#include "flexctl/cnia_inverse.hpp"
-#include "flexctl/preisach_model.hpp"
+#include "flexctl/cnia.hpp"
+#include "flexctl/preisach.hpp"
 #include "sized.hpp"
 
 namespace flexctl_py {
@@ -16,8 +16,8 @@ namespace {
 
 constexpr int kMaxGrid = 128;
 constexpr int kMaxMemory = 64;
-using Core = flexctl::PreisachModel<double, kMaxGrid, kMaxMemory>;
-using Inverse = flexctl::CniaInverse<double>;
+using Core = flexctl::Preisach<double, kMaxGrid, kMaxMemory>;
+using Inverse = flexctl::Cnia<double>;
 
 py::array vector_of(int n, double (*get)(const Core&, int), const Core& c) {
   py::array a = new_f64(n);

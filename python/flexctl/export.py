@@ -283,7 +283,7 @@ def _shaper_taps(s, scalar):
 
 def _preisach_type(p, scalar):
     cfg = p.config
-    return f"flexctl::PreisachModel<{scalar}, {cfg.everett.shape[0]}, {max(2, int(cfg.max_memory))}>"
+    return f"flexctl::Preisach<{scalar}, {cfg.everett.shape[0]}, {max(2, int(cfg.max_memory))}>"
 
 
 def _everett(table, p):
@@ -327,9 +327,9 @@ ENTRIES: dict[str, Entry] = {
         "flexctl/repetitive_learning_smc.hpp",
         lambda c, s: f"flexctl::RepetitiveLearningSmc<{s}, {c.axes}, {int(c.config.n_shapes)}, {int(c.grid_points)}>",
         template_fields=("axes",)),
-    "Preisach": Entry("flexctl/preisach_model.hpp", _preisach_type, literal_config=True,
+    "Preisach": Entry("flexctl/preisach.hpp", _preisach_type, literal_config=True,
                       special={"everett": _everett}),
-    "Cnia": Entry("flexctl/cnia_inverse.hpp", lambda c, s: f"flexctl::CniaInverse<{s}>", literal_config=True,
+    "Cnia": Entry("flexctl/cnia.hpp", lambda c, s: f"flexctl::Cnia<{s}>", literal_config=True,
                   model="model"),
     "StateFeedback": Entry(
         "flexctl/state_feedback.hpp",

@@ -28,11 +28,11 @@
 // Firmware rules: no heap (the large Configs are function statics), no exceptions, RTTI or iostreams.
 #pragma once
 
-#include "flexctl/cnia_inverse.hpp"
+#include "flexctl/cnia.hpp"
 #include "flexctl/command_table.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
-#include "flexctl/preisach_model.hpp"
+#include "flexctl/preisach.hpp"
 #include "flexctl/repetitive_learning_smc.hpp"
 #include "flexctl/smcpe.hpp"
 #include "flexctl/state_feedback.hpp"
@@ -95,9 +95,9 @@ struct BenchCases {
   // The binding's capacities (MaxShapes 512, MaxGrid 8192); the paper's shape: 3 axes, N = 100, m = 2
   // (span 1 s), dt = 1 ms, alpha = 5, T = 10 s (199 grid points in the support).
   using Rlsmc3 = flexctl::RepetitiveLearningSmc<S, 3, 512, 8192>;
-  using Preisach32 = flexctl::PreisachModel<S, 32, 64>;
-  using Preisach128 = flexctl::PreisachModel<S, 128, 64>;
-  using Cnia = flexctl::CniaInverse<S>;
+  using Preisach32 = flexctl::Preisach<S, 32, 64>;
+  using Preisach128 = flexctl::Preisach<S, 128, 64>;
+  using Cnia = flexctl::Cnia<S>;
   // StateFeedback nx = 4, nu = ny = 1, observer form; CommandTable kTableRows x 5, repeat.
   using Sf4 = flexctl::StateFeedback<S, 4, 1, 1>;
   using Ct5 = flexctl::CommandTable<S, kTableRows, 5>;
@@ -148,8 +148,8 @@ struct BenchCases {
 
   // E[i][j] = d + d^2 with d = (i - j) / (G - 1) over [-1, 2] (mass on the diagonal and a uniform density).
   template <int MaxGrid, int MaxMemory>
-  static bool setup_preisach(flexctl::PreisachModel<S, MaxGrid, MaxMemory>& p, int grid, int max_memory) {
-    using P = flexctl::PreisachModel<S, MaxGrid, MaxMemory>;
+  static bool setup_preisach(flexctl::Preisach<S, MaxGrid, MaxMemory>& p, int grid, int max_memory) {
+    using P = flexctl::Preisach<S, MaxGrid, MaxMemory>;
     static typename P::Config c;  // 64 kB at G = 128: static
     c = typename P::Config{};
     c.grid = grid;

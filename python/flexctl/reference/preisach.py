@@ -29,7 +29,7 @@ from .. import _validate as v
 from .._contract import COUNT_MAX, Faults, reject
 
 _EPS = float(np.finfo(np.float64).eps)
-#: Largest accepted ``E_T``: ``max (1 - 2**-20)`` (the header preisach_model.hpp's ``kTotalMax``): with the output
+#: Largest accepted ``E_T``: ``max (1 - 2**-20)`` (the header preisach.hpp's ``kTotalMax``): with the output
 #: formed as ``P + (P - E_T)`` no intermediate of an accepted table can overflow (see :class:`Preisach`).
 TOTAL_MAX = sys.float_info.max * (1.0 - 2.0**-20)
 

@@ -1,4 +1,4 @@
-// flexctl/cnia_inverse.hpp - continuous numerical inversion (CNIA) of a Preisach operator.
+// flexctl/cnia.hpp - continuous numerical inversion (CNIA) of a Preisach operator.
 //
 // Xu & Meckl's continuous numerical inversion algorithm (as used in their robust time-optimal command
 // shaping of piezoactuators, eq. 2): instead of an inverse operator, search for the input
@@ -21,7 +21,7 @@
 //   otherwise Illinois until |trial(c) - f_d| <= tol or max_iterations evaluations; u = the last c
 //   (with max_iterations = 1 that is the end just evaluated, u_max or u_min, not converged).
 //
-// A full memory merges its innermost loop at the next reversal (see PreisachModel), so the reversal
+// A full memory merges its innermost loop at the next reversal (see Preisach), so the reversal
 // branch starts with a jump at u0: every v on the far side of u0 sees the merged memory, u0 itself
 // the old one. A search bracketed by [u0, end] would then be drawn to the jump, and whether its last
 // point is u0 or the next double decides a third of the span on rounding noise. So the merge is
@@ -56,11 +56,11 @@ namespace flexctl {
 /// CNIA: the input that makes a Preisach model's output f_d, committed to that model.
 ///
 /// The model is passed to every step() (no pointer is stored); it needs input(), output(), span(),
-/// u_min(), u_max(), configured(), trial(v), would_merge(v) and apply(v), as PreisachModel has.
+/// u_min(), u_max(), configured(), trial(v), would_merge(v) and apply(v), as Preisach has.
 ///
 /// @tparam Scalar float or double
 template <typename Scalar>
-class CniaInverse {
+class Cnia {
  public:
   /// The Config fields, in the order of Field; names are the members' (and Python's keywords).
   static constexpr std::array<FieldInfo, 3> kFields{{

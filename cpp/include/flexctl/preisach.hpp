@@ -1,4 +1,4 @@
-// flexctl/preisach_model.hpp - classical Preisach hysteresis operator from a tabulated Everett function.
+// flexctl/preisach.hpp - classical Preisach hysteresis operator from a tabulated Everett function.
 //
 // The classical Preisach operator (Mayergoyz 1991, "Mathematical Models of Hysteresis", ch. 1; as the
 // hysteresis part H of the PZT actuator model of Xu & Meckl, Fig. 1) superposes +/-1 relays
@@ -41,7 +41,7 @@
 // left to right; the memory sums acc[k] in stack order; P + (P - E_T)); the reference
 // (flexctl.reference.Preisach) performs the same IEEE operations in the same order, so on binary64
 // without floating-point contraction (no fused multiply-add) the two outputs are equal to the bit.
-// would_merge(v) exposes the merge decision, for an inversion (see CniaInverse).
+// would_merge(v) exposes the merge decision, for an inversion (see Cnia).
 //
 // Cost. acc[k] holds the sum of the memory terms up to stack entry k (acc[0] = 0, acc[odd k] =
 // acc[k-1] + E(s_k, s_{k-1}), acc[even k] = acc[k-1] - E(s_{k-1}, s_k)), written once when the entry is
@@ -68,7 +68,7 @@ namespace flexctl {
 /// @tparam MaxGrid    largest table size G (Config::grid <= MaxGrid)
 /// @tparam MaxMemory  largest number of stored extrema (Config::max_memory <= MaxMemory)
 template <typename Scalar, int MaxGrid, int MaxMemory>
-class PreisachModel {
+class Preisach {
   static_assert(MaxGrid >= 2, "MaxGrid must be >= 2");
   static_assert(MaxGrid <= 4096, "MaxGrid * MaxGrid must stay a sensible table");
   static_assert(MaxMemory >= 2, "MaxMemory must be >= 2");
