@@ -1,5 +1,6 @@
 // flexctl._core: Python bindings of the header-only core.
 #include "common.hpp"
+#include "flexctl/flexctl.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = R"doc(
@@ -20,5 +21,11 @@ Every controller has a ``Config`` (fields read/write), ``validate(config) -> Res
   flexctl_py::bind_state_feedback(m);
   flexctl_py::bind_command_table(m);
   flexctl_py::bind_bench_floor(m);
+  // The registry of the Python layer: (stem, class) of every controller, in FLEXCTL_CONTROLLERS's order.
+  pybind11::list rows;
+#define FLEXCTL_PY_ROW(stem, Class) rows.append(pybind11::make_tuple(#stem, m.attr(#Class)));
+  FLEXCTL_CONTROLLERS(FLEXCTL_PY_ROW)
+#undef FLEXCTL_PY_ROW
+  m.attr("CONTROLLERS") = pybind11::tuple(rows);
   flexctl_py::check_keyword_names(m);  // last: after every function exists
 }
