@@ -10,8 +10,8 @@
 // by bench/run.py). The ops of every case are counted in bench/run.py.
 //
 // The cases (configurations, inputs, step bodies) are those of cpp/firmware/m4_bench.cpp too, defined once
-// in cpp/tests/support/bench_cases.hpp. Adding a controller: its case there, then a BENCH_STEP_AND_BATCH
-// line and a kEntries row here.
+// in cpp/tests/support/bench_cases.hpp, one per controller of FLEXCTL_CONTROLLERS: the wrappers and the
+// kEntries table below expand that registry's rows, so adding a controller touches that header only.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -30,8 +30,8 @@ struct HostLayout {
   static constexpr double kTrajectoryDt = 1e-3;
   static constexpr int kTrajectoryRestart = 1 << 14;  // 77 % of the steps on the 12.65 s move, the rest after it
 };
-using C = flexctl_bench::BenchCases<double, HostLayout>;
-constexpr int kInputs = C::kInputs;
+using S = double;
+constexpr int kInputs = HostLayout::kInputs;
 constexpr int kBatch = 1024;  // samples per run() call in the batch measurement
 static_assert(kInputs % kBatch == 0, "batches start on a multiple of kBatch");
 
@@ -40,39 +40,26 @@ volatile double g_sink;
 
 }  // namespace
 
-// One step each (C's body: the input fetch and step()), kept out of line so callgrind can toggle on exactly
-// it; and its batch: kBatch samples through run() (the shapers), starting at input i...
-#define BENCH_STEP(name) \
-  extern "C" __attribute__((noinline)) double step_##name(int i) { return C::name(i); }
-#define BENCH_RUN_BATCH(name, shaper)                                    \
-  extern "C" __attribute__((noinline)) double batch_##name(int i) {      \
-    C::shaper.run(C::x + (i & (kInputs - kBatch)), g_y, kBatch);         \
-    return g_y[kBatch - 1];                                              \
-  }
+// One step each (the case's body: the input fetch and step()), kept out of line so callgrind can toggle on
+// exactly it; and its batch (the row's batch kind): kBatch samples through run(), starting at input i...
+#define BENCH_BATCH_run(K, row, instance)                   \
+  K::instance.run(K::x + (i & (kInputs - kBatch)), g_y, kBatch); \
+  return g_y[kBatch - 1];
 // ... or kBatch steps with the body inlined into one loop (what _core's run() does for these controllers).
-#define BENCH_STEP_AND_BATCH(name)                                     \
-  BENCH_STEP(name)                                                     \
-  extern "C" __attribute__((noinline)) double batch_##name(int i) {    \
-    double sum = 0.0;                                                  \
-    for (int k = 0; k < kBatch; ++k) sum += C::name(i + k);            \
-    return sum;                                                        \
+#define BENCH_BATCH_loop(K, row, instance)              \
+  double sum = 0.0;                                     \
+  for (int k = 0; k < kBatch; ++k) sum += K::row(i + k); \
+  return sum;
+#define FLEXCTL_BENCH_ROW(stem, row, instance, batch)                                         \
+  extern "C" __attribute__((noinline)) double step_##row(int i) {                             \
+    return flexctl_bench::stem##_case<S, HostLayout>::row(i);                                 \
+  }                                                                                           \
+  extern "C" __attribute__((noinline)) double batch_##row(int i) {                            \
+    using K = flexctl_bench::stem##_case<S, HostLayout>;                                      \
+    BENCH_BATCH_##batch(K, row, instance)                                                     \
   }
-BENCH_STEP(impulse_shaper_zvd)
-BENCH_RUN_BATCH(impulse_shaper_zvd, shaper_zvd)
-BENCH_STEP(impulse_shaper_5split)
-BENCH_RUN_BATCH(impulse_shaper_5split, shaper_5split)
-BENCH_STEP_AND_BATCH(smcpe_1x4)
-BENCH_STEP_AND_BATCH(smcpe_3x2)
-BENCH_STEP_AND_BATCH(mirror_descent_ism_3)
-BENCH_STEP_AND_BATCH(repetitive_learning_smc_3x100)
-BENCH_STEP_AND_BATCH(time_optimal_trajectory)
-BENCH_STEP_AND_BATCH(preisach_g32_m4)
-BENCH_STEP_AND_BATCH(preisach_g32_m16)
-BENCH_STEP_AND_BATCH(preisach_g128_m32)
-BENCH_STEP_AND_BATCH(cnia_g32_m16)
-BENCH_STEP_AND_BATCH(cnia_g128_m32)
-BENCH_STEP_AND_BATCH(state_feedback_4)
-BENCH_STEP_AND_BATCH(command_table_5)
+FLEXCTL_CONTROLLERS(FLEXCTL_BENCH_ROWS_OF)
+#undef FLEXCTL_BENCH_ROW
 
 namespace {
 
@@ -80,25 +67,13 @@ struct Entry {
   const char* name;
   double (*step)(int);
   std::size_t size;
-  double (*batch)(int);  // kBatch samples through run(), or null
+  double (*batch)(int);  // kBatch samples of the batch path
 };
 
-const Entry kEntries[] = {
-    {"impulse_shaper_zvd", step_impulse_shaper_zvd, sizeof(C::Shaper), batch_impulse_shaper_zvd},
-    {"impulse_shaper_5split", step_impulse_shaper_5split, sizeof(C::Shaper), batch_impulse_shaper_5split},
-    {"smcpe_1x4", step_smcpe_1x4, sizeof(C::Smcpe14), batch_smcpe_1x4},
-    {"smcpe_3x2", step_smcpe_3x2, sizeof(C::Smcpe32), batch_smcpe_3x2},
-    {"mirror_descent_ism_3", step_mirror_descent_ism_3, sizeof(C::Md3), batch_mirror_descent_ism_3},
-    {"time_optimal_trajectory", step_time_optimal_trajectory, sizeof(C::Trajectory), batch_time_optimal_trajectory},
-    {"preisach_g32_m4", step_preisach_g32_m4, sizeof(C::Preisach32), batch_preisach_g32_m4},
-    {"preisach_g32_m16", step_preisach_g32_m16, sizeof(C::Preisach32), batch_preisach_g32_m16},
-    {"preisach_g128_m32", step_preisach_g128_m32, sizeof(C::Preisach128), batch_preisach_g128_m32},
-    {"cnia_g32_m16", step_cnia_g32_m16, sizeof(C::Cnia), batch_cnia_g32_m16},
-    {"cnia_g128_m32", step_cnia_g128_m32, sizeof(C::Cnia), batch_cnia_g128_m32},
-    {"repetitive_learning_smc_3x100", step_repetitive_learning_smc_3x100, sizeof(C::Rlsmc3), batch_repetitive_learning_smc_3x100},
-    {"state_feedback_4", step_state_feedback_4, sizeof(C::Sf4), batch_state_feedback_4},
-    {"command_table_5", step_command_table_5, sizeof(C::Ct5), batch_command_table_5},
-};
+#define FLEXCTL_BENCH_ROW(stem, row, instance, batch) \
+  {#row, step_##row, sizeof(flexctl_bench::stem##_case<S, HostLayout>::instance), batch_##row},
+const Entry kEntries[] = {FLEXCTL_CONTROLLERS(FLEXCTL_BENCH_ROWS_OF)};
+#undef FLEXCTL_BENCH_ROW
 
 void time_entry(const Entry& e, int rounds, int per_round) {
   std::vector<double> ns(rounds);
@@ -120,7 +95,7 @@ void time_entry(const Entry& e, int rounds, int per_round) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (!C::setup()) std::abort();
+  if (!flexctl_bench::setup_all<S, HostLayout>()) std::abort();
   if (argc >= 3 && std::strcmp(argv[1], "--callgrind-all") == 0) {  // every step_ and batch_ in one process
     const int n = std::atoi(argv[2]);
     double sink = 0.0;

@@ -24,15 +24,13 @@ sys.path.insert(0, str(FIRMWARE))
 import run_qemu  # noqa: E402  (cmake/eigen discovery and the QEMU command line of the firmware tests)
 import sizes  # noqa: E402
 
-#: bench row -> size probe of the same controller (sizes.py; the probe's capacities are its own)
-SIZE_PROBE = {
-    "impulse_shaper_zvd": "impulse_shaper", "impulse_shaper_5split": "impulse_shaper", "smcpe_1x4": "smcpe_1x4",
-    "smcpe_3x2": "smcpe_3x2", "mirror_descent_ism_3": "mirror_descent_ism_3",
-    "time_optimal_trajectory": "time_optimal_trajectory", "repetitive_learning_smc_3x100": "repetitive_learning_smc",
-    "preisach_g32_m4": "preisach_cnia", "preisach_g32_m16": "preisach_cnia", "preisach_g128_m32": "preisach_cnia",
-    "cnia_g32_m16": "preisach_cnia", "cnia_g128_m32": "preisach_cnia",
-    "state_feedback_4": "state_feedback_4", "command_table_5": "command_table_5",
-}
+def size_probe(row: str, probes: dict[str, tuple[str, str]]) -> str | None:
+    """The size probe of a bench row (sizes.probes(): probe -> (stem, Class)): the probe of the same name, else
+    the one probe of the row's controller (the stem its name starts with; the probe's capacities are its own)."""
+    if row in probes:
+        return row
+    of = [p for p, (stem, _) in probes.items() if row == stem or row.startswith(stem + "_")]
+    return of[0] if len(of) == 1 else None
 
 
 def missing_tools() -> list[str]:
@@ -49,9 +47,10 @@ def build(build_dir: Path) -> Path:
         cmd.append(f"-DEigen3_DIR={eigen}")
     if not (build_dir / "CMakeCache.txt").exists() and shutil.which("ninja"):
         cmd += ["-G", "Ninja"]
-    targets = ["m4_bench"] + [f"size_{p}" for p in ["baseline", *sizes.PROBES]]
-    for step in (cmd, [cmake, "--build", str(build_dir), "--target", *targets]):
-        subprocess.run(step, check=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    subprocess.run(cmd, check=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    targets = ["m4_bench"] + [f"size_{p}" for p in ["baseline", *sizes.probes(build_dir / "firmware")]]
+    subprocess.run([cmake, "--build", str(build_dir), "--target", *targets], check=True, stdout=subprocess.PIPE,
+                   stderr=subprocess.STDOUT)
     return build_dir / "firmware" / "m4_bench.elf"
 
 
@@ -81,7 +80,9 @@ def measure(build_dir: Path) -> dict:
     rc, text = run_qemu.run_program(cmd, timeout=600)
     if rc != 0:
         raise RuntimeError(f"m4_bench exit {rc}:\n{text[-2000:]}")
-    probes = dict(zip(sizes.PROBES, sizes.measure(build_dir)))  # measure() keeps PROBES' order
-    return {"instructions": parse(text), "sizes": {row: probes.get(p) for row, p in SIZE_PROBE.items()},
-            "missing": []}
+    instructions = parse(text)
+    by_probe = {r["probe"]: r for r in sizes.measure(build_dir)}
+    of = {p: (r["stem"], r["controller"]) for p, r in by_probe.items()}
+    return {"instructions": instructions,
+            "sizes": {row: by_probe.get(size_probe(row, of)) for row in instructions}, "missing": []}
 

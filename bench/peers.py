@@ -12,7 +12,7 @@ import numpy as np
 from scipy import signal
 
 from flexctl import _core
-from flexctl.plants.two_mass import TwoMass
+from flexctl.papers.plants.two_mass import TwoMass
 from flexctl.sim import run_linear
 
 

@@ -25,18 +25,15 @@ One row is a design tool's, not a controller's: recommend_12_modes, the wall tim
 flexctl.shaping.recommend call on 12 lightly damped modes, in the _core 1x ns column (its other columns empty).
 """
 
-# Adding a controller (e.g. state_feedback_4, command_table_5) takes three cases of the same name:
-#   1. bench/bench.cpp: a configured global, a noinline step_NAME(int i) wrapper and a kEntries row;
-#   2. here: a NAME_entry() returning {"name", "python_ns", "batch_ns", "reference_ns"} appended in main(),
-#      its hand-counted ops in native_ops() (with the count's derivation in a comment) and its argument
-#      kind in FLOOR_KIND;
-#   3. cpp/firmware/m4_bench.cpp: the same configuration in float, an M4_CASE wrapper and a kCases row
-#      (and, for its M4 size, a probe in cpp/firmware/size_probe.cpp + sizes.py, mapped in bench/m4.py).
+# Adding a controller: its bench case in cpp/tests/support/bench_cases.hpp gives its native, callgrind and M4
+# rows and its size probe; its Python rows come from its contract rows (python_rows); what stays here is its
+# hand-counted ops (native_ops, with the count's derivation) and, if a target is set for it, its target.
 # tests/test_bench.py then checks that the new row has every field.
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import json
 import os
@@ -157,100 +154,135 @@ def batch(run_all, steps: int, calls: int = 1) -> dict:
 BATCH_BLOCK = 8192
 
 
-# Shaper designs, the same as bench.cpp's: ZVD for a 2 Hz mode at 1 kHz with split delays (5 taps) and
-# five impulses at fractional delays (10 taps).
-SHAPERS = {
-    "impulse_shaper_zvd": ([0.25, 0.5, 0.25], [0.0, 0.2503, 0.5006]),
-    "impulse_shaper_5split": ([0.1, 0.2, 0.4, 0.2, 0.1], [0.0003, 0.1207, 0.2411, 0.3615, 0.4819]),
-}
+# -- the Python rows: the native rows through _core and the reference, from the contract registry --------------
+# Every native row (bench_cases.hpp, in FLEXCTL_CONTROLLERS order) gets its Python row from its controller's
+# contract rows (tests/test_<stem>_core.py ROWS, contract.rows_of, for the stems of _core.CONTROLLERS): the row
+# of the same id, else the controller's first row; with BENCH_CONFIG's overrides where the native case's shape
+# differs from that row's (so that the Python figures are of the same work as the native ones they are
+# compared with). A controller added with a contract row named like its bench row therefore needs nothing here.
+def contract_module():
+    sys.path.insert(0, str(ROOT / "tests"))
+    import contract
+
+    return contract
 
 
-def shaper_entry(gen, name: str, quick: bool) -> dict:
-    dt = 1e-3
-    amplitudes, times = SHAPERS[name]
-    x = testing.random_signal(gen, 20_000 if quick else 200_000)
-    core = _core.ImpulseShaper(amplitudes, times, dt)
-    ref = reference.ImpulseShaper(amplitudes, times, dt)
-    fields = batch(lambda: core.run(x), x.size)
-    one = single(lambda: core.step(0.3), 20_000)
-    ref_ns = per_call_ns(lambda: ref.step(0.3), 2_000)
-    return {"name": name, **one, **fields, "reference_ns": ref_ns}
+def stem_of(row: str) -> str | None:
+    """The controller (stem of _core.CONTROLLERS) a bench row belongs to: the longest stem it is named after."""
+    stems = [s for s, _ in _core.CONTROLLERS if row == s or row.startswith(s + "_")]
+    return max(stems, key=len) if stems else None
 
 
-def smcpe_entry(gen, name: str, m: int, n: int, quick: bool) -> dict:
-    if m == 1:
-        args = dict(dt=1e-3, surface=[1.0, 3.0, 3.0], P=1.0, k=0.5, eps=0.1, B=1.0, u_min=-1.0, u_max=1.0)
+# The shapes of the native cases that the contract rows do not have (bench_cases.hpp; the others, smcpe_1x4,
+# smcpe_3x2, mirror_descent_ism_3, time_optimal_trajectory, state_feedback_4 and command_table_5, are contract
+# rows of the same id and shape): impulse_shaper_5split's five impulses at fractional delays (10 taps; the
+# contract's impulse_shaper is the ZVD of impulse_shaper_zvd), the paper's learning shape (3 axes, N = 100 hats,
+# m = 2, alpha = 5, T = 10 s: 199 support points against the contract's 40), and the Preisach / CNIA tables and
+# nested histories of the preisach_gG_mM / cnia_gG_mM rows (preisach_row, cnia_row).
+SHAPER_5SPLIT = dict(amplitudes=[0.1, 0.2, 0.4, 0.2, 0.1], times=[0.0003, 0.1207, 0.2411, 0.3615, 0.4819])
+RLSMC = dict(dt=1e-3, period=10.0, n_shapes=100, alpha=5, kernel_slope=2.0, Lambda=30.0, Gamma=30.0, Q=1.0,
+             K=[100.0, 350.0, 380.0], K_L=[150.0, 850.0, 950.0], delta=0.01, u_min=-50.0, u_max=50.0,
+             integral_limit=np.inf)
+BENCH_CONFIG = {"impulse_shaper_5split": SHAPER_5SPLIT, "repetitive_learning_smc_3x100": RLSMC}
+
+
+# Preisach/CNIA rows, the same as bench_cases.hpp's: E[i, j] = d + d^2, d = (i - j) / (G - 1) over [-1, 2]; inputs
+# nested reversals of decaying amplitude (depth of them, then a restart that wipes the memory), 6 samples per
+# branch; CNIA inverts the outputs of such a history (rel_eps = 0.2 %, memory capacity 64: no merge). G and the
+# depth M are in the row's name (preisach_gG_mM, cnia_gG_mM).
+def preisach_table(g: int) -> np.ndarray:
+    d = np.subtract.outer(np.arange(g), np.arange(g)).clip(0) / (g - 1)
+    return d + d * d
+
+
+def nested_inputs(n: int, depth: int) -> np.ndarray:
+    k = np.arange(n)
+    def extremum(b):
+        amp = 1.45 * (1.0 - (b % depth) / (depth + 1))
+        return 0.5 + np.where(b & 1, -amp, amp)
+    a, b = extremum(k // 6), extremum(k // 6 + 1)
+    return a + (b - a) * (k % 6 + 1) / 6.0
+
+
+def grid_and_depth(name: str) -> tuple[int, int]:
+    m = re.search(r"_g(\d+)_m(\d+)$", name)
+    if not m:
+        raise ValueError(f"name: {name!r} is not a preisach_gG_mM / cnia_gG_mM row")
+    return int(m.group(1)), int(m.group(2))
+
+
+def preisach_row(base, name: str):
+    g, depth = grid_and_depth(name)
+    return dataclasses.replace(base, id=name, good=dict(everett=preisach_table(g), u_min=-1.0, u_max=2.0,
+                                                        max_memory=depth),
+                               inputs=lambda gen, t: nested_inputs(t, depth))
+
+
+def cnia_row(base, name: str):
+    g, depth = grid_and_depth(name)
+
+    def make(impl: str, kw: dict):
+        lib = _core if impl == "core" else reference
+        return lib.Cnia(lib.Preisach(preisach_table(g), -1.0, 2.0), **kw)
+
+    def desired(gen, t):  # the model's outputs along the history
+        return _core.Preisach(preisach_table(g), -1.0, 2.0).run(nested_inputs(t, depth))
+
+    return dataclasses.replace(base, id=name, good=dict(rel_eps=0.002), factory=make, inputs=desired)
+
+
+def python_rows(names) -> dict:
+    """bench row -> its contract Row (as above), for every native row name."""
+    contract = contract_module()
+    out = {}
+    for name in names:
+        stem = stem_of(name)
+        if stem is None:
+            raise ValueError(f"name: the native row {name!r} is named after no controller of _core.CONTROLLERS")
+        rows = contract.rows_of(stem)
+        row = next((r for r in rows if r.id == name), rows[0])
+        if stem == "preisach":
+            row = preisach_row(row, name)
+        elif stem == "cnia":
+            row = cnia_row(row, name)
+        else:
+            row = dataclasses.replace(row, id=name, good=dict(row.good, **BENCH_CONFIG.get(name, {})))
+        out[name] = row
+    return out
+
+
+def floor_kind(args: tuple) -> str:
+    """The bare _core call (bench_floor.cpp) of the same argument kind and count as a step's arguments: one
+    scalar (or none: trajectory, command table) "scalar", two / three / five arrays "arrays" / "arrays3" /
+    "arrays5" (each array view is a type check and a descriptor read, ~20-30 ns of the call)."""
+    arrays = sum(isinstance(a, np.ndarray) for a in args)
+    return {0: "scalar", 2: "arrays", 3: "arrays3", 5: "arrays5"}[arrays]
+
+
+def python_entry(row, gen, quick: bool) -> dict:
+    """A row's Python fields: _core's single call (two calls at two points of the input, so that both change
+    the state: a Preisach apply() at its last input does no work), the batch run() over the whole input, the
+    reference's step (its ns per step over the whole record for the rows without inputs)."""
+    core, ref = row.make("core"), row.make("reference")
+    n = 20_000 if quick else 200_000
+    if row.inputs is None:  # trajectory, command table: run() in blocks (BATCH_BLOCK), from the start
+        def run_all():
+            core.reset()
+            for _ in range(n // BATCH_BLOCK):
+                core.run(BATCH_BLOCK)
+
+        args: tuple = ()
+        fields = batch(run_all, n // BATCH_BLOCK * BATCH_BLOCK)
+        one = single(lambda: (core.step(), core.step()), 10_000, 2)
+        ref_ns = per_call_ns(lambda: row.run_plain_ref(ref, n), 1) / n
     else:
-        args = dict(dt=1e-3, surface=np.full((3, 1), 30.0), P=10.0, k=[1.0, 2.0, 3.0], eps=0.05,
-                    B=[[2.0, 0.1, 0.0], [0.1, 1.5, 0.2], [0.0, 0.2, 1.0]], u_min=-1.0, u_max=1.0)
-    core = _core.Smcpe(**args)
-    ref = reference.Smcpe(**args)
-    t = 20_000 if quick else 200_000
-    X = 0.1 * gen.normal(size=(t, m, n))
-    XD = 0.1 * gen.normal(size=(t, m, n + 1))
-    x1, xd1 = X[0], XD[0]
-    return {"name": name, **single(lambda: core.step(x1, xd1), 20_000),
-            **batch(lambda: core.run(X, XD), t),
-            "reference_ns": per_call_ns(lambda: ref.step(x1, xd1), 2_000)}
-
-
-# The same configuration as bench.cpp's mirror_descent_ism_3 (l1 loss, exact Sign).
-MDISM = dict(dt=1e-3, radius=0.6, theta=0.1, c0=0.8, c1=0.1, c2=0.1, rho=0.2, u_min=-10.0, u_max=10.0, n=3)
-
-
-def mirror_descent_entry(gen, quick: bool) -> dict:
-    core = _core.MirrorDescentIsm(**MDISM)
-    ref = reference.MirrorDescentIsm(**MDISM)
-    t = 20_000 if quick else 200_000
-    inp = [0.3 * gen.normal(size=(t, 3)) for _ in range(5)]
-    one = [a[0] for a in inp]
-    return {"name": "mirror_descent_ism_3", **single(lambda: core.step(*one), 20_000),
-            **batch(lambda: core.run(*inp), t),
-            "reference_ns": per_call_ns(lambda: ref.step(*one), 2_000)}
-
-
-# The same configurations as bench.cpp's state_feedback_4 (nx = 4, nu = ny = 1, observer form) and command_table_5
-# (4096 x 5, repeat).
-SF4 = dict(A=[[0.9, 0.1, 0.0, 0.0], [-0.1, 0.9, 0.0, 0.0], [0.0, 0.0, 0.8, 0.2], [0.0, 0.0, -0.2, 0.8]],
-           B=[0.0, 0.1, 0.0, 0.05], C=[1.0, 0.0, 1.0, 0.0], K=[0.5, 0.2, 0.3, 0.1], L=[0.3, 0.1, 0.2, 0.05],
-           u_min=-1.0, u_max=1.0)
-
-
-def state_feedback_entry(gen, quick: bool) -> dict:
-    core, ref = _core.StateFeedback(**SF4), reference.StateFeedback(**SF4)
-    t = 20_000 if quick else 200_000
-    inp = [0.1 * gen.normal(size=(t, n)) for n in (1, 4, 1)]
-    one = [a[0] for a in inp]
-    return {"name": "state_feedback_4", **single(lambda: core.step(*one), 20_000),
-            **batch(lambda: core.run(*inp), t),
-            "reference_ns": per_call_ns(lambda: ref.step(*one), 2_000)}
-
-
-def command_table_entry(gen, quick: bool) -> dict:
-    table = gen.normal(size=(4096, 5))
-    core, ref = _core.CommandTable(table, 2e-4, end="repeat"), reference.CommandTable(table, 2e-4, end="repeat")
-    n = 20_000 if quick else 200_000
-    return {"name": "command_table_5", **single(core.step, 20_000),
-            **batch(lambda: core.run(BATCH_BLOCK), BATCH_BLOCK, n // BATCH_BLOCK),
-            "reference_ns": per_call_ns(ref.step, 2_000)}
-
-
-def trajectory_entry(quick: bool) -> dict:
-    from flexctl.trajectory import TimeOptimal
-
-    core = _core.TimeOptimalTrajectory(1.0, 2.0, 1.0, gamma=20.0, dt=1e-3)
-    ref = TimeOptimal(1.0, 2.0, 1.0, gamma=20.0)
-    n = 20_000 if quick else 200_000
-    t = np.arange(n) * 1e-3
-
-    def run_all():  # from the start of the move, in blocks (BATCH_BLOCK)
-        core.reset()
-        for _ in range(n // BATCH_BLOCK):
-            core.run(BATCH_BLOCK)
-
-    return {"name": "time_optimal_trajectory", **single(core.step, 20_000),
-            **batch(run_all, n // BATCH_BLOCK * BATCH_BLOCK),
-            "reference_ns": per_call_ns(lambda: ref.sample(t), 1) / n}
+        inp = row.inputs(gen, n)
+        args, other = row.args(inp, 2), row.args(inp, 9)
+        one = single(lambda: (core.step(*args), core.step(*other)), 10_000, 2)
+        fields = batch(lambda: core.run(*row.batch(inp)), n)
+        calls = max(20, min(2_000, int(0.02 / max(per_call_ns(lambda: ref.step(*args), 5) * 1e-9, 1e-9))))
+        ref_ns = per_call_ns(lambda: (ref.step(*args), ref.step(*other)), calls) / 2
+    return {"name": row.id, **one, **fields, "reference_ns": ref_ns, "floor_kind": floor_kind(args)}
 
 
 # shaping.recommend on 12 distinct lightly damped modes (5 Hz x 1.37^k spacing, zeta 0.01-0.032) at 1 kHz, the
@@ -274,65 +306,6 @@ def recommend_entry(quick: bool) -> dict:
             raise AssertionError("recommend_12_modes: a 12-factor design fitted 128 impulses")
 
     return {"name": "recommend_12_modes", **single(call, 1), "batch_ns": None, "reference_ns": None}
-
-
-# Preisach/CNIA rows, the same as bench.cpp's: E[i, j] = d + d^2, d = (i - j) / (G - 1) over [-1, 2]; inputs
-# nested reversals of decaying amplitude (depth of them, then a restart that wipes the memory), 6 samples per
-# branch; CNIA inverts the outputs of such a history (rel_eps = 0.2 %, memory capacity 64: no merge).
-def preisach_table(g: int) -> np.ndarray:
-    d = np.subtract.outer(np.arange(g), np.arange(g)).clip(0) / (g - 1)
-    return d + d * d
-
-
-def nested_inputs(n: int, depth: int) -> np.ndarray:
-    k = np.arange(n)
-    def extremum(b):
-        amp = 1.45 * (1.0 - (b % depth) / (depth + 1))
-        return 0.5 + np.where(b & 1, -amp, amp)
-    a, b = extremum(k // 6), extremum(k // 6 + 1)
-    return a + (b - a) * (k % 6 + 1) / 6.0
-
-
-def preisach_entry(name: str, g: int, depth: int, quick: bool) -> dict:
-    n = 20_000 if quick else 200_000
-    u = nested_inputs(n, depth)
-    core = _core.Preisach(preisach_table(g), -1.0, 2.0, max_memory=depth)
-    ref = reference.Preisach(preisach_table(g), -1.0, 2.0, max_memory=depth)
-    u1, u2 = float(u[2]), float(u[9])  # two points on the history: both calls change the state
-    return {"name": name, **single(lambda: (core.apply(u1), core.apply(u2)), 10_000, 2),
-            **batch(lambda: core.run(u), n),
-            "reference_ns": per_call_ns(lambda: (ref.apply(u1), ref.apply(u2)), 1_000) / 2}
-
-
-def cnia_entry(name: str, g: int, depth: int, quick: bool) -> dict:
-    n = 20_000 if quick else 200_000
-    model = _core.Preisach(preisach_table(g), -1.0, 2.0)
-    f = model.run(nested_inputs(n, depth))
-    model.reset()
-    core = _core.Cnia(model, rel_eps=0.002)
-    ref = reference.Cnia(reference.Preisach(preisach_table(g), -1.0, 2.0), rel_eps=0.002)
-    f1, f2 = float(f[2]), float(f[9])
-    one = single(lambda: (core.step(f1), core.step(f2)), 10_000, 2)
-    model.reset()
-    return {"name": name, **one, **batch(lambda: core.run(f), n),
-            "reference_ns": per_call_ns(lambda: (ref.step(f1), ref.step(f2)), 200) / 2}
-
-
-# The learning controller of bench.cpp: the seed's gains and shape (3 axes, N = 100, m = 2, alpha = 5, T = 10 s).
-RLSMC = dict(dt=1e-3, period=10.0, n_shapes=100, alpha=5, kernel_slope=2.0, Lambda=30.0, Gamma=30.0, Q=1.0,
-             K=[100.0, 350.0, 380.0], K_L=[150.0, 850.0, 950.0], delta=0.01, u_min=-50.0, u_max=50.0)
-
-
-def repetitive_learning_entry(gen, quick: bool) -> dict:
-    core = _core.RepetitiveLearningSmc(**RLSMC)
-    ref = reference.RepetitiveLearningSmc(**RLSMC)
-    t = 20_000 if quick else 100_000
-    E = 1e-3 * gen.normal(size=(t, 3))
-    EDOT = 1e-2 * gen.normal(size=(t, 3))
-    e1, ed1 = E[0], EDOT[0]
-    return {"name": "repetitive_learning_smc_3x100", **single(lambda: core.step(e1, ed1), 20_000),
-            **batch(lambda: core.run(E, EDOT), t),
-            "reference_ns": per_call_ns(lambda: ref.step(e1, ed1), 500)}
 
 
 # The trajectory of bench.cpp: D = 1, I = 2, |u| <= 1, gamma = 20 (a = u_max / (gamma I) = 1/40), no jerk limit.
@@ -433,19 +406,12 @@ def native_ops(row: str, extra: dict) -> float | None:
     return None
 
 
-# The argument kind and count of each row's single _core call (for floor_ns): "scalar" (one float), "arrays"
-# (two float64 arrays), "arrays3" / "arrays5" (three / five float64 arrays), and command_table's step() without
-# arguments, compared with the scalar floor. The floor takes as many arrays as the call it is compared with
-# (MirrorDescentIsm.step(x1, x2, x1_ref, x2_ref, x2_ref_dot) five, StateFeedback.step(y, x_ref, u_ff) three):
-# each array view is a type check and a descriptor read, ~20-30 ns of the call.
-FLOOR_KIND = {"impulse_shaper": "scalar", "smcpe": "arrays", "mirror_descent_ism": "arrays5",
-              "time_optimal_trajectory": "scalar", "repetitive_learning_smc": "arrays", "preisach": "scalar",
-              "cnia": "scalar", "state_feedback": "arrays3", "command_table": "scalar"}
 FLOOR_KINDS = ("scalar", "arrays", "arrays3", "arrays5")
 
 
 def floors(quick: bool) -> dict:
-    """ns of the bare _core calls of bench_floor.cpp (None with a _core built without them)."""
+    """ns of the bare _core calls of bench_floor.cpp (None with a _core built without them), two calls a timed
+    call as the rows' single call (python_entry)."""
     if not hasattr(_core, "_bench_floor_arrays5"):
         return dict.fromkeys(FLOOR_KINDS)
     a, b = np.zeros((1, 4)), np.zeros((1, 5))
@@ -453,29 +419,26 @@ def floors(quick: bool) -> dict:
     f, g = _core._bench_floor_scalar, _core._bench_floor_arrays
     g3, g5 = _core._bench_floor_arrays3, _core._bench_floor_arrays5
     number = 5_000 if quick else 20_000
-    return {"scalar": per_call_ns(lambda: f(0.3), number), "arrays": per_call_ns(lambda: g(a, b), number),
-            "arrays3": per_call_ns(lambda: g3(v1, v4, v1), number), "arrays5": per_call_ns(lambda: g5(*v3), number)}
+    return {"scalar": per_call_ns(lambda: (f(0.3), f(0.3)), number) / 2,
+            "arrays": per_call_ns(lambda: (g(a, b), g(a, b)), number) / 2,
+            "arrays3": per_call_ns(lambda: (g3(v1, v4, v1), g3(v1, v4, v1)), number) / 2,
+            "arrays5": per_call_ns(lambda: (g5(*v3), g5(*v3)), number) / 2}
 
 
-def cnia_trials(quick: bool) -> dict:
+def cnia_trials(rows: dict, quick: bool) -> dict:
     """Mean number of model evaluations per Cnia step on each cnia row's history (for its ops)."""
     out = {}
-    for name, g, depth in CNIA_ROWS:
-        n = 2_000 if quick else 10_000
-        model = _core.Preisach(preisach_table(g), -1.0, 2.0)
-        f = model.run(nested_inputs(n, depth))
-        model.reset()
-        inv = _core.Cnia(model, rel_eps=0.002)
+    n = 2_000 if quick else 10_000
+    for name, row in rows.items():
+        if stem_of(name) != "cnia":
+            continue
+        inv = row.make("core")
         total = 0
-        for v in f:
+        for v in row.inputs(None, n):
             inv.step(float(v))
             total += inv.iterations
         out[name] = total / n
     return out
-
-
-PREISACH_ROWS = (("preisach_g32_m4", 32, 4), ("preisach_g32_m16", 32, 16), ("preisach_g128_m32", 128, 32))
-CNIA_ROWS = (("cnia_g32_m16", 32, 16), ("cnia_g128_m32", 128, 32))
 
 
 def _n(v, p=0) -> str:
@@ -567,8 +530,9 @@ def targets(results: list[dict], peers: list[dict]) -> list[dict]:
     instr("smcpe_1x4", 100)
     instr("smcpe_3x2", 200)
     instr("mirror_descent_ism_3", 200, MIRROR_DESCENT_WHY)
-    for name, _, _ in CNIA_ROWS:
-        native_ns(name, 300, "per inversion")
+    for name in by:
+        if stem_of(name) == "cnia":
+            native_ns(name, 300, "per inversion")
     native_ns("repetitive_learning_smc_3x100", 1000, "per step")
     # issue 20: recommend's cost polynomial in the number of modes
     rec = by.get("recommend_12_modes")
@@ -633,7 +597,7 @@ def toolchain() -> dict:
             return None
         return subprocess.run([exe, "--version"], stdout=subprocess.PIPE, text=True).stdout.splitlines()[0]
 
-    return {"host_cxx": version("c++"), "host_flags": "-O3 -g -fno-exceptions -fno-rtti (CMAKE_BUILD_TYPE Release)",
+    return {"host_cxx": version("c++"), "host_flags": "-O3 -g -fno-exceptions -fno-rtti --param=inline-unit-growth=100 (GCC; bench/CMakeLists.txt) (CMAKE_BUILD_TYPE Release)",
             "target_cxx": version("arm-none-eabi-g++"),
             "target_flags": "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -fno-exceptions -fno-rtti",
             "qemu": version("qemu-system-arm"), "valgrind": version("valgrind")}
@@ -787,27 +751,18 @@ def main(argv: list[str] | None = None) -> int:
         entry["floor"] = {k: None if before[k] is None else min(before[k], after[k]) for k in before}
         rows.append(entry)
 
-    for name in SHAPERS:
-        add(shaper_entry, gen, name, args.quick)
-    add(smcpe_entry, gen, "smcpe_1x4", 1, 4, args.quick)
-    add(smcpe_entry, gen, "smcpe_3x2", 3, 2, args.quick)
-    add(mirror_descent_entry, gen, args.quick)
-    add(trajectory_entry, args.quick)
-    add(repetitive_learning_entry, gen, args.quick)
-    add(state_feedback_entry, gen, args.quick)
-    add(command_table_entry, gen, args.quick)
-    for name, g, depth in PREISACH_ROWS:
-        add(preisach_entry, name, g, depth, args.quick)
-    for name, g, depth in CNIA_ROWS:
-        add(cnia_entry, name, g, depth, args.quick)
+    specs = python_rows(nat)
+    for spec in specs.values():
+        add(python_entry, spec, gen, args.quick)
     add(recommend_entry, args.quick)
     merge_native(nat, native_pass(build / "bench_flexctl", rounds))  # the second of the spread passes
     floor = {k: min((r["floor"][k] for r in rows if r["floor"][k] is not None), default=None)
              for k in FLOOR_KINDS}
-    extra = {"cnia_trials": cnia_trials(args.quick)}
+    extra = {"cnia_trials": cnia_trials(specs, args.quick)}
 
     x = testing.random_signal(gen, 20_000 if args.quick else 200_000)
-    peers = peer_mod.shaper(per_call_ns, "impulse_shaper_zvd", *SHAPERS["impulse_shaper_zvd"], x)
+    zvd = specs["impulse_shaper_zvd"].good
+    peers = peer_mod.shaper(per_call_ns, "impulse_shaper_zvd", zvd["amplitudes"], zvd["times"], x)
     peers += peer_mod.ruckig(per_call_ns, TRAJ, args.quick)
     peers += peer_mod.two_mass(per_call_ns, args.quick)
     peers += peer_mod.preisach(per_call_ns, preisach_table(32), "preisach_g32 (grid-node inputs)", args.quick)
@@ -834,7 +789,7 @@ def main(argv: list[str] | None = None) -> int:
         r = r or {}
         ops = native_ops(name, extra)
         instr = nr.get("instructions")
-        kind = next((v for k, v in FLOOR_KIND.items() if name.startswith(k)), None)
+        kind = r.get("floor_kind")
         size = target["sizes"].get(name) or {}
         return {"name": name, "native_ns": nr.get("native_ns"), "native_p99_ns": nr.get("p99_ns"),
                 "native_worst_ns": nr.get("native_worst_ns"), "native_passes_ns": nr.get("native_passes_ns"),

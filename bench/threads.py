@@ -28,8 +28,8 @@ import time
 import numpy as np
 
 from flexctl import _core, _testing, shaping, sweep
-from flexctl.demos import two_mass as tm
-from flexctl.plants import TwoMass  # noqa: E402
+from flexctl.papers.demos import two_mass as tm
+from flexctl.papers.plants import TwoMass  # noqa: E402
 
 
 def shaper_task(n: int):

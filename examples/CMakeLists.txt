@@ -1,7 +1,7 @@
 # The numbered examples, each a C++ program NN_name.cpp mirrored by NN_name.py (same numbers, same output;
 # tests/test_examples.py runs both and compares them):
-#   cmake -S examples -B build/examples && cmake --build build/examples && build/examples/01_shaper
-#   python examples/01_shaper.py
+#   cmake -S examples -B build/examples && cmake --build build/examples && build/examples/01_impulse_shaper
+#   python examples/01_impulse_shaper.py
 # Uses an installed flexctl (find_package) when there is one, else the source tree next to this folder.
 cmake_minimum_required(VERSION 3.18)
 project(flexctl_examples_mirrored LANGUAGES CXX)

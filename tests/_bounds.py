@@ -402,7 +402,7 @@ def expm_error_bound(x) -> float:
 def zoh_exact_and_bound(a, b, dt):
     """The exact zero-order hold of the double (a, b) at the double dt, exp([[a, b], [0, 0]] dt) as Fractions (its
     Taylor series, :func:`expm_exact`, whose Frobenius-norm remainder bounds the 2-norm), and a bound on the 2-norm
-    (so on every entry) of the error of ``flexctl.plants._lti.zoh`` (scipy.signal.cont2discrete, method "zoh":
+    (so on every entry) of the error of ``flexctl.papers.plants._lti.zoh`` (scipy.signal.cont2discrete, method "zoh":
     scipy.linalg.expm of the double X = fl(dt [[a, b], [0, 0]])) against it: the rounding of X (|dX| <= u |X|,
     ||dX||_2 <= u || |X| ||_2, propagated by
     ||exp(X + dX) - exp(X)|| <= ||dX|| e^(||X|| + ||dX||), Higham 2008, Lemma 10.15), :func:`expm_error_bound`,

@@ -1,7 +1,7 @@
 """The controllers tests/test_export.py exports, and their inputs: one contract-registry row per block of
 tests/cpp_export/export_check.cpp (the block name is the header's namespace without ``x_``).
 
-Used by conftest's background ``package_build`` (it writes the headers before compiling the check program)
+Used by tests/_builds.py's background ``package_build`` (it writes the headers before compiling the check program)
 and by the test (it feeds the same inputs to ``_core`` and to the program). A new exportable controller: its
 entry in flexctl.export.ENTRIES, a block here (name -> its contract row) and a block function in export_check.cpp.
 """

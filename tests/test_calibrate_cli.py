@@ -13,7 +13,7 @@ import pytest
 import _demo_cache
 from flexctl import __main__ as cli
 from flexctl import _testing, identify
-from flexctl.demos import calibrate as demo
+from flexctl.papers.demos import calibrate as demo
 
 DT = 1e-3
 T = np.arange(3000) * DT
@@ -79,6 +79,7 @@ def test_one_column_file_with_dt_prints_the_table(capsys, tmp_path):
     assert lines[-1].startswith("suggested shaper: ") and "+/-5 %" in lines[-1]
 
 
+@pytest.mark.slow  # matplotlib drawing and writing the figure
 def test_plot_is_written(capsys, two_columns, tmp_path):
     png = tmp_path / "cal.png"
     code, out, err = run(capsys, two_columns, "--plot", png)
@@ -87,6 +88,7 @@ def test_plot_is_written(capsys, two_columns, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
 
 
+@pytest.mark.slow  # calibrate end to end on a 200 000-sample record
 def test_psd_mode_reads_a_broadband_record(capsys, tmp_path):
     from scipy import signal
 
@@ -175,6 +177,7 @@ def test_read_csv_semicolons_header_and_comments(tmp_path):
 
 # --- the demo (run once per session through the command line, shared with test_demos) ------------------
 
+@pytest.mark.slow  # the demo run through the command line: 3-20 s
 def test_calibrate_demo_closes_the_loop():
     m = _demo_cache.metrics("calibrate")
     assert len(m["modes"]) == 2

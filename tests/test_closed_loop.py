@@ -11,8 +11,8 @@ import pytest
 
 from flexctl import _core, reference, sim
 from flexctl import _testing as testing
-from flexctl.demos import two_mass as tm
-from flexctl.plants import TwoMass
+from flexctl.papers.demos import two_mass as tm
+from flexctl.papers.plants import TwoMass
 
 import _bounds as bounds
 
@@ -79,6 +79,9 @@ def controller_state(ctl):
 
 
 # -- C++ == the Python loop with the same controller ------------------------------------------------------------------
+# 1.5e4 closed-loop steps through a Python-loop controller at three stiffnesses (test_faults_match and the
+# reference-loop tests keep that equality in the fast tier)
+@pytest.mark.slow
 @pytest.mark.parametrize("k", [0.3, 1.0, 12.0])  # near both ends of the stable range and the nominal k
 def test_two_mass_equals_python_loop(k):
     ad, bd, c, xd = two_mass_loop(k, 15000)  # to the end of the 14.8 s move

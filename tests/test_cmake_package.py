@@ -22,6 +22,7 @@ def test_cmake_project_version_is_the_python_version():
     assert m and m.group(1) == flexctl.__version__
 
 
+@pytest.mark.slow
 def test_install_holds_every_header_and_the_package_files(package_build):
     prefix = package_build / "prefix"
     headers = sorted(p.name for p in (ROOT / "cpp" / "include" / "flexctl").glob("*.hpp"))
@@ -34,6 +35,7 @@ def test_install_holds_every_header_and_the_package_files(package_build):
         assert str(ROOT) not in f.read_text(), f.name
 
 
+@pytest.mark.slow
 def test_find_package_consumer_runs(package_build):
     out = subprocess.run([str(package_build / "consumer" / "consumer")], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stdout + out.stderr
@@ -41,6 +43,7 @@ def test_find_package_consumer_runs(package_build):
     assert out.stdout.startswith(f"flexctl={flexctl.__version__} duration=2.828")
 
 
+@pytest.mark.slow
 def test_add_subdirectory_consumer_runs(subdirectory_build):
     out = subprocess.run([str(subdirectory_build / "consumer")], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stdout + out.stderr
@@ -50,6 +53,7 @@ def test_add_subdirectory_consumer_runs(subdirectory_build):
     assert "FLEXCTL_INSTALL:BOOL=OFF" in cache
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("wanted, found", [("0.1", True), (flexctl.__version__, True), ("1.0", False), ("99", False)])
 def test_version_file_accepts_only_compatible_requests(package_build, tmp_path, wanted, found):
     """SameMajorVersion: a project asking for a newer major version does not take this one (no compiler run)."""

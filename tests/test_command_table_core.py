@@ -8,8 +8,9 @@ import math
 
 import numpy as np
 import pytest
+from contract import INF, NAN, SHAPE, VALUE, Row, example_values
 
-from flexctl import _core
+from flexctl import _core, reference
 from flexctl import _testing as testing
 from flexctl.reference import CommandTable as Reference
 
@@ -89,3 +90,48 @@ def test_core_equals_reference(end):
         assert (core.k, core.index, core.done) == (ref.k, ref.index, ref.done)
         assert core.t == pytest.approx(ref.t, rel=1e-15)
     assert core.duration == 23 * 2e-4
+
+
+# -- the contract rows (tests/contract.py's REGISTRY gives each every generic contract test) ---------------------------
+CT_TABLE = np.column_stack([np.sin(np.linspace(0.0, k + 1.0, 300)) * (k + 1) for k in range(5)])
+CT_GOOD = dict(table=CT_TABLE, dt=2e-4, end="hold")
+
+
+def ct_run(obj, t):
+    return np.asarray(obj.run(t)).reshape(t, -1)
+
+
+CT_INVALID = (
+    ("table", dict(table=np.where(np.arange(15).reshape(3, 5) == 7, NAN, 1.0)), VALUE, "both"),
+    ("table", dict(table=[[1.0, INF], [0.0, 0.0]]), VALUE, "both"),
+    ("table", dict(table=[-INF]), VALUE, "both"),
+    ("table", dict(table=np.zeros((0, 5))), SHAPE, "both"),  # empty
+    ("table", dict(table=np.zeros(65537)), SHAPE, "core"),  # more rows than the binding's capacity, 65536
+    ("table", dict(table=np.zeros((2, 2, 2))), SHAPE, "both"),
+    ("table", dict(table=np.zeros((4, 9))), SHAPE, "core"),  # the binding's widths: 1..8
+    ("end", dict(end="loop"), SHAPE, "both"),
+    ("dt", dict(dt=0.0), VALUE, "both"),
+    ("dt", dict(dt=-1e-3), VALUE, "both"),
+    ("dt", dict(dt=NAN), VALUE, "both"),
+    ("dt", dict(dt=INF), VALUE, "both"),
+    ("dt", dict(dt=5e-324), VALUE, "both"),  # 1/dt overflows
+)
+
+ROWS = (
+    Row(id="command_table_5", core=_core.CommandTable, reference=reference.CommandTable, good=CT_GOOD,
+        invalid=CT_INVALID, limits=lambda cfg: (np.min(cfg["table"]), np.max(cfg["table"])), run_plain=ct_run,
+        run_plain_ref=ct_run, method_args={"run": (4,)}),
+    Row(id="command_table_1_repeat", core=_core.CommandTable, reference=reference.CommandTable,
+        good=dict(table=np.cos(np.arange(37) * 0.3), dt=1e-3, end="repeat"), invalid=(),
+        limits=lambda cfg: (np.min(cfg["table"]), np.max(cfg["table"])), run_plain=ct_run, run_plain_ref=ct_run),
+)
+
+
+def test_example_shows_what_it_says():
+    """examples/09_command_table.py (mirrored by its C++ twin, tests/test_examples.py): hold: the 11 rows once, then the last row (done); repeat: row k mod 8."""
+    v = example_values("command_table")
+    assert v["x"][-4:] == [1.0] * 4
+    assert v["done"] == [0] * 10 + [1] * 4
+    assert all(np.diff(v["x"]) >= 0)
+    assert v["y"][8:] == v["y"][:12]
+    assert max(v["y"]) == 1.0

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from contract import REGISTRY, SHAPE, VALUE, WITH_INPUTS, WITHOUT_INPUTS, out, rel_err, traj_reference
+from contract import REGISTRY, SHAPE, VALUE, WITH_INPUTS, WITHOUT_INPUTS, long_run_params, out, rel_err, traj_reference
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -184,7 +184,7 @@ def check_fault_semantics(row, obj, inp, bad, huge, t):
 @given(seed=st.integers(0, 2**32 - 1), p_bad=st.sampled_from([0.002, 0.05, 0.3]),
        p_huge=st.sampled_from([0.0, 0.01, 0.2]))
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")
-@pytest.mark.parametrize("row", WITH_INPUTS, ids=ids(WITH_INPUTS))
+@pytest.mark.parametrize("row", long_run_params(WITH_INPUTS))  # a class's other shapes: slow
 def test_fault_semantics(row, seed, p_bad, p_huge):
     """12 examples x 10_000 steps per row through the core's batch run() (>= 1e5 steps), every property
     checked step by step on the first 500 through step() in the core and in the reference."""
@@ -213,7 +213,7 @@ def replay(row, obj, inp, t):
 @settings(max_examples=15)
 @given(seed=st.integers(0, 2**32 - 1), at=st.integers(0, 150), exp=st.floats(200.0, math.log10(1.7976e308)),
        sign=st.sampled_from([-1.0, 1.0]))
-@pytest.mark.parametrize("row", WITH_INPUTS, ids=ids(WITH_INPUTS))
+@pytest.mark.parametrize("row", long_run_params(WITH_INPUTS))  # a class's other shapes: slow
 def test_one_huge_value_never_makes_a_moderate_input_fault(row, seed, at, exp, sign):
     t = 400
     gen = testing.rng(seed)
@@ -232,7 +232,7 @@ def test_one_huge_value_never_makes_a_moderate_input_fault(row, seed, at, exp, s
 @settings(max_examples=4)
 @given(seed=st.integers(0, 2**32 - 1))
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")
-@pytest.mark.parametrize("row", WITH_INPUTS, ids=ids(WITH_INPUTS))
+@pytest.mark.parametrize("row", long_run_params(WITH_INPUTS))  # a class's other shapes: slow
 def test_core_equals_reference(row, seed):
     t = 3000
     gen = testing.rng(seed)
@@ -303,6 +303,7 @@ def test_every_member_is_safe_before_init(cls, before_init_counts):
 
 
 # -- no heap (C++) ---------------------------------------------------------------------------------------------------
+@pytest.mark.slow  # the C++ test binary (cpp_build)
 def test_no_heap_covers_every_core_class(cpp_test_run):
     proc = cpp_test_run
     assert proc.returncode == 0, proc.stdout[-4000:]

@@ -6,6 +6,11 @@ float and double with -Wall -Wextra -Werror -fno-exceptions -fno-rtti (cpp/tests
 
 from __future__ import annotations
 
+import pytest
+
+pytestmark = pytest.mark.slow  # the C++ build (cpp_build)
+
+
 def test_cpp_tests_pass(cpp_test_run):
     proc = cpp_test_run
     assert proc.returncode == 0, proc.stdout

@@ -8,7 +8,7 @@ import pytest
 
 import _demo_cache
 from _demo_cache import cli
-from flexctl import demos
+from flexctl.papers import demos
 
 
 def test_list_names_every_demo():
@@ -42,7 +42,7 @@ def test_list_imports_no_demo(tmp_path):
 
     code = ("import sys, contextlib, io\nfrom flexctl.__main__ import main\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n    main(['demo', '--list'])\n"
-            "print(sorted(m for m in sys.modules if m.startswith('flexctl.demos.')))")
+            "print(sorted(m for m in sys.modules if m.startswith('flexctl.papers.demos.')))")
     out = subprocess.run([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, check=True)
     assert out.stdout.strip() == "[]"
     assert [demos.summary(n) for n in demos.names()] == [demos.load(n).SUMMARY for n in demos.names()]
@@ -59,9 +59,10 @@ def test_unknown_demo_is_an_error():
 @pytest.mark.parametrize("plot, why", [
     ("{tmp}/missing/dir/out.png", "does not exist"),
     ("{tmp}/out.notaformat", "unsupported file type"),
-    ("{tmp}/out.PNGX", "unsupported file type"),
+    # a second spelling of a refusal already checked, each a fresh interpreter: slow
+    pytest.param("{tmp}/out.PNGX", "unsupported file type", marks=pytest.mark.slow),
     ("", "empty"),
-    ("   ", "empty"),
+    pytest.param("   ", "empty", marks=pytest.mark.slow),
     ("{tmp}", "is a directory"),
 ])
 def test_bad_plot_target_fails_before_the_demo_runs(tmp_path, plot, why):
@@ -74,6 +75,7 @@ def test_bad_plot_target_fails_before_the_demo_runs(tmp_path, plot, why):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow  # a demo run through the command line with its figure
 def test_plot_without_extension_reports_the_file_written(tmp_path):
     out = cli("demo", "hysteresis", "--plot", str(tmp_path / "noext"))  # the quickest demo: any one shows the naming
     assert out.returncode == 0, out.stderr
@@ -83,6 +85,7 @@ def test_plot_without_extension_reports_the_file_written(tmp_path):
     assert written.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow  # the demo run through the command line (tests/_demo_cache.py): 3-20 s
 def test_shaping_demo_numbers():
     shaping_metrics = _demo_cache.metrics("shaping")
     cases = {(c["shaper"], c["stiffness_ratio"]): c for c in shaping_metrics["cases"]}
@@ -104,6 +107,7 @@ def test_shaping_demo_numbers():
     assert durations["ei"] == pytest.approx(durations["zvd"], rel=1e-9)  # both one damped period
 
 
+@pytest.mark.slow  # the demo run through the command line (tests/_demo_cache.py): 3-20 s
 def test_learning_robot_demo_numbers():
     """Sliding-mode repetitive learning on the R-theta-Z robot (circle of Fig. 5, planar square): the claims of
     the paper's sec. 3.2 with its gains, and the faster K_L = 15 K that settles as the paper's runs did."""
@@ -158,6 +162,7 @@ def test_learning_robot_demo_numbers():
         assert g[path][-1]["smc"]["learned"] == 0.0
 
 
+@pytest.mark.slow  # each demo run with --plot
 @pytest.mark.parametrize("name", demos.names())
 def test_plot_written(name):
     png = _demo_cache.plot(name)
@@ -165,11 +170,12 @@ def test_plot_written(name):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow  # the demo run through the command line (tests/_demo_cache.py): 3-20 s
 def test_hysteresis_demo_numbers():
     import numpy as np
 
     from flexctl import hysteresis as hy
-    from flexctl.demos import hysteresis as demo
+    from flexctl.papers.demos import hysteresis as demo
     from flexctl.reference import Preisach
 
     m = _demo_cache.metrics("hysteresis")
@@ -191,11 +197,12 @@ def test_hysteresis_demo_numbers():
     assert m["hysteresis_width"] == pytest.approx(hy.loop_width(f_d, fitted.run(f_d)), abs=1e-9)
 
 
+@pytest.mark.slow  # the demo run through the command line (tests/_demo_cache.py): 3-20 s
 def test_mirror_descent_arm_claims():
     """Nazin, Alazki & Poznyak (2023) sec. 6 on the PMDC arm: the issue's claims, from the published numbers."""
     import numpy as np
 
-    from flexctl.demos import mirror_descent_arm as demo
+    from flexctl.papers.demos import mirror_descent_arm as demo
 
     m = _demo_cache.metrics("mirror-descent-arm")
     assert set(m) == {"t", "F", "bound", "strong_bound", "allowance", "max_abs_s", "max_norm_d1", "radius",
@@ -229,7 +236,7 @@ def test_mirror_descent_arm_claims():
     assert m["smc_rms_error"] < m["rms_error"]
     # the drive, in the reading of sec. 6.5 the PmdcArm docstring states: within a 48 V supply and a 10 A current
     # limit, and at least the current that holds the arm at the start
-    from flexctl.plants import PmdcArm
+    from flexctl.papers.plants import PmdcArm
 
     arm = PmdcArm()
     hold = float(np.max(np.abs(arm.holding_current(demo.initial_state(arm)[:3]))))

@@ -1,6 +1,6 @@
 """flexctl.export.cpp: the C++ header of a tuned configuration, and the C++ controller configured from it.
 
-The build (conftest's ``package_build``) writes a header per controller and Scalar (tests/_export_cases.py),
+The build (``package_build``, tests/_builds.py) writes a header per controller and Scalar (tests/_export_cases.py),
 compiles tests/cpp_export/export_check.cpp against them as a firmware project would (the installed package,
 -fno-exceptions -fno-rtti, static instances) and the tests run it on the same inputs as ``_core``: with
 ``scalar="double"`` every output of every step is bit for bit ``_core``'s.
@@ -36,6 +36,7 @@ def _run(build, scalar: str, block: str) -> tuple[list[tuple], np.ndarray]:
 # -- the compiled headers -----------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # the exported headers compiled (package_build)
 @pytest.mark.parametrize("block", list(cases.BLOCKS))
 def test_double_export_runs_bitwise_like_core(package_build, block):
     args, got = _run(package_build, "double", block)
@@ -46,6 +47,7 @@ def test_double_export_runs_bitwise_like_core(package_build, block):
     assert np.ptp(want) > 0, "a constant output would prove little"
 
 
+@pytest.mark.slow  # the exported headers compiled (package_build)
 @pytest.mark.parametrize("block", list(cases.BLOCKS))
 def test_float_export_configures_and_tracks_the_double_run(package_build, block):
     args, got = _run(package_build, "float", block)
@@ -57,6 +59,7 @@ def test_float_export_configures_and_tracks_the_double_run(package_build, block)
     assert not np.array_equal(got, want)
 
 
+@pytest.mark.slow  # the exported headers compiled (package_build)
 def test_exported_headers_state_what_the_build_compiled(package_build):
     text = (package_build / "gen" / "double" / "x_smcpe.hpp").read_text()
     assert "flexctl::Smcpe<Scalar, 2, 3>" in text and "using Scalar = double;" in text
@@ -240,6 +243,7 @@ def _compile_errors(build, headers: dict[str, str], std: str, tmp_path) -> dict[
     return errors
 
 
+@pytest.mark.slow  # the exported headers compiled (package_build)
 @pytest.mark.parametrize("std", ["c++17", "gnu++17"])
 def test_every_accepted_name_compiles_and_every_other_is_refused(package_build, std, tmp_path):
     corpus = sorted(set(NAME_CORPUS) | set(_random_names(300)))

@@ -6,7 +6,8 @@ two to the top and the bottom of the range. The core and the reference must both
 or both accept and give the same outputs: to the bit for Preisach and Cnia (the rule of preisach.hpp's
 Decisions: the same operations in the same order), to the registry's core == reference tolerance otherwise.
 
-A new row of tests/contract.py whose Config takes an array is covered without anyone listing it here.
+A new registry row (``ROWS`` of a tests/test_<stem>_core.py) whose Config takes an array is covered without anyone
+listing it here.
 """
 
 from __future__ import annotations

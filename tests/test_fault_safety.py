@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from flexctl import _core
 from flexctl import _testing as testing
-from flexctl.trajectory import TimeOptimalTrajectory
+from flexctl.reference import TimeOptimalTrajectory
 
 NAN, INF = math.nan, math.inf
 

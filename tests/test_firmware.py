@@ -15,10 +15,14 @@ from pathlib import Path
 
 import pytest
 
+from flexctl import _core
+
 REPO = Path(__file__).resolve().parents[1]
 FIRMWARE = REPO / "cpp" / "firmware"
 sys.path.insert(0, str(FIRMWARE))
 import run_qemu  # noqa: E402
+
+pytestmark = pytest.mark.slow  # the firmware loop's C++ builds (firmware_build) and the QEMU run
 
 TRACKING = [f"{path}/k={k:g}" for path in ("to", "si") for k in (0.4, 1.0, 3.5)]
 LEARNING = ["rl/k=1"]  # RepetitiveLearningSmc on a periodic task (its own plant and metrics)
@@ -33,7 +37,7 @@ def _require_qemu() -> bool:
 
 @pytest.fixture(scope="module")
 def build_root(firmware_build) -> Path:
-    """conftest's background build (host/ and cm4f/): shared by the host runs and run_qemu.py, which reuses it."""
+    """The background build of tests/_builds.py (host/ and cm4f/): shared by the host runs and run_qemu.py."""
     return firmware_build
 
 
@@ -127,11 +131,11 @@ def test_host_latency_reported(host_runs):
     assert lat["to"]["p50_ns"] < 5000 and lat["si"]["p50_ns"] < 5000, lat
 
 
-def test_qemu_cortex_m4_matches_host(qemu_run):
+def test_qemu_cortex_m4_matches_host(qemu_run, build_root):
     missing = run_qemu.missing_target_tools()
     if missing and not _require_qemu():
         pytest.skip(f"{', '.join(missing)} not found; set FLEXCTL_REQUIRE_QEMU=1 to make this a failure")
-    # run_qemu.py --require --json REPORT --build-dir <firmware_build> (conftest runs it right after the build)
+    # run_qemu.py --require --json REPORT --build-dir <firmware_build> (tests/_builds.py: right after the build)
     p, report = qemu_run
     assert p.returncode == 0, p.stdout + p.stderr
     r = json.loads(report.read_text())
@@ -140,5 +144,9 @@ def test_qemu_cortex_m4_matches_host(qemu_run):
     assert sorted(r["target"]["cases"]) == sorted(CASES + MD_CASES + SF_CASES)
     assert all(row["ok"] for row in r["comparison"])
     assert r["target"]["hysteresis"]["ok"] == 1 and any(row["case"] == "hysteresis" for row in r["comparison"])
-    assert {s["controller"] for s in r["sizes"]} == set(run_qemu.sizes.PROBES.values())
-    assert all(s["text"] > 0 for s in r["sizes"])
+    # every controller of the registry has its size probes (bench_cases.hpp), every probe was built and measured
+    probes = run_qemu.sizes.probes(run_qemu.sizes.find_probe_dir(build_root / "cm4f"))
+    assert [s["probe"] for s in r["sizes"]] == list(probes)
+    assert list(dict.fromkeys(s["stem"] for s in r["sizes"])) == [stem for stem, _ in _core.CONTROLLERS]
+    assert all(s["controller"] == dict(_core.CONTROLLERS)[s["stem"]].__name__ for s in r["sizes"])
+    assert all(s["text"] > 0 and s["instance"] > 0 for s in r["sizes"])

@@ -1,15 +1,19 @@
-"""The pure-Python harness: the generic sweep, the trajectory twin's rejections, the package's public surface."""
+"""The pure-Python harness: the generic sweep, the package's public surface, and the guards over the checkout's
+comments and docs (no transcript of a paper, no citation of a file that does not exist)."""
 
 from __future__ import annotations
 
+import ast
 import importlib
-import math
+import io
+import re
+import tokenize
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from flexctl import sweep
-from flexctl.trajectory import TimeOptimal, TimeOptimalTrajectory
 
 
 # -- flexctl.sweep is generic ----------------------------------------------------------------------------------------
@@ -65,53 +69,10 @@ def test_stable_range_open_ends_linear_grid_and_errors():
 
 
 def test_two_mass_specifics_live_in_the_demo():
-    from flexctl.demos import two_mass as tm
+    from flexctl.papers.demos import two_mass as tm
 
     for name in ("BOUND", "TAIL", "TOLERANCE", "K_GRID", "is_stable", "tail_error", "stiffness_sweep"):
         assert hasattr(tm, name), name
-
-
-# -- the trajectory twin: DECIDED rejections -----------------------------------------------------------------------
-def test_twin_is_renamed_and_aliased():
-    assert TimeOptimal is TimeOptimalTrajectory
-    assert TimeOptimalTrajectory(1.0, 1.0, 1.0).duration == pytest.approx(2.0)
-    assert repr(TimeOptimalTrajectory(1.0, 1.0, 1.0)).startswith("TimeOptimalTrajectory(")
-
-
-@pytest.mark.parametrize("kw, name", [
-    (dict(distance=1.0, inertia=1e300, u_max=1e-300), "u_max"),  # a underflows to 0
-    (dict(distance=1.0, inertia=1.0, u_max=1e-310), "u_max"),  # a subnormal
-    (dict(distance=1.0, inertia=1e-300, u_max=1e300, gamma=1e-10), "u_max"),  # a overflows
-    (dict(distance=1.0, inertia=1e-200, u_max=1.0, gamma=1e-200), "u_max"),  # gamma * inertia underflows to 0
-    # individually valid, the plan does not reproduce the move (positions 1e68 x D before the fix)
-    (dict(distance=1e-300, inertia=3.79e145, u_max=2.77e152, gamma=2.9e-122, jerk_max=1.797e308), "distance"),
-    (dict(distance=math.nan, inertia=1.0, u_max=1.0), "distance"),
-    (dict(distance=1.0, inertia=0.0, u_max=1.0), "inertia"),
-    (dict(distance=1.0, inertia=1.0, u_max=math.inf), "u_max"),
-    (dict(distance=1.0, inertia=1.0, u_max=1.0, gamma=-1.0), "gamma"),
-    (dict(distance=1.0, inertia=1.0, u_max=1.0, jerk_max=0.0), "jerk_max"),
-    (dict(distance=1.0, inertia=1.0, u_max=1.0, dt=0.0), "dt"),
-    (dict(distance=1.0, inertia=1.0, u_max=1.0, dt=math.nan), "dt"),
-])
-def test_twin_rejections_name_the_field(kw, name):
-    with pytest.raises(ValueError, match="^" + name + ":") as exc:
-        TimeOptimalTrajectory(**kw)
-    assert exc.value.field == name
-    if name == "u_max" and "inertia" in kw and kw["u_max"] < math.inf:
-        assert "u_max / (gamma * inertia) must be a normal finite number" in str(exc.value)
-    if name == "distance" and math.isfinite(kw["distance"]):
-        assert "not representable at this scale" in str(exc.value)
-
-
-def test_twin_accepts_extreme_but_representable_moves():
-    for kw in (dict(distance=0.0, inertia=1e300, u_max=1e-300, gamma=0.0), dict(distance=-1e-300, inertia=1.0,
-               u_max=1.0), dict(distance=1e300, inertia=1.0, u_max=1.0, jerk_max=1e-3), dict(distance=2.0, inertia=1.0,
-               u_max=1.0, gamma=0.0, jerk_max=4.0), dict(distance=1.0, inertia=1.0, u_max=1.0, dt=1e-3)):
-        p = TimeOptimalTrajectory(**kw)
-        s = p.sample(np.linspace(0.0, p.duration, 101))
-        assert np.all(np.isfinite(s))
-        assert np.all(np.abs(s[:, 0]) <= abs(kw["distance"]) * (1 + 1e-9))
-    assert TimeOptimalTrajectory(1.0, 1.0, 1.0, dt=1e-3).dt == 1e-3
 
 
 # -- the package's public surface ----------------------------------------------------------------------------------
@@ -138,8 +99,6 @@ def test_dev_helpers_are_private():
 
 
 def test_no_citation_points_outside_the_repository():
-    from pathlib import Path
-
     import flexctl
 
     root = Path(flexctl.__file__).parent
@@ -149,28 +108,111 @@ def test_no_citation_points_outside_the_repository():
         assert "seed 00" not in text.lower(), path
 
 
+# -- the checkout's comments and docs -------------------------------------------------------------------------------
+SOURCE_SUFFIXES = {".py", ".hpp", ".cpp", ".h", ".c", ".md", ".txt", ".cmake", ".toml", ".pyi"}
+NOT_SOURCES = {".git", "build", "docs", ".hypothesis", ".pytest_cache", "__pycache__", "_skbuild", "dist"}
+
+
+def checkout_files(root: Path) -> list[Path]:
+    """Every file of the checkout outside version control, build and cache directories."""
+    return [p for p in sorted(root.rglob("*")) if p.is_file() and NOT_SOURCES.isdisjoint(p.relative_to(root).parts)
+            and not any(part.endswith(".egg-info") for part in p.relative_to(root).parts)]
+
+
+def source_files(root: Path) -> list[Path]:
+    return [p for p in checkout_files(root) if p.suffix in SOURCE_SUFFIXES]
+
+
+def literal_blocks_left_out(lines: list[tuple[int, str]]) -> list[tuple[int, str]]:
+    """The lines of a docstring without its reST literal blocks (the lines indented under one ending ``::``, as
+    ``.. code-block:: cpp``) and doctest lines: example code, whose file names are the example's."""
+    out, block = [], None
+    for n, line in lines:
+        indent = len(line) - len(line.lstrip())
+        if block is not None and (not line.strip() or indent > block):
+            continue
+        block = indent if line.rstrip().endswith("::") or line.lstrip().startswith(".. code-block::") else None
+        if not line.lstrip().startswith((">>>", "...")):
+            out.append((n, line))
+    return out
+
+
+def prose(path: Path) -> list[tuple[int, str]]:
+    """(line number, text) of what a file says rather than does: the comments and docstrings of Python, the
+    comments of C/C++, CMake, TOML and text files, a Markdown file's text outside its code blocks."""
+    text = path.read_text(errors="replace")
+    lines = text.splitlines()
+    if path.suffix in (".py", ".pyi"):
+        out = [(tok.start[0], tok.string) for tok in tokenize.generate_tokens(io.StringIO(text).readline)
+               if tok.type == tokenize.COMMENT]
+        for node in ast.walk(ast.parse(text)):
+            body = getattr(node, "body", None)
+            if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
+                    and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                    and isinstance(body[0].value.value, str)):
+                out += literal_blocks_left_out(
+                    [(n, lines[n - 1]) for n in range(body[0].lineno, body[0].end_lineno + 1)])
+        return out
+    if path.suffix in (".hpp", ".cpp", ".h", ".c"):
+        return [(text.count("\n", 0, m.start()) + 1 + k, part)
+                for m in re.finditer(r"//[^\n]*|/\*.*?\*/", text, re.S) for k, part in enumerate(m.group().split("\n"))]
+    if path.suffix == ".md":
+        out, fenced = [], False
+        for n, line in enumerate(lines, 1):
+            fenced ^= line.lstrip().startswith("```")
+            if not fenced and not line.startswith(("    ", "\t")) and not line.lstrip().startswith("```"):
+                out.append((n, line))
+        return out
+    return [(n, line[line.index("#"):]) for n, line in enumerate(lines, 1) if "#" in line]
+
+
 def test_no_source_points_at_a_transcript_of_a_paper(root):
     """Comments, docstrings and docs cite the papers (authors, year, equation), never a transcript of them or a
     file outside the repository: every source and text file of the checkout."""
-    import re
-
     banned = re.compile(r"\b" + "O" + r"CR\b|" + "ALGORITHMS" + r"\.md|shared/" + "seeds")
-    suffixes = {".py", ".hpp", ".cpp", ".h", ".c", ".md", ".txt", ".cmake", ".toml", ".pyi"}
     found = []
-    for path in root.rglob("*"):
-        rel = path.relative_to(root)
-        if rel.parts[0] in (".git", "build", "docs") or path.suffix not in suffixes or not path.is_file():
-            continue
+    for path in source_files(root):
         for n, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
             if banned.search(line):
-                found.append(f"{rel}:{n}: {line.strip()[:80]}")
+                found.append(f"{path.relative_to(root)}:{n}: {line.strip()[:80]}")
     assert not found, "\n".join(found)
+
+
+# a file named in prose: a path (with a slash) or a bare name ending .md, .hpp, .cpp or .py; not a dotted Python name
+# (flexctl.export.cpp is a function), nor a URL, nor a pattern (<stem>.hpp, *.py, {name}.cpp)
+CITED = re.compile(r"(?<![\w./<>{}*$-])((?:[\w-]+/)*[\w-]+\.(?:md|hpp|cpp|py))(?![\w/(<{-])")
+PLACEHOLDERS = {"NAME", "NN_name"}  # examples/NN_name.cpp, python/bindings/NAME.cpp: one per example, per controller
+
+
+def test_every_cited_file_exists(root):
+    """A path named in a comment, docstring or doc names a file of the checkout (relative to the root, to the
+    citing file, or the tail of a path in the checkout: flexctl/status.hpp); a bare file name, a file somewhere in
+    it (status.hpp)."""
+    files = checkout_files(root)
+    names = {p.name for p in files}
+    paths = {p.relative_to(root).as_posix() for p in files}
+    found, checked = [], 0
+    for path in source_files(root):
+        for n, text in prose(path):
+            for cited in CITED.findall(text):
+                checked += 1
+                if PLACEHOLDERS & {Path(part).stem for part in cited.split("/")}:
+                    continue
+                if "/" in cited:
+                    ok = (cited in paths or (path.parent / cited).is_file()
+                          or any(p.endswith("/" + cited) for p in paths))
+                else:
+                    ok = cited in names
+                if not ok:
+                    found.append(f"{path.relative_to(root)}:{n}: {cited}")
+    assert checked > 100  # the checkout cites some 300 files: a pattern that finds none would pass vacuously
+    assert found == [], "\n".join(found)
 
 
 # -- the simulation harness rejects non-finite results ------------------------------------------------------------
 def test_sim_rejects_non_finite_results():
     from flexctl import sim
-    from flexctl.plants import TwoMass
+    from flexctl.papers.plants import TwoMass
 
     with pytest.raises(ValueError, match="^dt:"):
         sim.time_vector(10, 1e308)

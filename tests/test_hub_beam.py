@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from flexctl.plants._lti import zoh
-from flexctl.plants.hub_beam import HubBeam, clamped_free_eigenvalues
+from flexctl.papers.plants._lti import zoh
+from flexctl.papers.plants.hub_beam import HubBeam, clamped_free_eigenvalues
 from flexctl.sim import run_linear
 
 import _bounds as bounds
@@ -370,6 +370,7 @@ def test_work_and_impulse_balance_forced(plant):
     np.testing.assert_allclose(np.diff(e), torque * np.diff(th), rtol=1e-6, atol=1e-9 * e.max())
 
 
+@pytest.mark.slow  # 3300 steps of the integrator through a Python callback (the plant's other tests stay fast)
 def test_simulate_closed_loop_matches_open_loop(plant):
     seen = []
 

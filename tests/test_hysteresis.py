@@ -10,8 +10,8 @@ from scipy.integrate import dblquad
 
 from flexctl import _testing
 from flexctl import hysteresis as hy
+from flexctl.hysteresis import cell_masses, everett_from_masses
 from flexctl.reference import Preisach
-from flexctl.reference.preisach import cell_masses, everett_from_masses
 
 
 def test_uniform_density_table_is_exact():

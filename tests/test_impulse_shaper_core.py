@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from contract import INF, NAN, SHAPE, VALUE, Row, example_values, scalar_poison
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -51,34 +52,6 @@ def test_long_random_run_both_modes():
         cpp = _core.ImpulseShaper(shaper, 1e-3, rounding=rounding).run(x)
         ref = reference.ImpulseShaper(shaper, 1e-3, rounding=rounding).run(x)
         assert_close(cpp, ref)
-
-
-def test_split_and_nearest_differ_only_by_interpolation():
-    s = shaping.custom([0.5, 0.5], [0.0, 0.10025])
-    for impl in IMPLS:
-        split = impl(s, 1e-3).run(np.ones(200))
-        near = impl(s, 1e-3, rounding="nearest").run(np.ones(200))
-        assert split[100] == pytest.approx(0.875, rel=1e-12)
-        assert near[100] == 1.0
-        np.testing.assert_allclose(split[:100], 0.5)
-        np.testing.assert_allclose(split[101:], 1.0, rtol=1e-14)
-
-
-def test_amplitudes_and_times_form_and_normalisation():
-    for impl in IMPLS:
-        a = impl([2.0, 2.0], [0.0, 0.5], 1e-3)  # whole-sample delay: one tap each
-        d, w = a.taps
-        np.testing.assert_array_equal(d, [0, 500])
-        np.testing.assert_allclose(w, [0.5, 0.5])
-        assert a.delay_samples == 500
-
-
-def test_reset_fills_history():
-    s = shaping.zvd(3.0)
-    for impl in IMPLS:
-        sh = impl(s, 1e-3)
-        sh.reset(2.5)
-        np.testing.assert_allclose(sh.run(np.full(10, 2.5)), 2.5)
 
 
 def test_fault_holds_last_output_and_resumes():
@@ -141,20 +114,59 @@ def test_non_real_input_is_a_type_error(bad):
         _core.ImpulseShaper(shaping.zv(1.0), 1e-3).run(np.array([1 + 1j]))
 
 
-def test_capacity_boundary_is_exact():
-    dt = 1e-3
-    for impl in IMPLS:
-        ok = impl([1.0, 1.0], [0.0, 65535 * dt], dt)
-        assert ok.delay_samples == 65535
-        with pytest.raises(ValueError, match="^times"):
-            impl([1.0, 1.0], [0.0, 65535.5 * dt], dt)  # split: needs sample 65536
-        with pytest.raises(ValueError, match="^times"):
-            impl([1.0, 1.0], [0.0, 65536 * dt], dt)
+# -- the contract rows (tests/contract.py's REGISTRY gives each every generic contract test) ---------------------------
+SHAPER_GOOD = dict(amplitudes=[0.25, 0.5, 0.25], times=[0.0, 0.2503, 0.5006], dt=1e-3, rounding="split",
+                   y_min=-3.0, y_max=3.0)
 
 
-def test_long_fractional_delay_is_split_not_snapped():
-    """30000.2 samples: split 0.8 / 0.2 (a tolerance coarser than two ulps would round it to 30000)."""
-    for impl in IMPLS:
-        d, w = impl([1.0, 1.0], [0.0, 30.0002], 1e-3).taps
-        np.testing.assert_array_equal(d, [0, 30000, 30001])
-        np.testing.assert_allclose(w, [0.5, 0.4, 0.1], rtol=1e-9)
+def shaper_inputs(gen, t):
+    return 2.0 * testing.random_signal(gen, t)
+
+
+SHAPER_INVALID = (
+    ("dt", dict(dt=0.0), VALUE, "both"),
+    ("dt", dict(dt=-1e-3), VALUE, "both"),
+    ("dt", dict(dt=NAN), VALUE, "both"),
+    ("dt", dict(dt=INF), VALUE, "both"),
+    ("times", dict(dt=5e-324), VALUE, "both"),  # t / dt overflows
+    ("amplitudes", dict(amplitudes=[], times=[]), SHAPE, "both"),
+    ("amplitudes", dict(amplitudes=np.ones(129), times=np.zeros(129)), SHAPE, "both"),  # > 128 impulses
+    ("amplitudes", dict(amplitudes=[1.0, NAN, 1.0]), VALUE, "both"),
+    ("amplitudes", dict(amplitudes=[INF, 1.0, 1.0]), VALUE, "both"),
+    ("amplitudes", dict(amplitudes=[1.0, -2.0, 1.0]), VALUE, "both"),  # zero sum
+    ("amplitudes", dict(amplitudes=[1e308, 1e308, 1.0]), VALUE, "both"),  # the sum overflows
+    ("times", dict(times=[0.0, -0.1, 0.2]), VALUE, "both"),
+    ("times", dict(times=[0.2, 0.1, 0.3]), VALUE, "both"),  # descending
+    ("times", dict(times=[0.0, NAN, 0.2]), VALUE, "both"),
+    ("times", dict(times=[0.0, 0.1, INF]), VALUE, "both"),
+    ("times", dict(times=[0.0, 0.1]), SHAPE, "both"),  # length mismatch
+    ("times", dict(times=[0.0, 0.1, 100.0]), VALUE, "both"),  # 1e5 samples > 65535
+    ("y_min", dict(y_min=1.0, y_max=0.0), VALUE, "both"),
+    ("y_min", dict(y_min=0.5, y_max=0.5), VALUE, "both"),
+    ("y_min", dict(y_min=NAN), VALUE, "both"),
+    ("y_max", dict(y_max=NAN), VALUE, "both"),
+    ("rounding", dict(rounding="floor"), SHAPE, "both"),
+)
+
+SHAPER = Row(
+    id="impulse_shaper",
+    core=_core.ImpulseShaper,
+    reference=reference.ImpulseShaper,
+    good=SHAPER_GOOD,
+    invalid=SHAPER_INVALID,
+    limits=lambda cfg: (cfg["y_min"], cfg["y_max"]),
+    inputs=shaper_inputs,
+    poison=scalar_poison,
+    method_args={"step": (1.0,), "run": (np.ones(4),), "reset": (0.0,)},
+)
+
+
+ROWS = (SHAPER,)
+
+
+def test_example_shows_what_it_says():
+    """examples/01_impulse_shaper.py (mirrored by its C++ twin, tests/test_examples.py): a ZVD shaper's five taps, its unit DC gain and a step that settles at 1."""
+    v = example_values("impulse_shaper")
+    assert v["taps"] == [5]
+    assert v["y"][-1] == 1.0
+    assert abs(sum(v["amplitude"]) - 1) < 1e-12

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 import scipy.signal as signal
 
-from flexctl import _core, interop, plants, shaping, sim
+from flexctl import _core, interop, shaping, sim
+from flexctl.papers import plants
 from flexctl import _testing as testing
-from flexctl.demos import two_mass as tm
+from flexctl.papers.demos import two_mass as tm
 
 import _bounds as bounds
 

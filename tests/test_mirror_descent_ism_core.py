@@ -5,15 +5,17 @@ long random runs inside and outside the admissible ball (Nazin, Alazki & Poznyak
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pytest
-from contract import mdism_input_bound, rel_err
+from contract import INF, NAN, SHAPE, VALUE, Row, example_values, rel_err
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from flexctl import _core
+from flexctl import _core, reference
 from flexctl import _testing as testing
+from flexctl._contract import largest_power_of_two_at_most
 from flexctl.reference import MirrorDescentIsm as Reference
 
 Core = _core.MirrorDescentIsm
@@ -213,6 +215,7 @@ def test_run_is_bitwise_the_step_loop():
 
 
 # -- core == reference -----------------------------------------------------------------------------------------------
+@pytest.mark.slow  # long core == reference runs (the contract's short runs keep core == reference in the fast tier)
 @settings(max_examples=5)
 @given(seed=st.integers(0, 2**32 - 1), n=st.sampled_from([1, 2, 3]), loss=st.sampled_from(["l1", "eps"]),
        boundary=st.sampled_from([0.0, 0.05]), start=st.sampled_from([0.01, 2.0]),
@@ -253,3 +256,103 @@ def test_config_repr_pastes_back_with_n():
     back = eval(repr(cfg), {"MirrorDescentIsm": Core, "inf": math.inf})  # noqa: S307
     assert repr(back) == repr(cfg) and back.n == 2 and back.loss == "eps" and back.u_max == 2.0
     assert Core.validate(back) and Core(**{k: getattr(back, k) for k in (*GOOD, "n")}).n == 2
+
+
+# -- the contract rows (tests/contract.py's REGISTRY gives each every generic contract test) ---------------------------
+# Storable input bound (the header mirror_descent_ism.hpp and the reference use the same definition): with
+# MAX = sys.float_info.max and P2 the largest power of two <= q,
+#   input_bound = min(P2(sqrt(MAX) / ((4 n) (1 + theta))), P2(MAX / (2 ((4 / theta + 1) + n (c1 + c2)))));
+# a step faults when an input component is NaN or above it in magnitude, or when s or the unclamped u is not finite.
+def mdism_input_bound(cfg: dict) -> float:
+    p2 = largest_power_of_two_at_most
+    n, theta = cfg.get("n", 3), cfg["theta"]
+    quad = p2(math.sqrt(sys.float_info.max) / ((4.0 * n) * (1.0 + theta)))
+    lin = p2(sys.float_info.max / (2.0 * ((4.0 / theta + 1.0) + n * (cfg["c1"] + cfg["c2"]))))
+    return min(quad, lin)
+
+
+def mdism_good(n: int, **over) -> dict:
+    return dict(dict(dt=0.01, radius=0.5, theta=0.2, c0=0.5, c1=0.2, c2=0.1, rho=0.1, loss="l1", eps=0.0,
+                     boundary=0.0, u_min=-5.0, u_max=5.0, n=n), **over)
+
+
+def mdism_inputs(n: int, start: float):
+    """Reference random walks; errors d1 with a persistent bias per axis (so zeta drifts and w = eta - zeta
+    leaves the ball of radius 0.5 within ~50 steps) and initial errors of size `start` (inside or outside)."""
+    def gen_inputs(gen, t):
+        walk = lambda s: np.cumsum(s * gen.normal(size=(t, n)), axis=0)
+        x1r, x2r, x2rd = walk(0.01), walk(0.01), 0.3 * gen.normal(size=(t, n))
+        d1 = start * gen.normal(size=n) + gen.uniform(-0.3, 0.3, n) * np.minimum(1.0, np.arange(t)[:, None] / 20) + walk(0.01)
+        d2 = start * gen.normal(size=n) + walk(0.02)
+        return [x1r + d1, x2r + d2, x1r, x2r, x2rd]
+    return gen_inputs
+
+
+def mdism_poison(gen, inp, i, v):
+    inp[int(gen.integers(0, 5))][i, int(gen.integers(0, inp[0].shape[1]))] = v
+
+
+def mdism_invalid(n: int) -> tuple:
+    return (
+        ("dt", dict(dt=0.0), VALUE, "both"),
+        ("dt", dict(dt=-1e-3), VALUE, "both"),
+        ("dt", dict(dt=NAN), VALUE, "both"),
+        ("dt", dict(dt=INF), VALUE, "both"),
+        ("dt", dict(dt=5e-324), VALUE, "both"),  # 1/dt overflows
+        ("radius", dict(radius=0.0), VALUE, "both"),
+        ("radius", dict(radius=-1.0), VALUE, "both"),
+        ("radius", dict(radius=NAN), VALUE, "both"),
+        ("radius", dict(radius=INF), VALUE, "both"),
+        ("theta", dict(theta=0.0), VALUE, "both"),
+        ("theta", dict(theta=NAN), VALUE, "both"),
+        ("theta", dict(theta=INF), VALUE, "both"),
+        ("c0", dict(c0=-1.0), VALUE, "both"),
+        ("c0", dict(c0=NAN), VALUE, "both"),
+        ("c1", dict(c1=INF), VALUE, "both"),
+        ("c2", dict(c2=-1e-300), VALUE, "both"),
+        ("rho", dict(rho=NAN), VALUE, "both"),
+        ("rho", dict(rho=-0.5), VALUE, "both"),
+        ("loss", dict(loss="l2"), SHAPE, "both"),
+        ("eps", dict(eps=-0.1), VALUE, "both"),
+        ("eps", dict(eps=INF), VALUE, "both"),
+        ("boundary", dict(boundary=-1.0), VALUE, "both"),
+        ("boundary", dict(boundary=NAN), VALUE, "both"),
+        ("u_max", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
+        ("u_max", dict(u_min=2.0, u_max=-2.0), VALUE, "both"),
+        ("u_max", dict(u_min=NAN), VALUE, "both"),
+        ("u_max", dict(u_max=NAN), VALUE, "both"),
+        ("u_max", dict(u_min=INF, u_max=INF), VALUE, "both"),
+        ("n", dict(n=0), SHAPE, "core"),
+        ("n", dict(n=4), SHAPE, "core"),  # the binding instantiates n = 1..3
+    )
+
+
+def mdism_row(id: str, n: int, start: float, **over) -> Row:
+    good = mdism_good(n, **over)
+    zeros = tuple(np.zeros(n) for _ in range(5))
+    return Row(
+        id=id,
+        core=_core.MirrorDescentIsm,
+        reference=reference.MirrorDescentIsm,
+        good=good,
+        invalid=mdism_invalid(n) if n == 3 else (),
+        limits=lambda cfg: (cfg["u_min"], cfg["u_max"]),
+        inputs=mdism_inputs(n, start),
+        args=lambda inp, i: tuple(a[i] for a in inp),
+        batch=lambda inp: tuple(inp),
+        poison=mdism_poison,
+        method_args={"step": zeros, "run": tuple(np.zeros((2, n)) for _ in range(5))},
+    )
+
+
+ROWS = (
+    mdism_row("mirror_descent_ism_3", 3, 0.02),  # l1, exact Sign, starts inside the ball
+    mdism_row("mirror_descent_ism_2_eps", 2, 1.0, loss="eps", eps=0.05, boundary=0.1, u_min=-INF, u_max=INF),  # outside
+    mdism_row("mirror_descent_ism_1", 1, 0.3, u_min=-2.0, u_max=3.0),
+)
+
+
+def test_example_shows_what_it_says():
+    """examples/04_mirror_descent_ism.py (mirrored by its C++ twin, tests/test_examples.py): both joints within 5 mrad under the unknown load."""
+    v = example_values("mirror_descent_ism")
+    assert max(abs(v["final_error0"][0]), abs(v["final_error1"][0])) < 5e-3

@@ -52,6 +52,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow  # matplotlib drawing and writing each figure (the argument checks of flexctl.plot stay fast)
 @pytest.mark.parametrize("name", list(CASES))
 def test_each_function_writes_a_png(tmp_path, name):
     path = tmp_path / f"{name}.png"
@@ -75,6 +76,7 @@ def test_figure_without_extension_gets_matplotlibs_default(tmp_path):
     assert (tmp_path / "noext.png").read_bytes()[:8] == PNG
 
 
+@pytest.mark.slow  # matplotlib drawing the figure
 @pytest.mark.parametrize("zeta, level", [(0.0, 0.05), (0.05, 0.05), (0.0, 0.1)])
 def test_residual_curves_and_bands_are_shapings(zeta, level):
     shapers = _shapers(zeta)

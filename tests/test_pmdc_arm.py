@@ -1,4 +1,4 @@
-"""flexctl.plants.PmdcArm: kinematics (Nazin, Alazki & Poznyak 2023, eq. 35), Lagrangian structure, motor law (eq. 25-29)."""
+"""flexctl.papers.plants.PmdcArm: kinematics (Nazin, Alazki & Poznyak 2023, eq. 35), Lagrangian structure, motor law (eq. 25-29)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from flexctl.plants import PmdcArm
-from flexctl.plants.pmdc_arm import J_PAPER, K_A_PAPER, K_E_PAPER, L_A_PAPER, W_PAPER
+from flexctl.papers.plants import PmdcArm
+from flexctl.papers.plants.pmdc_arm import J_PAPER, K_A_PAPER, K_E_PAPER, L_A_PAPER, W_PAPER
 
 ARM = PmdcArm()
 angles = st.lists(st.floats(-math.pi, math.pi), min_size=3, max_size=3).map(np.array)
@@ -220,7 +220,7 @@ def test_voltage_law_cancels_resistance_and_back_emf():
 def test_the_reading_of_sec_6_5_is_a_drive_and_the_literal_one_is_not():
     """The chosen units and layout (module docstring) against the literal SI reading of the printed matrices:
     holding the arm still at the demo's start pose."""
-    from flexctl.demos import mirror_descent_arm as demo
+    from flexctl.papers.demos import mirror_descent_arm as demo
 
     arm, literal = PmdcArm(), PmdcArm.as_printed()
     q = demo.initial_state(arm)[:3]

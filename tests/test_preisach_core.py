@@ -1,15 +1,14 @@
-"""flexctl._core.Preisach and Cnia through Python: argument errors name their parameter, faults hold, the
-binding is safe before ``__init__`` and keeps the model alive, the inversion meets its tolerance, and the core
-agrees with the numpy reference (flexctl.reference) on long random histories."""
+"""flexctl._core.Preisach through Python: argument errors name their parameter, faults hold, the binding is safe
+before ``__init__``, and the core agrees with the numpy reference (flexctl.reference) on long random histories and
+takes the same merge and branch decisions, Cnia driving it. Cnia's own tests: test_cnia_core.py."""
 
 from __future__ import annotations
 
-import gc
 import math
 
 import numpy as np
 import pytest
-from contract import everett_table
+from contract import INF, NAN, SHAPE, VALUE, Row, everett_table, example_values, scalar_poison
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -58,34 +57,6 @@ def test_preisach_value_errors_carry_status_and_rule():
     with pytest.raises(ValueError, match=r"^everett: exceeds the compile-time capacity"):
         model(everett=np.zeros((200, 200)))
     assert _core.Preisach.validate(_core.Preisach.Config(TABLE, 0.0, 0.0)).status == _core.Status.NotOrdered
-
-
-@pytest.mark.parametrize("kw,exc,name", [
-    (dict(eps=-1.0), ValueError, "eps"),
-    (dict(eps=0.0), ValueError, "eps"),
-    (dict(eps=math.nan), ValueError, "eps"),
-    (dict(eps="1"), TypeError, "eps"),
-    (dict(eps=1e-3, rel_eps=1e-3), ValueError, "eps"),
-    (dict(rel_eps=-0.1), ValueError, "rel_eps"),
-    (dict(rel_eps=math.inf), ValueError, "rel_eps"),
-    (dict(rel_eps=0.0), ValueError, "eps"),
-    (dict(max_iterations=0), ValueError, "max_iterations"),
-    (dict(max_iterations=201), ValueError, "max_iterations"),
-    (dict(max_iterations=3.0), TypeError, "max_iterations"),
-    (dict(max_iterations=-1), ValueError, "max_iterations"),
-])
-def test_cnia_argument_errors_name_the_parameter(kw, exc, name):
-    with pytest.raises(exc, match=rf"^{name}:"):
-        _core.Cnia(model(), **kw)
-
-
-def test_cnia_model_must_be_an_initialised_core_preisach():
-    with pytest.raises(TypeError, match=r"^model:"):
-        _core.Cnia(reference.Preisach(**GOOD))
-    with pytest.raises(TypeError, match=r"^model:.*__init__"):
-        _core.Cnia(_core.Preisach.__new__(_core.Preisach))
-    with pytest.raises(TypeError, match=r"^model:"):
-        _core.Cnia(None)
 
 
 def test_run_shapes_and_types():
@@ -173,51 +144,6 @@ def test_use_before_init_raises():
         _core.Preisach.Config.__new__(_core.Preisach.Config).everett  # noqa: B018
 
 
-def test_cnia_keeps_its_model_alive_and_writes_it():
-    c = _core.Cnia(model(), eps=1e-3)
-    gc.collect()
-    u = c.step(1.0)
-    assert c.model.input == u and abs(c.model.output - 1.0) <= 1e-3 and c.tolerance == 1e-3
-    p = model()
-    c = _core.Cnia(p)
-    assert c.model is p and c.tolerance == pytest.approx(0.002 * 2 * p.span)
-    c.step(0.5)
-    c.reset()
-    assert p.output == -p.span and c.fault_count == 0
-    c.configure(_core.Cnia.Config(rel_eps=0.01))
-    assert c.tolerance == pytest.approx(0.01 * 2 * p.span)
-
-
-# -- the inversion -------------------------------------------------------------------------------------------------
-@settings(max_examples=40)
-@given(seed=st.integers(0, 2**32 - 1), rel=st.sampled_from([0.002, 0.01, 1e-5]), g=st.integers(2, 40))
-def test_inversion_error_within_tolerance(seed, rel, g):
-    """Random tables and random desired outputs inside the range: |Gamma(u) - f_d| <= tol on every step, never
-    more evaluations than the cap (the memory of 64 never fills with such targets: no merge jumps)."""
-    gen = testing.rng(seed)
-    p = _core.Preisach(everett_table(gen, g, span=float(gen.uniform(0.1, 50.0))), -1.0, 3.0)
-    c = _core.Cnia(p, rel_eps=rel, max_iterations=80)
-    f = p.span * gen.uniform(-0.999, 0.999, 300)
-    for fd in f:
-        u = c.step(fd)
-        assert -1.0 <= u <= 3.0 and c.iterations <= 80
-        assert c.converged and not c.saturated
-        assert abs(p.output - fd) <= c.tolerance
-    assert p.merges == 0
-
-
-@settings(max_examples=20)
-@given(seed=st.integers(0, 2**32 - 1), cap=st.integers(1, 6))
-def test_cnia_never_exceeds_its_cap(seed, cap):
-    gen = testing.rng(seed)
-    p = _core.Preisach(everett_table(gen, 16), 0.0, 1.0, max_memory=4)
-    c = _core.Cnia(p, eps=1e-14, max_iterations=cap)
-    for fd in gen.uniform(-2.0, 2.0, 200):
-        c.step(fd)
-        assert c.iterations <= cap
-        assert 0.0 <= p.input <= 1.0
-
-
 # -- core == reference -------------------------------------------------------------------------------------------
 @settings(max_examples=10)
 @given(seed=st.integers(0, 2**32 - 1), g=st.sampled_from([2, 7, 32, 128]), mm=st.sampled_from([2, 5, 64]))
@@ -235,23 +161,8 @@ def test_core_equals_reference_on_random_histories(seed, g, mm):
     np.testing.assert_allclose(core.memory, ref.memory, rtol=0, atol=1e-15)
 
 
-@settings(max_examples=6)
-@given(seed=st.integers(0, 2**32 - 1), g=st.sampled_from([5, 32, 128]))
-def test_cnia_core_equals_reference(seed, g):
-    gen = testing.rng(seed)
-    table = everett_table(gen, g, span=2.0)
-    core_m, ref_m = _core.Preisach(table, 0.0, 1.0), reference.Preisach(table, 0.0, 1.0)
-    core, ref = _core.Cnia(core_m, rel_eps=0.002), reference.Cnia(ref_m, rel_eps=0.002)
-    f = 2.0 * gen.uniform(-1.1, 1.1, 1500)
-    ua = core.run(f)
-    ub = np.array([ref.step(v) for v in f])
-    assert np.max(np.abs(ua - ub)) <= 1e-12
-    assert abs(core_m.output - ref_m.output) <= 1e-12 * core_m.span
-
-
 # -- issue 20: core and reference take the same decisions -----------------------------------------------------------
 MERGE_TABLE = np.array([[0, 0, 0, 0], [3, 0, 0, 0], [8, 2, 0, 0], [14, 6, 1, 0]], float)
-MERGE_HISTORY = [11.2, -0.26, 3.3, 8.3, -3.74, -1.45]
 
 
 def _same_state(pc, pr, c=None, r=None, memory=True):
@@ -260,28 +171,6 @@ def _same_state(pc, pr, c=None, r=None, memory=True):
     assert not memory or pc.memory.tobytes() == pr.memory.tobytes()
     if c is not None:
         assert (c.iterations, c.converged, c.saturated, c.fault) == (r.iterations, r.converged, r.saturated, r.fault)
-
-
-@pytest.mark.parametrize("target", [-2.79, -6.0])
-def test_cnia_after_a_merge_takes_the_reference_decision(target):
-    """max_memory = 2: the last reversal merges the innermost loop and its branch jumps past the target (no input
-    reaches it). Both commit u0 (y0 nearer the target, -2.79) or the double next to u0 (the merged branch's start
-    nearer, -6.0); before, they reached u 1-3 ulp apart on either side of the jump (outputs -1.45 and -6.56)."""
-    pc, pr = _core.Preisach(MERGE_TABLE, -1.0, 1.0, 2), reference.Preisach(MERGE_TABLE, -1.0, 1.0, 2)
-    c, r = _core.Cnia(pc, rel_eps=1e-6), reference.Cnia(pr, rel_eps=1e-6)
-    for f in MERGE_HISTORY:
-        assert c.step(f) == r.step(f)
-        _same_state(pc, pr, c, r)
-    u0, y0 = pr.input, pr.output
-    u1 = math.nextafter(u0, -math.inf)
-    assert pr.would_merge(u1) and pc.merges == 1
-    jump = pr.trial(u1)
-    assert jump < target < y0
-    assert c.step(target) == r.step(target)
-    _same_state(pc, pr, c, r)
-    assert not c.converged and not c.saturated and c.iterations == 2
-    nearer = u0 if y0 - target <= target - jump else u1
-    assert pc.input == nearer and pc.merges == (1 if nearer == u0 else 2)
 
 
 def test_a_total_above_half_the_largest_double_stays_exact():
@@ -393,3 +282,66 @@ def test_merge_and_branch_decisions_core_equals_reference():
 def test_merge_and_branch_decisions_core_equals_reference_1e5_tables():
     merges, gaps = merge_fuzz(100_000, seed=2002)
     assert merges > 15_000 and gaps > 3_000  # (19 993 and 5 749: seeded)
+
+
+# -- the contract rows (tests/contract.py's REGISTRY gives each every generic contract test) ---------------------------
+PREISACH_TABLE = everett_table(testing.rng(801), 32)
+PREISACH_GOOD = dict(everett=PREISACH_TABLE, u_min=-1.0, u_max=2.0, max_memory=8)
+
+
+def with_entry(i, j, v, table=PREISACH_TABLE):
+    t = table.copy()
+    t[i, j] = v
+    return t
+
+
+def preisach_inputs(gen, t):
+    """Nested loops of every size (the memory of 8 fills and merges), and excursions past both ends."""
+    phase = np.cumsum(gen.normal(0.0, 0.15, t))
+    return 0.5 + 1.7 * np.sin(phase) * (0.3 + 0.7 * np.abs(np.sin(0.01 * np.arange(t)))) + 0.05 * gen.normal(size=t)
+
+
+PREISACH_INVALID = (
+    ("everett", dict(everett=PREISACH_TABLE[:1, :1]), VALUE, "both"),  # G = 1
+    ("everett", dict(everett=np.zeros((3, 4))), SHAPE, "both"),
+    ("everett", dict(everett=np.zeros(5)), SHAPE, "both"),
+    ("everett", dict(everett=np.subtract.outer(np.arange(129.0), np.arange(129.0)).clip(0.0) ** 2), SHAPE, "both"),
+    ("everett", dict(everett=with_entry(7, 3, NAN)), VALUE, "both"),
+    ("everett", dict(everett=with_entry(31, 0, INF)), VALUE, "both"),
+    ("everett", dict(everett=with_entry(5, 5, 1e-9)), VALUE, "both"),  # diagonal not 0
+    ("everett", dict(everett=-PREISACH_TABLE), VALUE, "both"),  # E_T < 0
+    ("everett", dict(everett=with_entry(13, 12, -1e-3)), VALUE, "both"),  # negative diagonal half-cell
+    ("everett", dict(everett=with_entry(20, 4, PREISACH_TABLE[20, 4] - 0.1)), VALUE, "both"),  # not monotone
+    ("u_min", dict(u_min=NAN), VALUE, "both"),
+    ("u_min", dict(u_min=-INF), VALUE, "both"),
+    ("u_max", dict(u_max=INF), VALUE, "both"),
+    ("u_max", dict(u_max=NAN), VALUE, "both"),
+    ("u_max", dict(u_min=2.0), VALUE, "both"),  # u_min == u_max
+    ("u_max", dict(u_min=3.0), VALUE, "both"),
+    ("u_max", dict(u_min=-1.5e308, u_max=1.5e308), VALUE, "both"),  # the grid step overflows
+    ("max_memory", dict(max_memory=1), VALUE, "both"),
+    ("max_memory", dict(max_memory=65), VALUE, "both"),
+)
+
+PREISACH = Row(
+    id="preisach",
+    core=_core.Preisach,
+    reference=reference.Preisach,
+    good=PREISACH_GOOD,
+    invalid=PREISACH_INVALID,
+    limits=lambda cfg: (-cfg["everett"][-1, 0], cfg["everett"][-1, 0]),
+    inputs=preisach_inputs,
+    poison=scalar_poison,
+    method_args={"apply": (0.5,), "step": (0.5,), "trial": (0.5,), "run": (np.zeros(4),), "reset": (0.0,)},
+)
+
+
+ROWS = (PREISACH,)
+
+
+def test_example_shows_what_it_says():
+    """examples/06_preisach.py (mirrored by its C++ twin, tests/test_examples.py): nested loops closing exactly, the memory wiped out at the end."""
+    v = example_values("preisach")
+    assert v["y"][0] == 0.5
+    assert v["y"][-1] == -0.5
+    assert v["memory"][-1] == 0

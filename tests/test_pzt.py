@@ -1,4 +1,4 @@
-"""flexctl.plants.PZT: the Table I dynamics (Xu & Meckl, eq. 1) behind a Preisach hysteresis, exact ZOH at 0.2 ms."""
+"""flexctl.papers.plants.PZT: the Table I dynamics (Xu & Meckl, eq. 1) behind a Preisach hysteresis, exact ZOH at 0.2 ms."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from scipy import signal
 from scipy.linalg import eigvals
 
 from flexctl import hysteresis as hy
-from flexctl.plants import PZT
-from flexctl.plants.pzt import DT
+from flexctl.papers.plants import PZT
+from flexctl.papers.plants.pzt import DT
 from flexctl.reference import Preisach
 
 import _bounds as bounds

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from flexctl import _testing as testing
-from flexctl.plants import RThetaZRobot
+from flexctl.papers.plants import RThetaZRobot
 
 FRICTIONLESS = dict(b_theta=0.0, b_R=0.0, b_Z=0.0, F_theta=0.0, F_R=0.0, F_Z=0.0)
 

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from flexctl import identify, recommend as rec, shaping
+from flexctl import _shapers, identify, recommend as rec, shaping
 
 DT = 1e-3
 WN = 2 * math.pi * 5.0
@@ -21,6 +21,7 @@ def worst(s, wn, zeta, band, dt=DT):
     return float(np.max(shaping.residual_vibration(rec.realised(s, dt), grid, zeta)))
 
 
+@pytest.mark.slow  # two fresh interpreters importing flexctl in either order
 def test_reexported_from_shaping_and_importable_first():
     assert shaping.recommend is rec.recommend
     for first in ("flexctl.recommend", "flexctl.shaping"):
@@ -153,13 +154,13 @@ from flexctl.reference.impulse_shaper import MAX_IMPULSES  # noqa: E402  (the ru
 
 
 class _MergeCount:
-    """Wraps shaping._merge (every partial product and every Shaper passes through it) and records the size of each
+    """Wraps _shapers._merge (every partial product and every Shaper passes through it) and records the size of each
     train it is given; fails at once on one larger than ``bound`` (the code before the fix convolved every
     candidate in full: 2^12 impulses for ZV on 12 modes, 5^12 for EI3)."""
 
     def __init__(self, monkeypatch, bound: int):
-        self.bound, self.sizes, self._merge = bound, [], shaping._merge
-        monkeypatch.setattr(shaping, "_merge", self)
+        self.bound, self.sizes, self._merge = bound, [], _shapers._merge
+        monkeypatch.setattr(_shapers, "_merge", self)
 
     def __call__(self, a, t, *args):
         self.sizes.append(int(np.size(t)))

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from flexctl import _core, reference
-from flexctl.trajectory import TimeOptimalTrajectory as TrajectoryTwin
+from flexctl.reference import TimeOptimalTrajectory as TrajectoryTwin
 
 NAN = math.nan
 SMCPE = dict(dt=1e-3, surface=[1.0, 3.0, 3.0], P=1.0, k=0.5, eps=0.1, B=1.0, u_min=-1.0, u_max=1.0)

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from contract import INF, NAN, SHAPE, VALUE, Row, example_values
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -229,7 +230,7 @@ def _robot_run(k_l_factor: float, periods: int = 8):
     alone takes the constant part, gravity on Z included), K_L = factor * K: per period, the RMS of w_hat - w_d
     relative to RMS(w_d), with w_d = M(q_d) q_d'' + h(q_d, q_d') the reference's inverse-dynamics input, and the
     RMS tracking error."""
-    from flexctl.plants import RThetaZRobot
+    from flexctl.papers.plants import RThetaZRobot
 
     T, dt = 2.0, 1e-3
     p = int(round(T / dt))
@@ -266,3 +267,79 @@ def test_learned_feedforward_approaches_the_inverse_dynamics_on_the_robot():
     assert np.all(np.diff(track, axis=0) < 0.0), track
     assert np.all(track[-1] < 0.3 * plain_track[-1]), (track[-1], plain_track[-1])
     np.testing.assert_allclose(plain_ff, 1.0)  # no learning: w_hat = 0
+
+
+# -- the contract rows (tests/contract.py's REGISTRY gives each every generic contract test) ---------------------------
+# A short period (P = 1000 steps: 3000 steps are 3 periods), 20 hats, a 40-point support, three different axes.
+RLSMC_GOOD = dict(dt=1e-3, period=1.0, n_shapes=20, alpha=5, kernel_slope=10.0, Lambda=[30.0, 20.0, 10.0],
+                  Gamma=[30.0, 5.0, 0.0], Q=[1.0, 0.5, 2.0], K=[100.0, 350.0, 380.0], K_L=[150.0, 850.0, 950.0],
+                  delta=[0.01, 0.05, 0.1], u_min=[-50.0, -40.0, -30.0], u_max=[50.0, 60.0, 30.0],
+                  integral_limit=[INF, 0.05, 1.0])
+
+
+def rlsmc_inputs(gen, t):
+    return 0.01 * gen.normal(size=(t, 3)), 0.1 * gen.normal(size=(t, 3))
+
+
+def rlsmc_poison(gen, inp, i, v):
+    inp[int(gen.integers(0, 2))][i, int(gen.integers(0, 3))] = v
+
+
+RLSMC_INVALID = (
+    ("dt", dict(dt=0.0), VALUE, "both"),
+    ("dt", dict(dt=-1e-3), VALUE, "both"),
+    ("dt", dict(dt=NAN), VALUE, "both"),
+    ("dt", dict(dt=INF), VALUE, "both"),
+    ("period", dict(period=NAN), VALUE, "both"),
+    ("period", dict(period=INF), VALUE, "both"),
+    ("period", dict(period=0.0), VALUE, "both"),
+    ("period", dict(period=1.0005), VALUE, "both"),  # 1000.5 steps
+    ("period", dict(dt=5e-324), VALUE, "both"),  # T / dt overflows
+    ("n_shapes", dict(n_shapes=1), VALUE, "both"),
+    ("n_shapes", dict(n_shapes=-3), VALUE, "both"),
+    ("n_shapes", dict(n_shapes=513), VALUE, "both"),  # > MaxShapes
+    ("alpha", dict(alpha=0), VALUE, "both"),
+    ("alpha", dict(alpha=3), VALUE, "both"),  # 1000 % 3 != 0
+    ("alpha", dict(alpha=1, period=10.0), VALUE, "both"),  # L = 10000 > MaxGrid
+    ("kernel_slope", dict(kernel_slope=0.0), VALUE, "both"),
+    ("kernel_slope", dict(kernel_slope=NAN), VALUE, "both"),
+    ("kernel_slope", dict(kernel_slope=1.5), VALUE, "both"),  # span 2/m > T
+    ("Lambda", dict(Lambda=-1.0), VALUE, "both"),
+    ("Lambda", dict(Lambda=[1.0, 2.0]), SHAPE, "both"),  # 2 entries, Axes = 3
+    ("Gamma", dict(Gamma=[1.0, NAN, 1.0]), VALUE, "both"),
+    ("Q", dict(Q=-0.5), VALUE, "both"),
+    ("K", dict(K=INF), VALUE, "both"),
+    ("K_L", dict(K_L=[1.0, -1.0, 1.0]), VALUE, "both"),
+    ("delta", dict(delta=0.0), VALUE, "both"),
+    ("delta", dict(delta=NAN), VALUE, "both"),
+    ("u_min", dict(u_min=[50.0, -40.0, -30.0]), VALUE, "both"),  # u_min == u_max
+    ("u_min", dict(u_min=NAN), VALUE, "both"),
+    ("u_max", dict(u_max=INF), VALUE, "both"),
+    ("integral_limit", dict(integral_limit=0.0), VALUE, "both"),
+    ("integral_limit", dict(integral_limit=NAN), VALUE, "both"),
+    ("K", dict(K=np.ones(4)), SHAPE, "core"),  # Axes = 4 > 3
+)
+
+RLSMC = Row(
+    id="repetitive_learning_smc_3x20",
+    core=_core.RepetitiveLearningSmc,
+    reference=reference.RepetitiveLearningSmc,
+    good=RLSMC_GOOD,
+    invalid=RLSMC_INVALID,
+    limits=lambda cfg: (np.asarray(cfg["u_min"]), np.asarray(cfg["u_max"])),
+    inputs=rlsmc_inputs,
+    args=lambda inp, i: (inp[0][i], inp[1][i]),
+    batch=lambda inp: (inp[0], inp[1]),
+    poison=rlsmc_poison,
+    method_args={"step": (np.zeros(3), np.zeros(3)), "run": (np.zeros((2, 3)), np.zeros((2, 3))),
+                 "reset": (False,), "seek": (5,)},
+)
+
+
+ROWS = (RLSMC,)
+
+
+def test_example_shows_what_it_says():
+    """examples/05_repetitive_learning_smc.py (mirrored by its C++ twin, tests/test_examples.py): the periodic error learned down to a tenth."""
+    v = example_values("repetitive_learning_smc")
+    assert v["max_error"][-1] < 0.1 * v["max_error"][0]

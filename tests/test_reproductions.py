@@ -14,9 +14,11 @@ import pytest
 
 import _demo_cache
 from flexctl import shaping
-from flexctl.demos import hub_beam as hb_demo
-from flexctl.demos import two_mass as tm_demo
-from flexctl.plants import TwoMass
+from flexctl.papers.demos import hub_beam as hb_demo
+from flexctl.papers.demos import two_mass as tm_demo
+from flexctl.papers.plants import TwoMass
+
+pytestmark = pytest.mark.slow  # the demos run once each through the command line (tests/_demo_cache.py)
 
 K_FIG9 = (0.4, 0.7, 1.0, 3.5)
 

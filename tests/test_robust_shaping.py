@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from flexctl import robust_shaping as rs
-from flexctl import shaping, stm
+from flexctl import shaping
+from flexctl.papers import stm
 
 DT, U_MAX = 2e-4, 50.0
 PLANT = stm.linear_pzt()

@@ -1,6 +1,6 @@
 """The C++ test binary built with ASan + UBSan (FLEXCTL_SANITIZE=ON) and run clean.
 
-Own build directory (conftest.BUILDS["asan_build"]: -Og without debug info, so that it compiles in reasonable
+Own build directory (tests/_builds.py BUILDS["asan_build"]: -Og without debug info, so that it compiles in reasonable
 time and the soak is quick); the soak
 tests run 1e6 steps here (FLEXCTL_SOAK_STEPS). Any sanitizer report aborts (abort_on_error / halt_on_error)
 or prints "runtime error", both of which fail the test; leaks are checked at exit (detect_leaks=1).
@@ -15,6 +15,7 @@ import sys
 
 import pytest
 
+pytestmark = pytest.mark.slow  # the ASan + UBSan builds
 
 
 def _sanitizer_runtime_links(tmp_path) -> tuple[bool, str]:
@@ -36,7 +37,7 @@ def sanitize_build(tmp_path_factory, request):
     if not ok:
         pytest.fail("the ASan/UBSan runtime is not installed: `g++ -fsanitize=address,undefined` does not link "
                     "(install libasan/libubsan for this compiler, e.g. apt-get install libgcc-12-dev).\n" + log)
-    return request.getfixturevalue("asan_build")  # conftest.BUILDS: started in the background at collection
+    return request.getfixturevalue("asan_build")  # tests/_builds.py: started in the background at collection
 
 
 def test_cpp_tests_clean_under_asan_ubsan(sanitize_build):
@@ -58,7 +59,7 @@ def test_cpp_tests_clean_under_asan_ubsan(sanitize_build):
 
 @pytest.fixture(scope="module")
 def sanitize_module_build(tmp_path_factory, request):
-    """_core built with ASan + UBSan (conftest.BUILDS["asan_module_build"]), after the same runtime check."""
+    """_core built with ASan + UBSan (tests/_builds.py BUILDS["asan_module_build"]), after the same runtime check."""
     ok, log = _sanitizer_runtime_links(tmp_path_factory.mktemp("asan-module-probe"))
     if not ok:
         pytest.fail("the ASan/UBSan runtime is not installed: `g++ -fsanitize=address,undefined` does not link.\n" + log)

@@ -58,7 +58,9 @@ def test_zero_vibration_at_design_frequency(design, zeta):
 
 
 @pytest.mark.parametrize("zeta", ZETAS)
-@pytest.mark.parametrize("vtol", [0.02, 0.05, 0.1])
+# vtol 0.02 and 0.1 slow (12 root findings each); vtol 0.05 stays in the fast tier
+@pytest.mark.parametrize("vtol", [pytest.param(0.02, marks=pytest.mark.slow), 0.05,
+                                  pytest.param(0.1, marks=pytest.mark.slow)])
 def test_ei_family_defining_properties(zeta, vtol):
     """Each hump of the residual curve rises exactly to vtol with zero slope; zeros between and beside."""
     wn = 2.0

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from contract import rel_err
+from contract import INF, NAN, SHAPE, VALUE, Row, example_values, rel_err
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -39,6 +39,7 @@ def random_inputs(gen: np.random.Generator, t: int, m: int, n: int, faults: bool
 
 
 
+@pytest.mark.slow  # 8 shapes x 1e4 steps (the contract and the short hypothesis runs keep core == reference fast)
 @pytest.mark.parametrize("m,n", SHAPES)
 def test_cpp_equals_reference_long_random_run(m, n):
     gen = testing.rng(1000 * m + n)
@@ -155,6 +156,7 @@ def test_overflow_of_finite_inputs_is_the_same_fault_in_both():
         assert c.step([0.1], [0.0, 0.0])[0] == pytest.approx(-0.3, rel=1e-14) and not c.fault
 
 
+@pytest.mark.slow  # 100 hypothesis examples near the float range (the contract's huge values of smcpe_1x1 stay fast)
 @given(seed=st.integers(0, 2**31), n=st.sampled_from([1, 2, 4]))
 def test_cpp_equals_reference_at_the_edge_of_the_float_range(seed, n):
     gen = testing.rng(seed)
@@ -186,3 +188,107 @@ def test_length_one_array_is_not_broadcast_to_several_axes():
         with pytest.raises(ValueError, match="^P"):
             impl(**cfg)
         assert impl(**dict(cfg, P=1.0)).M == 2
+
+
+# -- the contract rows (tests/contract.py's REGISTRY gives each every generic contract test) ---------------------------
+def smcpe_good(m: int, n: int) -> dict:
+    gen = testing.rng(100 * m + n)
+    rows = [np.atleast_1d(np.poly(-gen.uniform(0.5, 5.0, n - 1)))[::-1][:-1] for _ in range(m)]
+    return dict(dt=1e-3, surface=np.array(rows, dtype=float).reshape(m, n - 1), P=gen.uniform(0.5, 5.0, m),
+                k=gen.uniform(0.1, 2.0, m), eps=gen.uniform(0.01, 0.5, m), B=np.eye(m) + 0.2 * gen.normal(size=(m, m)),
+                u_min=-gen.uniform(0.5, 3.0, m), u_max=gen.uniform(0.5, 3.0, m))
+
+
+def smcpe_inputs(m: int, n: int):
+    def gen_inputs(gen, t):
+        X = np.cumsum(0.002 * gen.normal(size=(t, m, n)), axis=0) + 0.01 * gen.normal(size=(t, m, n))
+        XD = np.cumsum(0.002 * gen.normal(size=(t, m, n + 1)), axis=0)
+        return X, XD
+    return gen_inputs
+
+
+def smcpe_poison(gen, inp, i, v):
+    arr = inp[0] if gen.random() < 0.5 else inp[1]
+    arr[i, int(gen.integers(0, arr.shape[1])), int(gen.integers(0, arr.shape[2]))] = v
+
+
+def smcpe_invalid(m: int, n: int) -> tuple:
+    g = smcpe_good(m, n)
+    row = np.array(g["surface"][0]) if n > 1 else np.zeros(0)
+    cases = [
+        ("dt", dict(dt=0.0), VALUE, "both"),
+        ("dt", dict(dt=-1e-3), VALUE, "both"),
+        ("dt", dict(dt=NAN), VALUE, "both"),
+        ("dt", dict(dt=INF), VALUE, "both"),
+        ("dt", dict(dt=5e-324), VALUE, "both"),  # 1/dt overflows
+        ("P", dict(P=-1.0), VALUE, "both"),
+        ("P", dict(P=INF), VALUE, "both"),
+        ("P", dict(P=NAN), VALUE, "both"),
+        ("P", dict(P=np.ones(m + 1)), SHAPE, "both"),
+        ("k", dict(k=-0.1), VALUE, "both"),
+        ("k", dict(k=NAN), VALUE, "both"),
+        ("eps", dict(eps=0.0), VALUE, "both"),
+        ("eps", dict(eps=-1.0), VALUE, "both"),
+        ("eps", dict(eps=INF), VALUE, "both"),
+        ("eps", dict(eps=NAN), VALUE, "both"),
+        ("eps", dict(eps=5e-324), VALUE, "both"),  # 1/eps overflows
+        ("B", dict(B=np.zeros((m, m))), VALUE, "both"),
+        ("B", dict(B=np.full((m, m), NAN)), VALUE, "both"),
+        ("B", dict(B=np.full((m, m), INF)), VALUE, "both"),
+        ("B", dict(B=np.full((m, m), 1e-320) + np.eye(m) * 1e-320), VALUE, "both"),  # B^-1 overflows
+        ("u_min", dict(u_min=g["u_max"]), VALUE, "both"),  # u_min == u_max
+        ("u_min", dict(u_min=g["u_max"] + 1.0), VALUE, "both"),
+        ("u_min", dict(u_min=-INF), VALUE, "both"),
+        ("u_max", dict(u_max=NAN), VALUE, "both"),
+        ("u_max", dict(u_max=INF), VALUE, "both"),
+        ("surface", dict(surface=np.zeros((m + 1, max(n - 1, 1)))), SHAPE, "both"),
+    ]
+    if m >= 2:
+        b = np.ones((m, m))  # rank one
+        cases.append(("B", dict(B=b), VALUE, "both"))
+        b = np.eye(m)
+        b[1] = b[0] * (1.0 + 1e-15)
+        b[1, 1] = 1e-16
+        cases.append(("B", dict(B=b), VALUE, "both"))  # ill-conditioned
+    if n >= 2:
+        for bad in (-1.0, 0.0, NAN, INF):
+            r = row.copy()
+            r[0] = bad
+            cases.append(("surface", dict(surface=np.tile(r, (m, 1))), VALUE, "both"))
+    if n == 4:
+        cases.append(("surface", dict(surface=[10.0, 1.0, 1.0]), VALUE, "both"))  # positive but not Hurwitz
+        cases.append(("surface", dict(surface=[1.0, 4.0, 6.0, 4.0]), SHAPE, "core"))  # N = 5 > 4
+    if m == 1:
+        cases.append(("B", dict(B=np.eye(4)), SHAPE, "core"))  # M = 4 > 3
+    return tuple(cases)
+
+
+def smcpe_row(m: int, n: int) -> Row:
+    good = smcpe_good(m, n)
+    return Row(
+        id=f"smcpe_{m}x{n}",
+        core=_core.Smcpe,
+        reference=reference.Smcpe,
+        good=good,
+        invalid=smcpe_invalid(m, n),
+        limits=lambda cfg: (np.asarray(cfg["u_min"]), np.asarray(cfg["u_max"])),
+        inputs=smcpe_inputs(m, n),
+        args=lambda inp, i: (inp[0][i], inp[1][i]),
+        batch=lambda inp: (inp[0], inp[1]),
+        poison=smcpe_poison,
+        method_args={"step": (np.zeros((m, n)), np.zeros((m, n + 1))),
+                     "run": (np.zeros((2, m, n)), np.zeros((2, m, n + 1))),
+                     "step_into": (np.zeros(m), np.zeros((m, n)), np.zeros((m, n + 1))),
+                     "set_input_matrix": (np.eye(m),),
+                     "run_linear_plant": (np.eye(2), np.ones((2, m)), np.ones((m * n, 2)), np.zeros((2, m, n + 1)))},
+    )
+
+
+ROWS = (smcpe_row(1, 1), smcpe_row(1, 4), smcpe_row(2, 3), smcpe_row(3, 2))
+
+
+def test_example_shows_what_it_says():
+    """examples/02_smcpe.py (mirrored by its C++ twin, tests/test_examples.py): a 25 % mass error tracked to 1e-4 within the actuator's 3 N."""
+    v = example_values("smcpe")
+    assert abs(v["final_error"][0]) < 1e-4
+    assert v["peak_u"][0] <= 3.0

@@ -371,7 +371,8 @@ def test_estimator_loop_stable_inside_0_2_and_not_outside():
     assert np.max(np.abs(np.diff(u[-500:]))) > 10.0  # the estimator loop oscillates sample to sample
 
 
-# -- the contract of SPEC.md: rest value, increment form, storable bound, configuration checks ----------------------
+# -- the contract every controller keeps: the rest value clamped into the limits, the law in increment form, -----------
+# -- the storable bound on inputs, configurations checked field by field -----------------------------------------------
 def test_rest_value_is_clamped_into_the_limits():
     # reset() holds u = clip(0, u_min, u_max); a fault before the first good step returns it
     c = second_order(u_min=0.5, u_max=2.0)

@@ -11,12 +11,13 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from contract import INF, NAN, SHAPE, VALUE, Row, example_values
 from scipy.signal import place_poles
 
 import _bounds
-from flexctl import _core
+from flexctl import _core, reference
 from flexctl import _testing as testing
-from flexctl.plants._lti import zoh
+from flexctl.papers.plants._lti import zoh
 from flexctl.reference import StateFeedback as Reference
 
 Core = _core.StateFeedback
@@ -347,3 +348,97 @@ def test_config_round_trip_and_validate():
         sf.configure(cfg)
     np.testing.assert_array_equal(sf.config.A, g["A"])  # the old one kept
     assert "StateFeedback.Config(A=" in repr(sf.config)
+
+
+# -- the contract rows (tests/contract.py's REGISTRY gives each every generic contract test) ---------------------------
+# A contracting innovation loop by construction: A = N + L C (+ B K with unbounded u), ||N||_inf <= 0.8, so that a
+# huge-but-storable y (or x_ref) accepted on one step is forgotten geometrically and the next moderate step never
+# pushes the estimate past the storable bound sqrt(max) / 64 (the fault rule of the header and of the reference).
+def sf_good(nx: int, nu: int, ny: int, seed: int, limits: tuple) -> dict:
+    gen = testing.rng(seed)
+    n = gen.uniform(-1.0, 1.0, (nx, nx))
+    n *= 0.8 / np.max(np.sum(np.abs(n), axis=1))
+    B, C = gen.normal(size=(nx, nu)), gen.normal(size=(ny, nx))
+    K, L = 0.5 * gen.normal(size=(nu, nx)), 0.3 * gen.normal(size=(nx, ny))
+    A = n + L @ C + (B @ K if math.isinf(limits[1]) else 0.0)
+    squeeze = lambda m: m.ravel() if 1 in m.shape else m  # NU = 1 / NY = 1 passed as 1-D vectors
+    return dict(A=A, B=squeeze(B) if nu == 1 else B, C=squeeze(C) if ny == 1 else C, K=squeeze(K) if nu == 1 else K,
+                L=squeeze(L) if ny == 1 else L, u_min=limits[0], u_max=limits[1])
+
+
+def sf_inputs(nx: int, nu: int, ny: int):
+    def gen_inputs(gen, t):
+        y = np.cumsum(0.05 * gen.normal(size=(t, ny)), axis=0) + 0.01 * gen.normal(size=(t, ny))
+        xr = np.cumsum(0.02 * gen.normal(size=(t, nx)), axis=0)
+        uff = 0.5 * gen.normal(size=(t, nu))
+        return [y, xr, uff]
+    return gen_inputs
+
+
+def sf_poison(gen, inp, i, v):
+    a = inp[int(gen.integers(0, 3))]
+    a[i, int(gen.integers(0, a.shape[1]))] = v
+
+
+def sf_invalid(good: dict) -> tuple:
+    nx = good["A"].shape[0]
+    def with_entry(name, v):
+        m = np.array(good[name], dtype=float)
+        m.flat[m.size // 2] = v
+        return {name: m}
+    return (
+        ("A", with_entry("A", NAN), VALUE, "both"),
+        ("A", with_entry("A", INF), VALUE, "both"),
+        ("A", with_entry("A", -1e153), VALUE, "both"),  # above sqrt(max) / 64 = 2.09e152
+        ("B", with_entry("B", NAN), VALUE, "both"),
+        ("C", with_entry("C", -INF), VALUE, "both"),
+        ("K", with_entry("K", 1e300), VALUE, "both"),
+        ("L", with_entry("L", NAN), VALUE, "both"),
+        ("u_max", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
+        ("u_max", dict(u_min=3.0, u_max=-3.0), VALUE, "both"),
+        ("u_max", dict(u_min=NAN), VALUE, "both"),
+        ("u_max", dict(u_max=NAN), VALUE, "both"),
+        ("u_max", dict(u_min=INF, u_max=INF), VALUE, "both"),
+        ("A", dict(A=np.ones((nx, nx - 1))), SHAPE, "both"),  # not square
+        ("B", dict(B=np.ones(nx + 1)), SHAPE, "both"),
+        ("C", dict(C=np.ones((1, nx + 1))), SHAPE, "both"),
+        ("K", dict(K=np.ones((2, nx))), SHAPE, "both"),  # NU = 1 from B
+        ("L", dict(L=np.ones((nx, 2))), SHAPE, "both"),  # NY = 1 from C
+        ("A", dict(A=np.eye(9)), SHAPE, "core"),  # the binding's capacity: nx <= 8
+        ("B", dict(B=np.ones((nx, 3))), SHAPE, "core"),  # nu <= 2
+        ("C", dict(C=np.ones((3, nx))), SHAPE, "core"),  # ny <= 2
+    )
+
+
+def sf_row(id: str, nx: int, nu: int, ny: int, seed: int, limits: tuple) -> Row:
+    good = sf_good(nx, nu, ny, seed, limits)
+    return Row(
+        id=id,
+        core=_core.StateFeedback,
+        reference=reference.StateFeedback,
+        good=good,
+        invalid=sf_invalid(good) if nu == 1 and ny == 1 else (),
+        limits=lambda cfg: (cfg["u_min"], cfg["u_max"]),
+        inputs=sf_inputs(nx, nu, ny),
+        args=lambda inp, i: tuple(a[i] for a in inp),
+        batch=lambda inp: tuple(inp),
+        poison=sf_poison,
+        method_args={"step": (np.zeros(ny), np.zeros(nx), np.zeros(nu)),
+                     "step_state": (np.zeros(nx), np.zeros(nx), np.zeros(nu)),
+                     "run": (np.zeros((2, ny)), np.zeros((2, nx)), np.zeros((2, nu))), "reset": (None,)},
+    )
+
+
+ROWS = (
+    sf_row("state_feedback_4", 4, 1, 1, 1101, (-2.0, 2.0)),  # the bench shape: nx = 4, nu = ny = 1, observer form
+    sf_row("state_feedback_3x2x2", 3, 2, 2, 1102, (-INF, INF)),
+)
+
+
+def test_example_shows_what_it_says():
+    """examples/08_state_feedback.py (mirrored by its C++ twin, tests/test_examples.py): the actuator saturates, yet the observer fed the clamped u converges and the mass is regulated to rest."""
+    v = example_values("state_feedback")
+    assert v["peak_u"] == [20.0]
+    assert v["estimate_error"][0] == 1.0
+    assert v["final_estimate_error"][0] < 1e-12
+    assert abs(v["final_x"][0]) < 1e-9

@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 import _demo_cache
-from flexctl import stm
-from flexctl.demos import stm_scan
+from flexctl.papers import stm
+from flexctl.papers.demos import stm_scan
+
+pytestmark = pytest.mark.slow  # the STM demos run once each through the command line (tests/_demo_cache.py)
 
 
 @pytest.fixture(scope="module")

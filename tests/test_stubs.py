@@ -10,6 +10,8 @@ import sys
 import sysconfig
 from pathlib import Path
 
+import pytest
+
 import flexctl
 from flexctl import _devtools
 
@@ -36,6 +38,7 @@ def test_stub_is_up_to_date():
         "python/flexctl/_core.pyi is out of date: python -m flexctl._devtools stub"
 
 
+@pytest.mark.slow  # mypy's stubtest: 8-10 s, mypy's start-up
 def test_stubtest_finds_no_inconsistency(tmp_path):
     out = subprocess.run([sys.executable, "-m", "mypy.stubtest", "flexctl._core", "--allowlist",
                           str(HERE / "stubtest_allowlist.txt")], cwd=tmp_path, env=_mypy_env(),
@@ -43,6 +46,7 @@ def test_stubtest_finds_no_inconsistency(tmp_path):
     assert out.returncode == 0, out.stdout[-6000:] + out.stderr[-2000:]
 
 
+@pytest.mark.slow  # a mypy run over the stub: 8-10 s, mypy's start-up
 def test_stub_types_check_real_code(tmp_path):
     src = tmp_path / "use.py"
     src.write_text(

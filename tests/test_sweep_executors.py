@@ -13,7 +13,7 @@ import scipy.stats as stats
 import tqdm  # noqa: F401  (in the test extra: the bar below is tqdm's)
 
 from flexctl import _core, shaping, sim, sweep
-from flexctl.plants import TwoMass
+from flexctl.papers.plants import TwoMass
 
 DT = 1e-2
 N = 1200
@@ -77,6 +77,7 @@ def test_threads_and_processes_give_the_serial_table(serial, how):
     assert rows == serial
 
 
+@pytest.mark.slow  # a local dask cluster's start-up (the thread and process executors stay fast)
 def test_dask_executor_gives_the_serial_table(serial, dask_client):
     ex = dask_client.get_executor()
     assert sweep.grid(residual, GRID, executor=ex, progress=False) == serial
@@ -173,6 +174,7 @@ def test_shaper_batch_run_releases_the_gil():
     assert got["y"].tobytes() == want.tobytes()
 
 
+@pytest.mark.slow  # bench/threads.py --quick, a bench run in a subprocess
 def test_bench_threads_runs(root):
     """bench/threads.py --quick prints its table (the speed-up itself is measured, never asserted)."""
     proc = subprocess.run([sys.executable, str(root / "bench" / "threads.py"), "--quick", "--json"],

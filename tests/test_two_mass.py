@@ -9,8 +9,8 @@ import pytest
 from scipy.linalg import expm
 
 from flexctl import _core, shaping, sim
-from flexctl.demos import shaping as demo
-from flexctl.plants import TwoMass
+from flexctl.papers.demos import shaping as demo
+from flexctl.papers.plants import TwoMass
 
 import _bounds as bounds
 
@@ -104,7 +104,7 @@ def test_discrete_shaper_residual_matches_analytic_on_damped_plant():
 
     class SecondOrder:
         def discretize(self, h):
-            from flexctl.plants._lti import zoh
+            from flexctl.papers.plants._lti import zoh
             w = wn * 1.2
             return zoh(np.array([[0.0, 1.0], [-w * w, -2 * zeta * w]]), np.array([[0.0], [w * w]]), h)
 

@@ -1,7 +1,8 @@
 # Cortex-M4F images for QEMU mps2-an386 (added by cpp/examples/CMakeLists.txt
 # when the arm-none-eabi toolchain file is in use).
 #   firmware_loop.elf     the example loop, printf through newlib's semihosting
-#   size_<probe>.elf      one controller each, for sizes.py (never run)
+#   size_<probe>.elf      one controller each, for sizes.py (never run); size_probes.txt lists them
+#   m4_bench.elf          instructions per step of every controller (bench/m4.py)
 enable_language(C)  # startup_cm4f.c
 
 set(FLEXCTL_CM4F_LD ${CMAKE_CURRENT_LIST_DIR}/mps2_an386.ld)
@@ -25,18 +26,53 @@ flexctl_firmware_loop(firmware_loop float)
 flexctl_cm4f_image(firmware_loop rdimon)
 target_link_options(firmware_loop PRIVATE -u _printf_float)
 
-# Size probes: FLEXCTL_PROBE picks the controller (0 = baseline, startup only).
-set(FLEXCTL_PROBES baseline impulse_shaper smcpe_1x4 smcpe_3x2 time_optimal_trajectory preisach_cnia mirror_descent_ism_3 repetitive_learning_smc
-    state_feedback_4 command_table_5)
-list(LENGTH FLEXCTL_PROBES _n)
-math(EXPR _last "${_n} - 1")
-foreach(_i RANGE ${_last})
-  list(GET FLEXCTL_PROBES ${_i} _probe)
-  add_executable(size_${_probe} ${CMAKE_CURRENT_LIST_DIR}/size_probe.cpp)
-  target_link_libraries(size_${_probe} PRIVATE flexctl::flexctl)
-  target_compile_definitions(size_${_probe} PRIVATE FLEXCTL_PROBE=${_i} ${FLEXCTL_EXAMPLE_DEFINES})
-  target_compile_options(size_${_probe} PRIVATE ${FLEXCTL_EXAMPLE_FLAGS})
-  flexctl_cm4f_image(size_${_probe} nosys)
+# Size probes, one ELF each (size_<probe>.elf; size_baseline.elf: startup only): the probes every controller
+# of FLEXCTL_CONTROLLERS (flexctl/flexctl.hpp) lists in cpp/tests/support/bench_cases.hpp, on the one line
+# `#define FLEXCTL_SIZE_PROBES_<stem>(P) P(probe) ...`. size_probes.txt ("probe stem Class" per line) tells
+# sizes.py which ELFs there are.
+set(_bench_cases ${CMAKE_CURRENT_LIST_DIR}/../tests/support/bench_cases.hpp)
+# (the macro's text: its #define line and the continuation lines after it; then its X(stem, Class) rows)
+file(READ ${CMAKE_CURRENT_LIST_DIR}/../include/flexctl/flexctl.hpp _registry)
+string(REGEX MATCH "#define FLEXCTL_CONTROLLERS\\(X\\)([^\n]*\\\\\n)*[^\n]*" _registry "${_registry}")
+string(REGEX MATCHALL "X\\([a-z0-9_]+, *[A-Za-z0-9_]+\\)" _registry "${_registry}")
+file(STRINGS ${_bench_cases} _probe_lines REGEX "^#define FLEXCTL_SIZE_PROBES_")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/../include/flexctl/flexctl.hpp
+             ${_bench_cases})
+if(NOT _registry)
+  message(FATAL_ERROR "no X(stem, Class) rows of FLEXCTL_CONTROLLERS in flexctl/flexctl.hpp")
+endif()
+set(_manifest "")
+add_executable(size_baseline ${CMAKE_CURRENT_LIST_DIR}/size_probe.cpp)
+set(_probe_targets size_baseline)
+foreach(_row IN LISTS _registry)
+  string(REGEX REPLACE "X\\(([a-z0-9_]+), *([A-Za-z0-9_]+)\\)" "\\1;\\2" _row "${_row}")
+  list(GET _row 0 _stem)
+  list(GET _row 1 _class)
+  set(_line "")
+  foreach(_l IN LISTS _probe_lines)
+    if(_l MATCHES "^#define FLEXCTL_SIZE_PROBES_${_stem}\\(P\\) (.*)")
+      set(_line "${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+  string(REGEX MATCHALL "P\\([a-z0-9_]+\\)" _probes "${_line}")
+  if(NOT _probes)
+    message(FATAL_ERROR "${_stem} (FLEXCTL_CONTROLLERS) has no size probe: a FLEXCTL_SIZE_PROBES_${_stem} line in ${_bench_cases}")
+  endif()
+  foreach(_p IN LISTS _probes)
+    string(REGEX REPLACE "P\\(([a-z0-9_]+)\\)" "\\1" _probe "${_p}")
+    add_executable(size_${_probe} ${CMAKE_CURRENT_LIST_DIR}/size_probe.cpp)
+    target_include_directories(size_${_probe} PRIVATE ${CMAKE_CURRENT_LIST_DIR}/../tests/support)
+    target_compile_definitions(size_${_probe} PRIVATE FLEXCTL_PROBE_STEM=${_stem} FLEXCTL_PROBE=${_probe})
+    list(APPEND _probe_targets size_${_probe})
+    string(APPEND _manifest "${_probe} ${_stem} ${_class}\n")
+  endforeach()
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/size_probes.txt "${_manifest}")
+foreach(_t IN LISTS _probe_targets)
+  target_link_libraries(${_t} PRIVATE flexctl::flexctl)
+  target_compile_definitions(${_t} PRIVATE ${FLEXCTL_EXAMPLE_DEFINES})
+  target_compile_options(${_t} PRIVATE ${FLEXCTL_EXAMPLE_FLAGS})
+  flexctl_cm4f_image(${_t} nosys)
 endforeach()
 
 # Instructions per step of every controller under QEMU -icount (bench/m4.py runs it).

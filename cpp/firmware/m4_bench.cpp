@@ -15,7 +15,8 @@
 // Output (semihosting console): "calib ticks=T instructions=I", then "case name=NAME steps=S ticks=T"
 // per case ("empty" first), then "result=PASS".
 //
-// Adding a controller: its case in bench_cases.hpp, then an M4_CASE line and a kCases row here.
+// The cases are the rows of every controller of FLEXCTL_CONTROLLERS (bench_cases.hpp's FLEXCTL_BENCH_ROWS_OF):
+// adding a controller touches that header only.
 #include <cstdint>
 #include <cstdio>
 
@@ -33,32 +34,22 @@ struct M4Layout {
   static constexpr double kTrajectoryDt = 7.9e-3;
   static constexpr int kTrajectoryRestart = 0;
 };
-using C = flexctl_bench::BenchCases<S, M4Layout>;
 
 constexpr int kSteps = 2048;  // steps per case (the SysTick's 24 bits hold 671 M instructions)
 volatile S g_sink;
 
 }  // namespace
 
-// The wrappers: noinline, C's body (the input fetch and step(), as in bench/bench.cpp's step_NAME); the
-// empty one fetches the shapers' input only.
-extern "C" __attribute__((noinline)) S m4_empty(int i) { return C::x[i & (C::kInputs - 1)]; }
-#define M4_CASE(name) \
-  extern "C" __attribute__((noinline)) S m4_##name(int i) { return C::name(i); }
-M4_CASE(impulse_shaper_zvd)
-M4_CASE(impulse_shaper_5split)
-M4_CASE(smcpe_1x4)
-M4_CASE(smcpe_3x2)
-M4_CASE(mirror_descent_ism_3)
-M4_CASE(time_optimal_trajectory)
-M4_CASE(repetitive_learning_smc_3x100)
-M4_CASE(preisach_g32_m4)
-M4_CASE(preisach_g32_m16)
-M4_CASE(preisach_g128_m32)
-M4_CASE(cnia_g32_m16)
-M4_CASE(cnia_g128_m32)
-M4_CASE(state_feedback_4)
-M4_CASE(command_table_5)
+// The wrappers: noinline, the case's body (the input fetch and step(), as in bench/bench.cpp's step_NAME);
+// the empty one fetches the shapers' input only.
+extern "C" __attribute__((noinline)) S m4_empty(int i) {
+  using Shapers = flexctl_bench::impulse_shaper_case<S, M4Layout>;
+  return Shapers::x[i & (Shapers::kInputs - 1)];
+}
+#define FLEXCTL_BENCH_ROW(stem, row, instance, batch) \
+  extern "C" __attribute__((noinline)) S m4_##row(int i) { return flexctl_bench::stem##_case<S, M4Layout>::row(i); }
+FLEXCTL_CONTROLLERS(FLEXCTL_BENCH_ROWS_OF)
+#undef FLEXCTL_BENCH_ROW
 
 namespace {
 
@@ -66,23 +57,9 @@ struct Case {
   const char* name;
   S (*step)(int);
 };
-const Case kCases[] = {
-    {"empty", m4_empty},
-    {"impulse_shaper_zvd", m4_impulse_shaper_zvd},
-    {"impulse_shaper_5split", m4_impulse_shaper_5split},
-    {"smcpe_1x4", m4_smcpe_1x4},
-    {"smcpe_3x2", m4_smcpe_3x2},
-    {"mirror_descent_ism_3", m4_mirror_descent_ism_3},
-    {"time_optimal_trajectory", m4_time_optimal_trajectory},
-    {"repetitive_learning_smc_3x100", m4_repetitive_learning_smc_3x100},
-    {"preisach_g32_m4", m4_preisach_g32_m4},
-    {"preisach_g32_m16", m4_preisach_g32_m16},
-    {"preisach_g128_m32", m4_preisach_g128_m32},
-    {"cnia_g32_m16", m4_cnia_g32_m16},
-    {"cnia_g128_m32", m4_cnia_g128_m32},
-    {"state_feedback_4", m4_state_feedback_4},
-    {"command_table_5", m4_command_table_5},
-};
+#define FLEXCTL_BENCH_ROW(stem, row, instance, batch) {#row, m4_##row},
+const Case kCases[] = {{"empty", m4_empty}, FLEXCTL_CONTROLLERS(FLEXCTL_BENCH_ROWS_OF)};
+#undef FLEXCTL_BENCH_ROW
 
 // SysTick (ARMv7-M B3.3): a 24-bit down-counter.
 volatile std::uint32_t* const kSystCsr = reinterpret_cast<volatile std::uint32_t*>(0xE000E010u);
@@ -107,7 +84,7 @@ std::uint32_t calibrate(std::uint32_t iterations) {
 }  // namespace
 
 int main() {
-  if (!C::setup()) {
+  if (!flexctl_bench::setup_all<S, M4Layout>()) {
     std::printf("result=FAIL setup\n");
     return 1;
   }

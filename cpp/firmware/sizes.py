@@ -5,12 +5,16 @@ Reads the size probes of a target build (cpp/firmware/size_probe.cpp, one contro
 linked with --gc-sections) with ``arm-none-eabi-size`` and subtracts the baseline probe (startup and
 an empty main), so each row is what that controller adds: its code and constants (.text), its
 initialised statics (.data) and zeroed statics (.bss). ``instance`` is sizeof the static controller
-object (``arm-none-eabi-nm -S``), wherever it landed.
+object (``arm-none-eabi-nm -S``), wherever it landed. The probes are those of every controller of
+FLEXCTL_CONTROLLERS (cpp/include/flexctl/flexctl.hpp), each defined in its bench case
+(cpp/tests/support/bench_cases.hpp, FLEXCTL_SIZE_PROBES_<stem>); cpp/firmware/CMakeLists.txt reads both
+and lists the probes it built in size_probes.txt, which this module reads.
 
     python3 cpp/firmware/sizes.py BUILD_DIR [--json FILE]
 
 BUILD_DIR is the cmake build directory of the target configuration (the one made with
-``-DCMAKE_TOOLCHAIN_FILE=cpp/firmware/arm-none-eabi.cmake``).
+``-DCMAKE_TOOLCHAIN_FILE=cpp/firmware/arm-none-eabi.cmake``). The table of README.md's section
+"Sizes (Cortex-M4F ...)" is this module's output.
 """
 
 from __future__ import annotations
@@ -22,18 +26,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-#: probe name (size_<name>.elf) -> controller it instantiates (keep in step with size_probe.cpp).
-PROBES = {
-    "impulse_shaper": "ImpulseShaper<float,8,2048>",
-    "smcpe_1x4": "Smcpe<float,1,4>",
-    "smcpe_3x2": "Smcpe<float,3,2>",
-    "time_optimal_trajectory": "TimeOptimalTrajectory<float>",
-    "preisach_cnia": "Preisach<float,16,16> + Cnia<float>",
-    "mirror_descent_ism_3": "MirrorDescentIsm<float,3>",
-    "repetitive_learning_smc": "RepetitiveLearningSmc<float,3,32,256>",
-    "state_feedback_4": "StateFeedback<float,4,1,1>",
-    "command_table_5": "CommandTable<float,256,5>",
-}
+#: the list of probes CMakeLists.txt writes beside the ELFs: "probe stem Class" per line
+MANIFEST = "size_probes.txt"
 
 
 def _tool(name: str) -> str:
@@ -67,29 +61,40 @@ def find_probe_dir(build_dir: Path) -> Path:
     raise FileNotFoundError(f"no size_baseline.elf under {build_dir} (build the target configuration first)")
 
 
+def probes(probe_dir: Path) -> dict[str, tuple[str, str]]:
+    """probe -> (stem, Class) of the controller it instantiates, from the manifest of a configured build
+    (build/firmware/size_probes.txt), in the registry's order."""
+    out = {}
+    for line in (Path(probe_dir) / MANIFEST).read_text().splitlines():
+        if line.strip():
+            probe, stem, cls = line.split()
+            out[probe] = (stem, cls)
+    return out
+
+
 def measure(build_dir: Path) -> list[dict]:
-    """One dict per controller: controller, text, data, bss (bytes beyond the baseline), instance."""
+    """One dict per probe: probe, stem, controller (its class), text, data, bss (bytes beyond the baseline),
+    instance."""
     probe_dir = find_probe_dir(Path(build_dir))
     base = _berkeley(probe_dir / "size_baseline.elf")
     rows = []
-    for probe, controller in PROBES.items():
+    for probe, (stem, cls) in probes(probe_dir).items():
         elf = probe_dir / f"size_{probe}.elf"
         text, data, bss = (a - b for a, b in zip(_berkeley(elf), base))
-        rows.append(
-            {"controller": controller, "text": text, "data": data, "bss": bss, "instance": _instance_bytes(elf), "elf": str(elf)}
-        )
+        rows.append({"probe": probe, "stem": stem, "controller": cls, "text": text, "data": data, "bss": bss,
+                     "instance": _instance_bytes(elf), "elf": str(elf)})
     return rows
 
 
 def format_table(rows: list[dict]) -> str:
-    """Markdown table (the same one cpp/firmware/README.md shows)."""
+    """Markdown table of the rows of measure() (the probes' capacities: their cases in bench_cases.hpp)."""
     lines = [
-        "| controller (Cortex-M4F, -O2) | .text B | .data B | .bss B | sizeof instance B |",
-        "|---|---:|---:|---:|---:|",
+        "| probe (Cortex-M4F, -O2) | controller | .text B | .data B | .bss B | sizeof instance B |",
+        "|---|---|---:|---:|---:|---:|",
     ]
     for r in rows:
         inst = "-" if r["instance"] is None else str(r["instance"])
-        lines.append(f"| {r['controller']} | {r['text']} | {r['data']} | {r['bss']} | {inst} |")
+        lines.append(f"| {r['probe']} | {r['controller']} | {r['text']} | {r['data']} | {r['bss']} | {inst} |")
     return "\n".join(lines)
 
 

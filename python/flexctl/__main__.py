@@ -1,9 +1,11 @@
 """Command line: ``python -m flexctl demo NAME [--json] [--plot FILE]``, ``demo --list [--json]`` and
 ``calibrate FILE.csv [--dt DT] [--psd] [--band B] [--max-duration S] [--json] [--plot FILE]``.
 
-Errors are one line on stderr with exit status 2. ``--plot`` is checked before the demo runs: matplotlib
-must be installed, the file's directory must exist, and its extension must be one matplotlib writes
-(a name without an extension gets matplotlib's default format, ``.png``, appended; the message says so).
+The demos are the paper reproductions (:mod:`flexctl.papers.demos`), imported only when a ``demo`` command
+runs; the library never imports them. Errors are one line on stderr with exit status 2. ``--plot`` is checked
+before the demo runs: matplotlib must be installed, the file's directory must exist, and its extension must be
+one matplotlib writes (a name without an extension gets matplotlib's default format, ``.png``, appended; the
+message says so).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import os
 import sys
 from pathlib import Path
 
-from . import __version__, demos
+from . import __version__
 
 PROG = "python -m flexctl"
 
@@ -140,6 +142,8 @@ def main(argv: list[str] | None = None) -> int:
 
     if args.command == "calibrate":
         return _calibrate(args)
+    from .papers import demos  # the reproductions, reached only from the command line
+
     if args.list:
         summaries = {name: demos.summary(name) for name in demos.names()}
         width = max(map(len, summaries))

@@ -8,6 +8,8 @@ codes, so the two messages read alike. ``err.field`` and ``err.status`` give the
 
 from __future__ import annotations
 
+import math
+
 #: Reason text of each status name (the compiled core's ``to_string(Status)``).
 STATUS_TEXT = {
     "Ok": "ok",
@@ -40,8 +42,6 @@ def reject(field: str, status: str, rule: str, detail: str = "") -> ConfigError:
 
 def largest_power_of_two_at_most(q: float) -> float:
     """``2**floor(log2(q))`` for ``q > 0`` (exact, also for subnormal ``q``); 0 for ``q <= 0``; inf for inf."""
-    import math
-
     if not q > 0.0:
         return 0.0
     if q == math.inf:

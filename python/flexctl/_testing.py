@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .shaping import Shaper, custom
+from ._shapers import Shaper, custom
 
 #: Default seed of every randomized test input and benchmark input.
 SEED = 20261212

@@ -10,7 +10,7 @@ mass over the triangle ``u_j <= beta <= alpha <= u_i``, +-1 relays):
 * first-order reversal curves (:func:`forc_experiment`): from negative saturation up to ``alpha``, then down
   through ``beta <= alpha``; the identity ``y(alpha) - y(alpha, beta) = 2 E(alpha, beta)`` holds exactly;
 * the fit (:func:`fit_everett`, :func:`fit_forc`): the model's output is linear in the cell masses for a fixed
-  input history (:meth:`flexctl.reference.Preisach.table_gradient`), so the table is a non-negative least
+  input history (:func:`table_gradient`), so the table is a non-negative least
   squares problem in the masses (``scipy.optimize.nnls``, i.e. bounds ``m >= 0``): non-negative masses
   are exactly the constraint that makes the table a valid Preisach model (a non-negative density, hence a
   monotone Everett function);
@@ -26,13 +26,112 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import nnls
 
+from . import _core
 from . import _validate as v
-from .reference.preisach import Preisach as _RefPreisach
-from .reference.preisach import everett_from_masses
 
 #: The PZT model's drive range (V) and output half-span E_T (V equivalent): the hysteresis maps
-#: [-50, 50] V onto [-50, 50] V-equivalent, the input of the linear dynamics (see flexctl.plants.PZT).
+#: [-50, 50] V onto [-50, 50] V-equivalent, the input of the linear dynamics (see flexctl.papers.plants.PZT).
 PZT_U_MIN, PZT_U_MAX, PZT_SPAN = -50.0, 50.0, 50.0
+
+
+# -- Everett tables ------------------------------------------------------------------------------------------
+def _square_table(everett) -> np.ndarray:
+    e = v.real_array(everett, "everett")
+    if e.ndim != 2 or e.shape[0] != e.shape[1]:
+        raise ValueError(f"everett: expected a square (G, G) array, got shape {e.shape}")
+    return e
+
+
+def cell_masses(everett) -> np.ndarray:
+    """Masses of the grid cells of an Everett table, indexed by the cell's corner node pair ``(p, q)``, ``p > q``.
+
+    ``m[q+1, q] = E(q+1, q)`` is the diagonal half-cell ``u_q <= beta <= alpha <= u_(q+1)``; for ``p >= q + 2``,
+    ``m[p, q] = E(p, q) - E(p-1, q) - E(p, q+1) + E(p-1, q+1)`` is the square ``u_(p-1) <= alpha <= u_p``,
+    ``u_q <= beta <= u_(q+1)`` (inclusion-exclusion of the four triangles; ``E(i, i) = 0``). Entries on and
+    above the diagonal are 0. A Preisach density ``mu >= 0`` makes every mass >= 0, and the converse holds for
+    the interpolated model of :class:`Preisach`.
+    """
+    e = _square_table(everett)
+    g = e.shape[0]
+    low = np.tril(e, -1)  # the diagonal is taken as 0 and the upper triangle is never read
+    m = np.zeros((g, g))
+    if g < 2:
+        return m
+    # E(p, q) - E(p-1, q) - E(p, q+1) + E(p-1, q+1), with the shifted tables 0 where they leave the triangle
+    up = np.zeros_like(low)
+    up[1:, :] = low[:-1, :]  # E(p-1, q)
+    right = np.zeros_like(low)
+    right[:, :-1] = low[:, 1:]  # E(p, q+1)
+    diag = np.zeros_like(low)
+    diag[1:, :-1] = low[:-1, 1:]  # E(p-1, q+1)
+    with np.errstate(all="ignore"):
+        m = low - up - right + diag
+    m = np.tril(m, -1)
+    k = np.arange(g - 1)
+    m[k + 1, k] = low[k + 1, k]  # diagonal half-cells (the formula above gives the same, kept explicit)
+    return m
+
+
+def everett_from_masses(masses) -> np.ndarray:
+    """The Everett table ``E(i, j) = sum of m[p, q] over j <= q < p <= i`` (the inverse of :func:`cell_masses`)."""
+    m = np.tril(_square_table(masses), -1)
+    # sum over p <= i (cumulative down the rows) and q >= j (cumulative right to left along the columns)
+    e = np.cumsum(np.cumsum(m, axis=0)[:, ::-1], axis=1)[:, ::-1]
+    return np.tril(e, -1)
+
+# -- the Preisach model's Everett series (shared with flexctl.reference.Preisach) ---------------------------
+def everett_series(s: list, u: float) -> list[tuple[float, float, float]]:
+    """The output's Everett series as (sign, alpha, beta) terms: ``P = sum sign E(alpha, beta)``.
+
+    ``s = [u_min, M_1, m_1, ...]`` is the staircase of alternating dominant extrema and ``u`` the current input
+    (Mayergoyz's expansion of the relay integral, stated in :class:`flexctl.reference.Preisach`).
+    """
+    terms = []
+    last = len(s) - 1
+    for k in range(1, last, 2):  # completed pairs: odd k with k + 1 <= L - 1
+        terms.append((1.0, s[k], s[k - 1]))
+        terms.append((-1.0, s[k], s[k + 1]))
+    if last % 2 == 0:  # ascending: the last stored extremum is a minimum
+        terms.append((1.0, u, s[last]))
+    else:
+        terms.append((1.0, s[last], s[last - 1]))
+        terms.append((-1.0, s[last], u))
+    return terms
+
+
+def interpolation_weights(a: float, b: float, u_min: float, h: float, grid: int) -> list[tuple[int, int, float]]:
+    """``E(a, b)`` as ``sum w E[r, c]``: the interpolation's table entries and weights, in the core's order.
+
+    On the grid ``u_i = u_min + i h``: bilinear on a square cell, linear on a diagonal half-cell (the
+    interpolation of :class:`flexctl.reference.Preisach`).
+    """
+    def cell(w: float) -> tuple[int, float]:
+        x = (w - u_min) / h
+        i = min(int(math.floor(x)), grid - 2)
+        return i, x - i
+
+    i, fa = cell(a)
+    j, fb = cell(b)
+    if i > j:
+        return [(i, j, (1.0 - fa) * (1.0 - fb)), (i + 1, j, fa * (1.0 - fb)),
+                (i, j + 1, (1.0 - fa) * fb), (i + 1, j + 1, fa * fb)]
+    return [(i + 1, i, max(fa - fb, 0.0))]
+
+
+def table_gradient(s: list, u: float, u_min: float, h: float, grid: int) -> np.ndarray:
+    """``d output / d everett[i, j]`` of a model in the state ``(s, u)`` (see :func:`everett_series`), shape
+    (G, G), zero on and above the diagonal.
+
+    The output is linear in the table for a fixed input history (the staircase depends only on the inputs), so
+    ``output == sum(table_gradient(...) * everett)`` up to rounding (and the clamp): :func:`fit_everett` fits
+    tables by least squares on these rows.
+    """
+    grad = np.zeros((grid, grid))
+    for sign, a, b in everett_series(s, u):
+        for r, c, w in interpolation_weights(a, b, u_min, h, grid):
+            grad[r, c] += 2.0 * sign * w
+    grad[grid - 1, 0] -= 1.0
+    return grad
 
 
 @dataclass(frozen=True)
@@ -76,7 +175,7 @@ def everett_table(density, u_min: float, u_max: float, grid: int, order: int = 8
     Each square cell ``[u_(p-1), u_p] x [u_q, u_(q+1)]`` gets an ``order x order`` tensor rule; each diagonal
     half-cell (a triangle) the same rule through the Duffy map ``alpha = u_k + h s``, ``beta = u_k + h s t``
     (Jacobian ``h^2 s``), exact for polynomials of degree ``2 order - 2`` in the cell. The cell masses are then
-    summed into the table (:func:`flexctl.reference.preisach.everett_from_masses`).
+    summed into the table (:func:`everett_from_masses`).
 
     Parameters
     ----------
@@ -140,7 +239,7 @@ def pzt_everett(grid: int = 64) -> tuple[np.ndarray, float, float]:
 
 
 def preisach_model(everett, u_min: float, u_max: float, max_memory=None):
-    """A Preisach model: the compiled ``flexctl._core.Preisach`` when it is built, else the reference.
+    """A Preisach model: the compiled ``flexctl._core.Preisach``.
 
     Parameters
     ----------
@@ -153,33 +252,25 @@ def preisach_model(everett, u_min: float, u_max: float, max_memory=None):
 
     Returns
     -------
-    flexctl._core.Preisach or flexctl.reference.Preisach
+    flexctl._core.Preisach
     """
-    from . import _core
-
-    cls = getattr(_core, "Preisach", None) or _RefPreisach
-    return cls(everett, u_min, u_max) if max_memory is None else cls(everett, u_min, u_max, max_memory)
+    return _core.Preisach(everett, u_min, u_max, max_memory)
 
 
 def cnia(model, **kw):
-    """A CNIA inverse for ``model``: ``flexctl._core.Cnia`` for a compiled model, else the reference.
+    """A CNIA inverse for ``model``: ``flexctl._core.Cnia``.
 
     Parameters
     ----------
-    model : Preisach
-        The model to invert (core or reference).
+    model : flexctl._core.Preisach
+        The model to invert.
     **kw
         ``eps``, ``rel_eps``, ``max_iterations`` (the Cnia Config fields).
 
     Returns
     -------
-    flexctl._core.Cnia or flexctl.reference.Cnia
+    flexctl._core.Cnia
     """
-    from . import _core
-    from .reference.preisach import Cnia as _RefCnia
-
-    if isinstance(model, _RefPreisach):
-        return _RefCnia(model, **kw)
     return _core.Cnia(model, **kw)
 
 
@@ -268,13 +359,15 @@ def design_rows(histories, u_min: float, u_max: float, grid: int) -> np.ndarray:
         Shape (total samples, G (G - 1) / 2).
     """
     g = v.integer(grid, "grid", 2)
-    probe = _RefPreisach(everett_from_masses(np.tril(np.ones((g, g)), -1)), u_min, u_max)
+    probe = _core.Preisach(everett_from_masses(np.tril(np.ones((g, g)), -1)), u_min, u_max)
+    lo = probe.u_min
+    h = (probe.u_max - lo) / (g - 1)  # the grid step, as the model computes it
     rows = []
     for hist in histories:
         probe.reset()
         for u in np.asarray(hist, dtype=np.float64):
             probe.apply(float(u))
-            rows.append(probe.table_gradient())
+            rows.append(table_gradient([lo, *probe.memory.tolist()], probe.input, lo, h, g))
     return _mass_rows(np.array(rows).reshape(-1, g, g))
 
 

@@ -36,9 +36,11 @@ Bad data raise ValueError (TypeError for what is not a number) whose message sta
 
 from __future__ import annotations
 
+import codecs
 import math
 import os
 import re
+import stat
 from dataclasses import dataclass
 
 import numpy as np
@@ -622,8 +624,6 @@ def _decode_error(fd: int) -> tuple[int, int, int] | None:
     lines are counted as read_csv counts them (``str.splitlines``: LF, CR, CRLF and the other line ends), so a
     CRLF cut by a block boundary is one line end.
     """
-    import codecs
-
     offset, carry, tail, lines = 0, b"", "", 0  # file offset of carry; undecoded bytes; the line so far; lines
     while True:
         block = os.pread(fd, 1 << 16, offset + len(carry))
@@ -699,8 +699,6 @@ def _open_regular(name: str, where: str):
     """``name`` opened as UTF-8 text (a byte-order mark skipped), or a ValueError starting ``where``: missing,
     unreadable, or not a regular file (a FIFO, device or directory, which could block or never end). Opened
     without blocking (O_NONBLOCK: a FIFO with no writer) and checked on the open file itself."""
-    import stat
-
     try:
         fd = os.open(name, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
     except FileNotFoundError:

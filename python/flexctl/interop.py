@@ -2,7 +2,7 @@
 
 * :func:`for_system`: a command shaper for every lightly damped pole pair of a ``control.TransferFunction`` /
   ``control.StateSpace`` or a scipy LTI (``scipy.signal.lti``/``dlti`` in any of their three forms), one shaper
-  per mode, several modes convolved (:func:`flexctl.shaping.convolve`). Re-exported as
+  per mode, several modes convolved (:func:`flexctl.shaping.convolve`). Published as
   ``flexctl.shaping.for_system``.
 * :func:`modes`: those pole pairs as ``(wn, zeta)``.
 * :func:`state_space`: the ``control.StateSpace`` every plant's ``linear()`` returns.
@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from . import _shapers
 from . import _validate as v
 
 __all__ = ["for_system", "modes", "state_space", "discrete", "discrete_matrices", "is_system", "require_control"]
@@ -187,15 +188,13 @@ def for_system(sys, kind: str = "zvd", *, zeta_max: float = 0.3, **design):
     ValueError
         ``kind`` unknown, ``zeta_max`` out of range, or no lightly damped pole pair (naming ``sys``).
     """
-    from . import shaping
-
     if not isinstance(kind, str) or kind not in KINDS:
         raise ValueError(f"kind: expected one of {', '.join(KINDS)}, got {kind!r}")
     found = modes(sys, zeta_max)
     if not found:
         raise ValueError(f"sys: no lightly damped pole pair (zeta <= {zeta_max:g}); nothing to shape")
-    design_fn = getattr(shaping, kind)
-    return shaping.convolve(*(design_fn(wn, zeta, **design) for wn, zeta in found))
+    design_fn = getattr(_shapers, kind)
+    return _shapers.convolve(*(design_fn(wn, zeta, **design) for wn, zeta in found))
 
 
 def state_space(a, b, c, d=None, *, states=None, inputs=None, outputs=None, name=None, what="linear()"):

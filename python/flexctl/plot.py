@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _validate as v
+from . import _shapers
 
 __all__ = [
     "INSTALL_HINT",
@@ -277,9 +278,7 @@ def residual_vibration(shapers, wn, zeta: float = 0.0, *, level: float = 0.05, s
     matplotlib.axes.Axes
         The band of the shaper labelled ``L`` is the patch with ``gid == "insensitivity:L"``.
     """
-    from . import shaping
-
-    named = _shapers(shapers, shaping.Shaper)
+    named = _named_shapers(shapers, _shapers.Shaper)
     wn = v.positive(wn, "wn")
     zeta = v.damping(zeta)
     level = v.open_unit(level, "level")
@@ -290,8 +289,8 @@ def residual_vibration(shapers, wn, zeta: float = 0.0, *, level: float = 0.05, s
     r = np.linspace(low, high, points)
     fig, ax = _axes(ax)
     for label, s in named:
-        line, = ax.plot(r, shaping.residual_vibration(s, r * wn, zeta), lw=1.2)
-        lo, hi = shaping.insensitivity(s, wn, zeta, level)
+        line, = ax.plot(r, _shapers.residual_vibration(s, r * wn, zeta), lw=1.2)
+        lo, hi = _shapers.insensitivity(s, wn, zeta, level)
         if np.isfinite(lo):
             line.set_label(f"{label} (I{100 * level:g}% = {hi - lo:.3g})")
             if band:
@@ -618,7 +617,7 @@ def _interval(value, name: str) -> tuple[float, float]:
     return float(a[0]), float(a[1])
 
 
-def _shapers(shapers, kind) -> list:
+def _named_shapers(shapers, kind) -> list:
     if isinstance(shapers, kind):
         items = [(shapers.name, shapers)]
     elif isinstance(shapers, Mapping):

@@ -19,7 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
+from . import _core, _shapers, identify
 from . import _validate as v
+from . import plot as fplot
 
 __all__ = ["Recommendation", "Ranking", "recommend", "realised", "plot", "KINDS", "BAND_POINTS"]
 
@@ -57,7 +59,7 @@ class Recommendation:
     """
 
     name: str
-    shaper: shaping.Shaper
+    shaper: _shapers.Shaper
     residual: float
     duration: float
     spectrum_residual: float | None = None
@@ -98,25 +100,25 @@ class Ranking(list):
         return "\n".join(lines)
 
 
-def _design_unit(kind: str, zeta: float, vtol: float) -> shaping.Shaper | None:
+def _design_unit(kind: str, zeta: float, vtol: float) -> _shapers.Shaper | None:
     """The design at wn = 1 rad/s (times scale as 1 / wn for a fixed zeta); None if it does not exist."""
     try:
         if kind.startswith("ei"):
-            return getattr(shaping, kind)(1.0, zeta, vtol)
-        return getattr(shaping, kind)(1.0, zeta)
+            return getattr(_shapers, kind)(1.0, zeta, vtol)
+        return getattr(_shapers, kind)(1.0, zeta)
     except ValueError:
         return None  # e.g. no multi-hump EI for heavy damping
 
 
-def _scaled(unit: shaping.Shaper, wn: float, name: str) -> shaping.Shaper:
-    return shaping.Shaper(unit.amplitudes, unit.times / wn, name)
+def _scaled(unit: _shapers.Shaper, wn: float, name: str) -> _shapers.Shaper:
+    return _shapers.Shaper(unit.amplitudes, unit.times / wn, name)
 
 
-def _worst(s: shaping.Shaper, grid: np.ndarray, zeta: float) -> float:
-    return float(np.max(shaping.residual_vibration(s, grid, zeta)))
+def _worst(s: _shapers.Shaper, grid: np.ndarray, zeta: float) -> float:
+    return float(np.max(_shapers.residual_vibration(s, grid, zeta)))
 
 
-def _tuned(unit: shaping.Shaper, kind: str, wn: float, zeta: float, band: float) -> shaping.Shaper:
+def _tuned(unit: _shapers.Shaper, kind: str, wn: float, zeta: float, band: float) -> _shapers.Shaper:
     """The design frequency in wn (1 +/- band) that minimises the worst residual over the band (a 41-point
     grid, then a bounded scalar search next to its best point); among near-equal ones the nearest to wn."""
     grid = wn * np.linspace(1.0 - band, 1.0 + band, BAND_POINTS)
@@ -149,8 +151,8 @@ def _candidate(combo, factor, dt: float, max_duration: float | None):
 
     The factors are asked for one at a time, so that a candidate found too large after ``k`` factors never has
     the others designed (tuning a factor is what costs). Its size is followed on a lower bound that needs no
-    later factor: ``shaping._convolved`` with the coarser tolerance ``tol_c`` (below). Once every factor is in,
-    the design is built exactly as :func:`shaping.convolve` builds it (merge tolerance ``tol_f``, MERGE_TOLERANCE
+    later factor: ``_shapers._convolved`` with the coarser tolerance ``tol_c`` (below). Once every factor is in,
+    the design is built exactly as :func:`flexctl.shaping.convolve` builds it (merge tolerance ``tol_f``, MERGE_TOLERANCE
     times its duration), stopping as soon as it exceeds MAX_IMPULSES (its count never decreases, see there).
 
     Why the coarse count is a lower bound of the exact one. Let ``S_j`` be all the (rounded) sums of one impulse
@@ -164,7 +166,7 @@ def _candidate(combo, factor, dt: float, max_duration: float | None):
     """
     n = len(combo)
     longest = MAX_DELAY_SAMPLES * dt * (1.0 + 1e-9)  # beyond: some tap's delay exceeds the capacity
-    tol_c = 4.0 * n * shaping.MERGE_TOLERANCE * longest
+    tol_c = 4.0 * n * _shapers.MERGE_TOLERANCE * longest
     parts, spent = [], 0.0
     for i, kind in enumerate(combo):
         s = factor(i, kind)
@@ -176,13 +178,13 @@ def _candidate(combo, factor, dt: float, max_duration: float | None):
             return "short", 0  # the built design's duration is >= spent (1 - MERGE_TOLERANCE)
         if spent > longest:
             return "delay", i + 1
-        if shaping._convolved(parts, MAX_IMPULSES, tol_c) is None:  # (rebuilt: n^2 / 2 small steps in all)
+        if _shapers._convolved(parts, MAX_IMPULSES, tol_c) is None:  # (rebuilt: n^2 / 2 small steps in all)
             return "impulses", i + 1
-    exact = shaping._convolved(parts, MAX_IMPULSES)
+    exact = _shapers._convolved(parts, MAX_IMPULSES)
     return ("impulses", n) if exact is None else ("ok", exact)
 
 
-def realised(s: shaping.Shaper, dt: float) -> shaping.Shaper:
+def realised(s: _shapers.Shaper, dt: float) -> _shapers.Shaper:
     """The impulse train :class:`flexctl.ImpulseShaper` applies at ``dt`` (its taps: delays between samples split).
 
     Parameters
@@ -204,10 +206,8 @@ def realised(s: shaping.Shaper, dt: float) -> shaping.Shaper:
     ValueError
         ``dt`` not finite and > 0; the message starts with ``dt``.
     """
-    from . import _core
-
     delays, weights = _core.ImpulseShaper(s, dt).taps
-    return shaping.custom(weights, np.asarray(delays, dtype=np.float64) * dt)
+    return _shapers.custom(weights, np.asarray(delays, dtype=np.float64) * dt)
 
 
 def _as_modes(modes_or_psd):
@@ -226,8 +226,6 @@ def _as_modes(modes_or_psd):
         return out, None
     if isinstance(modes_or_psd, (list, tuple)) and len(modes_or_psd) == 2 and not any(
             hasattr(m, "wn") for m in modes_or_psd):
-        from . import identify
-
         f_hz, p = modes_or_psd
         found = identify.modes_from_psd(f_hz, p)
         return [(m.wn, m.zeta) for m in found], (np.asarray(f_hz, dtype=np.float64), np.asarray(p, dtype=np.float64))
@@ -293,14 +291,14 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
             # target is the EI designs' vtol: one that cannot be set up is refused as shaping's EI designers
             # refuse it (which vtol fit depends on vtol alone, not on zeta), not silently left out
             try:
-                units[kind, 0.0] = getattr(shaping, kind)(1.0, 0.0, target)
+                units[kind, 0.0] = getattr(_shapers, kind)(1.0, 0.0, target)
             except ValueError as exc:
                 if not str(exc).startswith("vtol: "):
                     raise
                 raise ValueError(f"target: {str(exc)[6:]} (target is the EI designs' vtol)") from None
     unrepresentable = []  # (name, mode): a factor whose impulse times in s exceed the largest float
 
-    def factor(i: int, kind: str) -> shaping.Shaper | None:
+    def factor(i: int, kind: str) -> _shapers.Shaper | None:
         if (i, kind) not in factors:
             wn, zeta = mode_list[i]
             if (kind, zeta) not in units:
@@ -332,7 +330,7 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
         if status == "delay":
             too_long.append((name, built))
             continue
-        s = shaping.Shaper(*built, name=name)
+        s = _shapers.Shaper(*built, name=name)
         if max_duration is not None and s.duration > max_duration:
             continue
         try:
@@ -347,7 +345,7 @@ def recommend(modes, dt: float, band: float = 0.1, max_duration: float | None = 
             pos = f > 0.0
             # the resonant part: what stands above the spectrum's median level (broadband noise is not shaped away)
             excess = np.clip(p[pos] - np.median(p[pos]), 0.0, None)
-            curve = np.max([shaping.residual_vibration(run, 2 * np.pi * f[pos], z) for _, z in mode_list], axis=0)
+            curve = np.max([_shapers.residual_vibration(run, 2 * np.pi * f[pos], z) for _, z in mode_list], axis=0)
             spectral = float(np.sqrt(np.sum(excess * curve**2) / np.sum(excess)))
         entries.append(Recommendation(name, s, residual, s.duration, spectral))
     if not entries and too_many:
@@ -406,9 +404,6 @@ def plot(ranking: Ranking, path: str, y=None, dt: float | None = None, spectrum=
     ValueError
         ``y``, ``dt`` or ``path`` invalid; the message starts with the parameter's name.
     """
-    from . import identify
-    from . import plot as fplot
-
     if spectrum is None and y is not None:
         spectrum = identify.psd(y, dt, nperseg=np.size(y))  # one Hann-windowed segment: the finest resolution
     fig, (ax1, ax2) = fplot.figure(2, 1, size=(8, 7), sharex=True)
@@ -422,7 +417,7 @@ def plot(ranking: Ranking, path: str, y=None, dt: float | None = None, spectrum=
     fplot.shade_modes(ax2, ranking.modes, ranking.band, label=f"+/-{100 * ranking.band:g} % bands")
     for j, r in enumerate(ranking[:show]):
         run = realised(r.shaper, ranking.dt)
-        curve = np.max([shaping.residual_vibration(run, 2 * np.pi * f, z) for _, z in ranking.modes], axis=0)
+        curve = np.max([_shapers.residual_vibration(run, 2 * np.pi * f, z) for _, z in ranking.modes], axis=0)
         ax2.plot(f, curve, lw=2.5 if j == 0 else 1,
                  label=f"{r.name} ({100 * r.residual:.1f} %, {1e3 * r.duration:.0f} ms)" + (" <- suggested" if j == 0 else ""))
     ax2.axhline(ranking.target, color="gray", ls=":", lw=1)
@@ -431,7 +426,3 @@ def plot(ranking: Ranking, path: str, y=None, dt: float | None = None, spectrum=
                 title=f"suggested shaper: {ranking.best.name}")
     fplot.save(fig, path)
 
-
-# Imported last: flexctl.shaping re-exports recommend() from its last line, so either module may be imported
-# first (the functions above look ``shaping`` up when called).
-from . import shaping  # noqa: E402

@@ -443,7 +443,7 @@ def _augmented(plant, dt, order, method, x0, xf):
 
 # The parameters robust_time_optimal, energy_optimal and least_squares_residual share (numpy style, indented as
 # their docstrings), put in place of "{plant_to_dt}" by _shared_params.
-_PLANT_TO_DT = """plant : object with continuous ``a``, ``b``, ``c`` (e.g. :class:`flexctl.plants.PZT`) or a tuple
+_PLANT_TO_DT = """plant : object with continuous ``a``, ``b``, ``c`` (e.g. :class:`flexctl.papers.plants.PZT`) or a tuple
         Single-input, asymptotically stable; discretised by exact ZOH at ``dt``.
     x0, xf : array (n,)
         Physical initial and final states; for ``order > 0`` both must be rest states.
@@ -465,7 +465,7 @@ def robust_time_optimal(plant, x0, xf, u_max: float, dt: float, order: int = 0, 
 
     Parameters
     ----------
-    plant : object with continuous ``a``, ``b``, ``c`` (e.g. :class:`flexctl.plants.PZT`) or a tuple
+    plant : object with continuous ``a``, ``b``, ``c`` (e.g. :class:`flexctl.papers.plants.PZT`) or a tuple
         Discretised by exact ZOH at ``dt``.
     x0, xf : array (n,)
         Physical initial and final states; for ``order > 0`` both must be rest states, and the input is

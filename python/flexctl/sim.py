@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _validate as v
+from .interop import discrete, discrete_matrices, is_system
 
 
 def time_vector(n: int, dt: float) -> np.ndarray:
@@ -67,8 +68,6 @@ def run_linear(plant, u, dt: float, x0=None) -> np.ndarray:
     if hasattr(plant, "discretize"):
         ad, bd = plant.discretize(dt)
     else:
-        from .interop import discrete
-
         ad, bd = discrete(plant, dt)
     nx, nu = bd.shape
     uu = np.asarray(u, dtype=np.float64)
@@ -128,8 +127,6 @@ def run_closed_loop(controller, A, B, C, XD, x0=None, state_bound=np.inf):
     TypeError, ValueError
         Naming the parameter (``A``, ``B``, ``C``, ``XD``, ``x0``, ``state_bound``).
     """
-    from .interop import discrete_matrices, is_system
-
     if is_system(A):
         if B is not None or C is not None:
             raise TypeError("B: with a system as A, B and C come from the system; pass B=None, C=None")

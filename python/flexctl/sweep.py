@@ -1,7 +1,7 @@
 """Generic parameter sweeps: a simulate callable over a parameter grid, and the search for a stable range.
 
 Nothing here knows about a particular plant or controller (the two-mass demo's stiffness sweep,
-:func:`flexctl.demos.two_mass.stiffness_sweep`, is built on :func:`stable_range`).
+:func:`flexctl.papers.demos.two_mass.stiffness_sweep`, is built on :func:`stable_range`).
 
 * :func:`grid` runs ``simulate(**point)`` at every point of the Cartesian product of a parameter grid and
   returns the results table: one row (a dict) per point, holding the point's parameters and the result.

@@ -1,17 +1,20 @@
 """Plain-Python/numpy reference implementations, written from the equations.
 
-Each class mirrors the API of its :mod:`flexctl._core` counterpart but shares no code or algorithm
-structure with the C++ (for example, the reference shaper interpolates an unbounded input history
-instead of running a precomputed FIR on a ring buffer), so that agreement means something.
+One module per controller, named by its stem in :data:`flexctl._core.CONTROLLERS` (``reference/<stem>.py``),
+holding the class of the core's name; this package exports exactly those classes. Each mirrors the API of its
+:mod:`flexctl._core` counterpart but shares no code or algorithm structure with the C++ (for example, the
+reference shaper interpolates an unbounded input history instead of running a precomputed FIR on a ring
+buffer), so that agreement means something.
 """
 
-from .command_table import CommandTable
-from .impulse_shaper import ImpulseShaper
-from .mirror_descent_ism import MirrorDescentIsm
-from .preisach import Cnia, Preisach, RelayGrid
-from .repetitive_learning_smc import RepetitiveLearningSmc
-from .smcpe import Smcpe
-from .state_feedback import StateFeedback
+from __future__ import annotations
 
-__all__ = ["Cnia", "ImpulseShaper", "MirrorDescentIsm", "Preisach", "RelayGrid", "RepetitiveLearningSmc", "Smcpe"]
-__all__ += ["CommandTable", "StateFeedback"]
+import importlib
+
+from .. import _core
+
+__all__ = [cls.__name__ for _, cls in _core.CONTROLLERS]
+
+for _stem, _cls in _core.CONTROLLERS:
+    globals()[_cls.__name__] = getattr(importlib.import_module(f"{__name__}.{_stem}"), _cls.__name__)
+del _stem, _cls
