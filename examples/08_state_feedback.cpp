@@ -50,7 +50,7 @@ int main() {
   std::printf("K0=%.12g K1=%.12g L0=%.12g L1=%.12g\n", K(0), K(1), L(0), L(1));
 
   Vec2 x(1.0, 0.0);
-  const Feedback::State zero_x = Feedback::State::Zero();
+  const Feedback::StateVector zero_x = Feedback::StateVector::Zero();
   const Feedback::Input zero_u = Feedback::Input::Zero();
   Feedback::Output y;
   double peak_u = 0.0;

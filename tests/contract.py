@@ -21,6 +21,7 @@ from flexctl._contract import largest_power_of_two_at_most
 from flexctl.trajectory import TimeOptimalTrajectory as TrajectoryTwin
 
 NAN, INF = math.nan, math.inf
+MAX = sys.float_info.max  # "no limit": every real Config field is finite (an infinity is NotFinite)
 VALUE, SHAPE = "value", "shape"  # value: the core's own check (validate() names it too); shape: the binding's
 
 
@@ -274,11 +275,11 @@ def mdism_invalid(n: int) -> tuple:
         ("eps", dict(eps=INF), VALUE, "both"),
         ("boundary", dict(boundary=-1.0), VALUE, "both"),
         ("boundary", dict(boundary=NAN), VALUE, "both"),
-        ("u_max", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
-        ("u_max", dict(u_min=2.0, u_max=-2.0), VALUE, "both"),
-        ("u_max", dict(u_min=NAN), VALUE, "both"),
+        ("u_min", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
+        ("u_min", dict(u_min=2.0, u_max=-2.0), VALUE, "both"),
+        ("u_min", dict(u_min=NAN), VALUE, "both"),
         ("u_max", dict(u_max=NAN), VALUE, "both"),
-        ("u_max", dict(u_min=INF, u_max=INF), VALUE, "both"),
+        ("u_min", dict(u_min=INF, u_max=INF), VALUE, "both"),
         ("n", dict(n=0), SHAPE, "core"),
         ("n", dict(n=4), SHAPE, "core"),  # the binding instantiates n = 1..3
     )
@@ -304,7 +305,7 @@ def mdism_row(id: str, n: int, start: float, **over) -> Row:
 
 MDISM_ROWS = [
     mdism_row("mirror_descent_ism_3", 3, 0.02),  # l1, exact Sign, starts inside the ball
-    mdism_row("mirror_descent_ism_2_eps", 2, 1.0, loss="eps", eps=0.05, boundary=0.1, u_min=-INF, u_max=INF),  # outside
+    mdism_row("mirror_descent_ism_2_eps", 2, 1.0, loss="eps", eps=0.05, boundary=0.1, u_min=-MAX, u_max=MAX),  # outside
     mdism_row("mirror_descent_ism_1", 1, 0.3, u_min=-2.0, u_max=3.0),
 ]
 
@@ -428,8 +429,8 @@ PREISACH_INVALID = (
     ("u_min", dict(u_min=-INF), VALUE, "both"),
     ("u_max", dict(u_max=INF), VALUE, "both"),
     ("u_max", dict(u_max=NAN), VALUE, "both"),
-    ("u_max", dict(u_min=2.0), VALUE, "both"),  # u_min == u_max
-    ("u_max", dict(u_min=3.0), VALUE, "both"),
+    ("u_min", dict(u_min=2.0), VALUE, "both"),  # u_min == u_max
+    ("u_min", dict(u_min=3.0), VALUE, "both"),
     ("u_max", dict(u_min=-1.5e308, u_max=1.5e308), VALUE, "both"),  # the grid step overflows
     ("max_memory", dict(max_memory=1), VALUE, "both"),
     ("max_memory", dict(max_memory=65), VALUE, "both"),
@@ -494,7 +495,7 @@ CNIA = Row(
 RLSMC_GOOD = dict(dt=1e-3, period=1.0, n_shapes=20, alpha=5, kernel_slope=10.0, Lambda=[30.0, 20.0, 10.0],
                   Gamma=[30.0, 5.0, 0.0], Q=[1.0, 0.5, 2.0], K=[100.0, 350.0, 380.0], K_L=[150.0, 850.0, 950.0],
                   delta=[0.01, 0.05, 0.1], u_min=[-50.0, -40.0, -30.0], u_max=[50.0, 60.0, 30.0],
-                  integral_limit=[INF, 0.05, 1.0])
+                  integral_limit=[MAX, 0.05, 1.0])
 
 
 def rlsmc_inputs(gen, t):
@@ -566,7 +567,7 @@ def sf_good(nx: int, nu: int, ny: int, seed: int, limits: tuple) -> dict:
     n *= 0.8 / np.max(np.sum(np.abs(n), axis=1))
     B, C = gen.normal(size=(nx, nu)), gen.normal(size=(ny, nx))
     K, L = 0.5 * gen.normal(size=(nu, nx)), 0.3 * gen.normal(size=(nx, ny))
-    A = n + L @ C + (B @ K if math.isinf(limits[1]) else 0.0)
+    A = n + L @ C + (B @ K if limits[1] == MAX else 0.0)
     squeeze = lambda m: m.ravel() if 1 in m.shape else m  # NU = 1 / NY = 1 passed as 1-D vectors
     return dict(A=A, B=squeeze(B) if nu == 1 else B, C=squeeze(C) if ny == 1 else C, K=squeeze(K) if nu == 1 else K,
                 L=squeeze(L) if ny == 1 else L, u_min=limits[0], u_max=limits[1])
@@ -600,11 +601,11 @@ def sf_invalid(good: dict) -> tuple:
         ("C", with_entry("C", -INF), VALUE, "both"),
         ("K", with_entry("K", 1e300), VALUE, "both"),
         ("L", with_entry("L", NAN), VALUE, "both"),
-        ("u_max", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
-        ("u_max", dict(u_min=3.0, u_max=-3.0), VALUE, "both"),
-        ("u_max", dict(u_min=NAN), VALUE, "both"),
+        ("u_min", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
+        ("u_min", dict(u_min=3.0, u_max=-3.0), VALUE, "both"),
+        ("u_min", dict(u_min=NAN), VALUE, "both"),
         ("u_max", dict(u_max=NAN), VALUE, "both"),
-        ("u_max", dict(u_min=INF, u_max=INF), VALUE, "both"),
+        ("u_min", dict(u_min=INF, u_max=INF), VALUE, "both"),
         ("A", dict(A=np.ones((nx, nx - 1))), SHAPE, "both"),  # not square
         ("B", dict(B=np.ones(nx + 1)), SHAPE, "both"),
         ("C", dict(C=np.ones((1, nx + 1))), SHAPE, "both"),
@@ -637,7 +638,7 @@ def sf_row(id: str, nx: int, nu: int, ny: int, seed: int, limits: tuple) -> Row:
 
 STATE_FEEDBACK = [
     sf_row("state_feedback_4", 4, 1, 1, 1101, (-2.0, 2.0)),  # the bench shape: nx = 4, nu = ny = 1, observer form
-    sf_row("state_feedback_3x2x2", 3, 2, 2, 1102, (-INF, INF)),
+    sf_row("state_feedback_3x2x2", 3, 2, 2, 1102, (-MAX, MAX)),
 ]
 
 # -- CommandTable ----------------------------------------------------------------------------------------------------

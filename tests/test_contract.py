@@ -28,6 +28,7 @@ from hypothesis import strategies as st
 
 from flexctl import _core
 from flexctl import _testing as testing
+from flexctl._contract import ConfigError
 
 MODERATE = 1e150  # |v| <= MODERATE is a moderate input: it must never fault, whatever the history
 
@@ -75,6 +76,104 @@ def test_reference_rejects_with_the_same_status(row, fld, over):
     with pytest.raises(ValueError) as exc:
         row.make("reference", **over)
     assert (exc.value.field, exc.value.status) == (core.field, core.status.name), str(exc.value)
+
+
+# -- one contract: a non-finite entry is NotFinite, an inverted pair is NotOrdered on its min side --------------------
+# Derived from each row's good configuration, so a new row (or a new Config field) is covered without a case list.
+POISONS = (math.nan, math.inf, -math.inf)
+
+
+def real_entries(good: dict):
+    """(field, position) for every real field of a good configuration: a float scalar (position None), or the entry
+    position classes of a float array: its first and last entry and, for a matrix or table, the other two corners
+    (above and below the diagonal). Integers, strings, None (an option not given) and empty arrays are not real
+    fields."""
+    for name, value in good.items():
+        if value is None or isinstance(value, (bool, int, str)):
+            continue
+        if isinstance(value, float):
+            yield name, None
+            continue
+        a = np.asarray(value)
+        if a.dtype.kind != "f" or a.size == 0:
+            continue
+        corners = {(0,) * a.ndim, tuple(d - 1 for d in a.shape)}
+        if a.ndim == 2:
+            corners |= {(0, a.shape[1] - 1), (a.shape[0] - 1, 0)}
+        yield from ((name, pos) for pos in sorted(corners))
+
+
+def with_value(good: dict, name: str, pos, value: float) -> dict:
+    """The override that sets entry pos of field name (the whole field for pos None) to value."""
+    if pos is None:
+        return {name: value}
+    a = np.array(good[name], dtype=float)
+    a[pos] = value
+    return {name: a}
+
+
+def limit_pairs(good: dict):
+    """Every (x_min, x_max) pair of fields of a configuration."""
+    return [(lo, lo[:-4] + "_max") for lo in good if lo.endswith("_min") and lo[:-4] + "_max" in good]
+
+
+def rejected_by(row, over: dict) -> tuple:
+    """(core validate()'s (status, field), the core constructor's message, the reference's ConfigError)."""
+    res = row.core.validate(row.core.Config(**dict(row.good, **over)))
+    with pytest.raises(ValueError) as core:
+        row.make("core", **over)
+    with pytest.raises(ConfigError) as ref:
+        row.make("reference", **over)
+    return (res.status.name, res.field), str(core.value), (ref.value.status, ref.value.field)
+
+
+def not_finite_cases():
+    for row in REGISTRY:
+        for name, pos in real_entries(row.good):
+            for v in POISONS:
+                at = "" if pos is None else "[" + ",".join(map(str, pos)) + "]"
+                yield pytest.param(row, name, pos, v, id=f"{row.id}-{name}{at}-{v}")
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@pytest.mark.parametrize("row,name,pos,value", list(not_finite_cases()))
+def test_a_non_finite_entry_is_not_finite_naming_its_field(row, name, pos, value):
+    """NaN, +inf or -inf in any real field (a scalar, or an entry of a vector, matrix or table): NotFinite naming
+    that field, in the core's validate() and constructor and in the reference, for every registry row."""
+    core, message, ref = rejected_by(row, with_value(row.good, name, pos, value))
+    assert core == ("NotFinite", name)
+    assert message.startswith(f"{name}:"), message
+    assert ref == ("NotFinite", name)
+
+
+def not_ordered_cases():
+    for row in REGISTRY:
+        for lo, hi in limit_pairs(row.good):
+            low, high = np.asarray(row.good[lo], dtype=float), np.asarray(row.good[hi], dtype=float)
+            cases = {"equal": {lo: high}, "inverted": {lo: high, hi: low}}
+            if high.ndim:  # one axis of a per-axis pair
+                one = low.copy()
+                one[-1] = high[-1]
+                cases["equal_last_axis"] = {lo: one}
+            for kind, over in cases.items():
+                over = {k: (float(x) if np.ndim(x) == 0 else x) for k, x in over.items()}
+                yield pytest.param(row, lo, over, id=f"{row.id}-{lo}-{kind}")
+
+
+def test_every_limits_pair_is_covered():
+    """The pairs the not-ordered test derives: every controller with output or input limits has one."""
+    assert {r.id.split("_")[0] for r in REGISTRY if limit_pairs(r.good)} >= {"impulse", "smcpe", "mirror", "preisach",
+                                                                                "repetitive", "state"}
+
+
+@pytest.mark.parametrize("row,lo,over", list(not_ordered_cases()))
+def test_an_inverted_or_equal_pair_blames_its_min_side(row, lo, over):
+    """min == max or min > max, whatever the pair (u_min/u_max, y_min/y_max): NotOrdered naming the min side, in
+    the core and in the reference."""
+    core, message, ref = rejected_by(row, over)
+    assert core == ("NotOrdered", lo)
+    assert message.startswith(f"{lo}:"), message
+    assert ref == ("NotOrdered", lo)
 
 
 # Arguments numpy would read as numbers but the binding refuses (bool, bytes-like, complex, None), and a Python int

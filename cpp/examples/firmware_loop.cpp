@@ -524,7 +524,7 @@ Metrics run_sf_case(double k_true) {
   for (std::uint32_t n = 0; n < kSfSteps; ++n) {
     const auto row = g_table.step();
     const Feedback::Output y = Feedback::Output::Constant(Scalar(x));
-    const Feedback::State x_ref(row(1), row(2));
+    const Feedback::StateVector x_ref(row(1), row(2));
     const Feedback::Input u_ff = Feedback::Input::Constant(row(0));
     const double u = static_cast<double>(g_sf.step(y, x_ref, u_ff)(0));
     m.peak_u = std::fmax(m.peak_u, std::fabs(u));

@@ -170,7 +170,7 @@ int main() {
   if (!ok(g_probe.configure(c))) return 1;
   g_probe.reset();
   const Probe::Output y = Probe::Output::Constant(v);
-  const Probe::State xr = Probe::State::Constant(v);
+  const Probe::StateVector xr = Probe::StateVector::Constant(v);
   const Probe::Input uff = Probe::Input::Constant(v);
   for (int i = 0; i < g_steps; ++i) g_out = g_probe.step(y, xr, uff)(0);
   return 0;

@@ -1,14 +1,18 @@
 // CommandTable: hold and repeat playback row by row against index = min(k, T - 1) and k mod T, t = k dt,
 // done, reset, (status, field) of every invalid field,
-// configure keeping the old table, zeros before configure(), in float and double.
-// (No-heap: test_no_heap.cpp.)
+// configure keeping the old table, zeros before configure(), in float and double; the Borrowed storage
+// (a caller-owned table read in place: a static const one, bitwise the Held form over a long run, its
+// null / short views refused). (No-heap: test_no_heap.cpp.)
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string_view>
 
 #include "check.hpp"
 #include "flexctl/command_table.hpp"
+#include "random.hpp"
 
 namespace {
 
@@ -72,9 +76,12 @@ void invalid_fields() {
   expect(c, flexctl::Status::TooLong, "table");
   c.rows = 5;
   c.table[4][2] = std::numeric_limits<Scalar>::quiet_NaN();
-  expect(c, flexctl::Status::OutOfRange, "table");
+  expect(c, flexctl::Status::NotFinite, "table");
   c.table[4][2] = -std::numeric_limits<Scalar>::infinity();
-  expect(c, flexctl::Status::OutOfRange, "table");
+  expect(c, flexctl::Status::NotFinite, "table");
+  c.table[0][0] = std::numeric_limits<Scalar>::infinity();
+  expect(c, flexctl::Status::NotFinite, "table");
+  c.table[0][0] = Scalar(0);
   c.table[4][2] = std::numeric_limits<Scalar>::max();
   CHECK(T::validate(c).ok());
   c.table[5][0] = std::numeric_limits<Scalar>::quiet_NaN();  // beyond rows: ignored
@@ -103,6 +110,97 @@ void invalid_fields() {
 FLEXCTL_TEST(command_table_invalid_fields) {
   invalid_fields<double>();
   invalid_fields<float>();
+}
+
+// -- Borrowed storage ---------------------------------------------------------------------------------------------
+template <typename Scalar>
+using CTBorrowed = flexctl::CommandTable<Scalar, 64, 3, flexctl::Borrowed>;
+
+// A table in static const storage, as firmware keeps one in flash.
+template <typename Scalar>
+struct FlashRows {
+  static constexpr std::array<std::array<Scalar, 3>, 4> kRows{{
+      {{Scalar(1), Scalar(-2), Scalar(0.5)}},
+      {{Scalar(3), Scalar(0.25), Scalar(-1)}},
+      {{Scalar(-4), Scalar(8), Scalar(2)}},
+      {{Scalar(0), Scalar(1e30), Scalar(-0.125)}},
+  }};
+};
+
+template <typename Scalar>
+void borrowed_static_table() {
+  static CTBorrowed<Scalar> t;
+  CHECK(t.step()(0) == Scalar(0) && t.step()(2) == Scalar(0) && t.k() == 0u);  // zeros before configure()
+  typename CTBorrowed<Scalar>::Config c;
+  c.table = flexctl::borrow(FlashRows<Scalar>::kRows);
+  c.rows = 4;
+  c.end = flexctl::End::Repeat;
+  c.dt = Scalar(1e-3);
+  CHECK(t.configure(c).ok());
+  CHECK(t.config().table.data == FlashRows<Scalar>::kRows.data());  // read in place, never copied
+  for (std::uint64_t k = 0; k < 11; ++k) {
+    const auto row = t.step();
+    for (int j = 0; j < 3; ++j) CHECK(row(j) == FlashRows<Scalar>::kRows[k % 4][static_cast<std::size_t>(j)]);
+    CHECK(row.data() == FlashRows<Scalar>::kRows[k % 4].data());
+  }
+  // A null view, a view shorter than rows: refused naming table, the old configuration kept.
+  auto bad = c;
+  bad.table = {};
+  CHECK(CTBorrowed<Scalar>::validate(bad).status == flexctl::Status::OutOfRange);
+  CHECK(std::string_view(flexctl::field_name<CTBorrowed<Scalar>>(CTBorrowed<Scalar>::validate(bad))) == "table");
+  CHECK(CTBorrowed<Scalar>::validate(typename CTBorrowed<Scalar>::Config{}).status == flexctl::Status::OutOfRange);
+  bad = c;
+  bad.table.size = 3;
+  CHECK(CTBorrowed<Scalar>::validate(bad).status == flexctl::Status::TooLong);
+  bad.rows = 3;  // the rows in use fit the view
+  CHECK(CTBorrowed<Scalar>::validate(bad).ok());
+  bad = c;
+  bad.table = {FlashRows<Scalar>::kRows.data(), 0};
+  CHECK(!t.configure(bad).ok());
+  CHECK(t.config().table.data == FlashRows<Scalar>::kRows.data() && t.rows() == 4u && t.configured());
+}
+
+FLEXCTL_TEST(command_table_borrowed_static_table) {
+  borrowed_static_table<double>();
+  borrowed_static_table<float>();
+}
+
+// Held and Borrowed over the same random rows: bitwise the same outputs (and k, index, t) over a long run with
+// random resets, re-configurations and both ends.
+template <typename Scalar>
+void borrowed_equals_held() {
+  static std::array<std::array<Scalar, 3>, 64> rows;  // the caller's storage
+  static CT<Scalar> held;
+  static CTBorrowed<Scalar> borrowed;
+  flexctl_test::Rng r(2101);
+  std::uint64_t steps = 0;
+  for (int round = 0; round < 8; ++round) {
+    const auto n = static_cast<std::uint32_t>(r.integer(1, 64));
+    typename CT<Scalar>::Config h;
+    for (std::uint32_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < 3; ++j) h.table[i][j] = rows[i][j] = Scalar(r.normal() * 100.0);
+    h.rows = n;
+    h.end = round % 2 ? flexctl::End::Repeat : flexctl::End::Hold;
+    h.dt = Scalar(r.uniform(1e-5, 1e-2));
+    typename CTBorrowed<Scalar>::Config b;
+    b.table = flexctl::borrow(rows);
+    b.rows = h.rows, b.end = h.end, b.dt = h.dt;
+    CHECK(held.configure(h).ok() && borrowed.configure(b).ok());
+    for (int k = 0; k < 25000; ++k, ++steps) {
+      if (r.uniform() < 1e-3) held.reset(), borrowed.reset();
+      CHECK(held.t() == borrowed.t() && held.index() == borrowed.index());
+      const auto a = held.step();
+      const auto c = borrowed.step();
+      CHECK(std::memcmp(a.data(), c.data(), sizeof(Scalar) * 3) == 0);
+      CHECK(held.k() == borrowed.k() && held.done() == borrowed.done());
+    }
+  }
+  CHECK(steps == 200000u);
+}
+
+FLEXCTL_TEST(command_table_borrowed_equals_held) {
+  borrowed_equals_held<double>();
+  borrowed_equals_held<float>();
 }
 
 }  // namespace

@@ -120,8 +120,11 @@ FLEXCTL_TEST(shaper_rejects_bad_configs) {
       {[](S::Config& c) { c.y_min = 1.0; c.y_max = 1.0; }, Status::NotOrdered, "y_min"},
       {[](S::Config& c) { c.y_min = std::numeric_limits<double>::quiet_NaN(); }, Status::NotFinite, "y_min"},
       {[](S::Config& c) { c.y_max = std::numeric_limits<double>::quiet_NaN(); }, Status::NotFinite, "y_max"},
-      {[](S::Config& c) {  // infinite limits are allowed
-         c.y_min = -std::numeric_limits<double>::infinity(); c.y_max = std::numeric_limits<double>::infinity();
+      {[](S::Config& c) { c.y_min = -std::numeric_limits<double>::infinity(); }, Status::NotFinite, "y_min"},
+      {[](S::Config& c) { c.y_max = std::numeric_limits<double>::infinity(); }, Status::NotFinite, "y_max"},
+      {[](S::Config& c) { c.y_min = 2.0; c.y_max = 1.0; }, Status::NotOrdered, "y_min"},
+      {[](S::Config& c) {  // no limit: the widest finite pair (the default)
+         c.y_min = std::numeric_limits<double>::lowest(); c.y_max = std::numeric_limits<double>::max();
        }, Status::Ok, ""},
   };
   for (const Case& k : cases) {

@@ -324,8 +324,10 @@ FLEXCTL_TEST(mdism_rejects_bad_configs) {
       {6, nan, Status::NotFinite, S::kRho},       {7, 2.0, Status::OutOfRange, S::kLoss},
       {8, -0.1, Status::OutOfRange, S::kEps},     {8, inf, Status::NotFinite, S::kEps},
       {9, -1.0, Status::OutOfRange, S::kBoundary}, {9, nan, Status::NotFinite, S::kBoundary},
-      {10, 2.0, Status::NotOrdered, S::kUMax},    {10, nan, Status::NotOrdered, S::kUMax},
-      {11, nan, Status::NotOrdered, S::kUMax},    {11, -inf, Status::NotOrdered, S::kUMax},
+      {10, 2.0, Status::NotOrdered, S::kUMin},    {10, 1.0, Status::NotOrdered, S::kUMin},
+      {10, nan, Status::NotFinite, S::kUMin},     {10, -inf, Status::NotFinite, S::kUMin},
+      {10, inf, Status::NotFinite, S::kUMin},     {11, nan, Status::NotFinite, S::kUMax},
+      {11, -inf, Status::NotFinite, S::kUMax},    {11, inf, Status::NotFinite, S::kUMax},
   };
   for (const Case& k : cases) {
     S::Config c = base_config<double, 3>();
@@ -348,12 +350,16 @@ FLEXCTL_TEST(mdism_rejects_bad_configs) {
     CHECK(r.status == k.want);
     CHECK(r.field == k.field);
   }
-  CHECK(std::string(flexctl::field_name<S>(flexctl::reject(Status::NotOrdered, S::kUMax))) == "u_max");
-  // infinite limits are fine; a rejected configure() keeps the old configuration
+  CHECK(std::string(flexctl::field_name<S>(flexctl::reject(Status::NotOrdered, S::kUMin))) == "u_min");
+  // "no limit" is the widest finite pair (the default); a rejected configure() keeps the old configuration
   S::Config c = base_config<double, 3>();
-  c.u_min = -inf;
-  c.u_max = inf;
+  c.u_min = std::numeric_limits<double>::lowest();
+  c.u_max = std::numeric_limits<double>::max();
   CHECK(S::validate(c).ok());
+  CHECK(S::validate(S::Config{}).status == Status::OutOfRange);  // dt = 0, but the default limits pass
+  S::Config d{};
+  d.dt = 0.01;
+  CHECK(S::validate(d).ok());
   static S m;
   CHECK(m.configure(c).ok());
   S::Config bad = c;

@@ -216,9 +216,9 @@ void no_heap_every_controller() {
             c.u_max = Scalar(1);
             CHECK(F::validate(c).ok());
             CHECK(o.configure(c).ok());
-            CHECK(o.reset(F::State::Constant(Scalar(0.1))));
+            CHECK(o.reset(F::StateVector::Constant(Scalar(0.1))));
             typename F::Output y;
-            const typename F::State xr = F::State::Constant(Scalar(0.05));
+            const typename F::StateVector xr = F::StateVector::Constant(Scalar(0.05));
             const typename F::Input uff = F::Input::Constant(Scalar(0.2));
             Scalar acc = 0;
             for (int k = 0; k < 10000; ++k) {

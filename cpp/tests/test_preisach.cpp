@@ -1,6 +1,9 @@
 // Preisach and Cnia: closed forms on the nodes and between them, the Preisach properties
 // (wiping-out, return-point memory, congruency of minor loops, monotone branches), the bounded memory
-// and its merges, trial() == apply(), faults, CNIA's tolerance and cap, rejected configs.
+// and its merges, trial() == apply(), faults, CNIA's tolerance and cap, rejected configs; the Borrowed
+// storage (a caller-owned Everett table read in place: a static const one, bitwise the Held form over a
+// long run, CNIA included; its null / short views refused).
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -316,7 +319,10 @@ FLEXCTL_TEST(preisach_rejected_configs) {
   expect(c, Status::NotFinite, M::kUMax);
   c = good;
   c.u_max = c.u_min;
-  expect(c, Status::NotOrdered, M::kUMax);
+  expect(c, Status::NotOrdered, M::kUMin);  // the min side, as every controller's limits pair
+  c = good;
+  c.u_min = c.u_max + 1.0;
+  expect(c, Status::NotOrdered, M::kUMin);
   c = good;
   c.u_min = -1.5e308, c.u_max = 1.5e308;  // h overflows
   expect(c, Status::NotFinite, M::kUMax);
@@ -541,6 +547,107 @@ FLEXCTL_TEST(cnia_rejected_configs) {
   // an unconfigured model: a fault, nothing committed
   static Model<double> m;
   CHECK(inv.step(m, 0.5) == m.input() && inv.fault());
+}
+
+// -- Borrowed storage ---------------------------------------------------------------------------------------------
+template <typename Scalar, int MaxGrid = kG>
+using BorrowedModel = flexctl::Preisach<Scalar, MaxGrid, 32, flexctl::Borrowed>;
+
+// E(a, b) = (a - b)^2 / 2 on the 4 nodes of [-1, 2] (uniform density), in static const storage as firmware keeps a
+// table in flash: MaxGrid = G = 4, row stride 4.
+template <typename Scalar>
+struct FlashEverett {
+  static constexpr std::array<Scalar, 16> kTable{{Scalar(0), Scalar(0), Scalar(0), Scalar(0),        //
+                                                  Scalar(0.5), Scalar(0), Scalar(0), Scalar(0),      //
+                                                  Scalar(2), Scalar(0.5), Scalar(0), Scalar(0),      //
+                                                  Scalar(4.5), Scalar(2), Scalar(0.5), Scalar(0)}};
+};
+
+template <typename Scalar>
+void preisach_borrowed_static_table() {
+  using B = BorrowedModel<Scalar, 4>;
+  using H = flexctl::Preisach<Scalar, 4, 32>;
+  static B b;
+  static H h;
+  typename B::Config c;
+  c.everett = flexctl::borrow(FlashEverett<Scalar>::kTable);
+  c.grid = 4;
+  c.u_min = Scalar(kLo);
+  c.u_max = Scalar(kHi);
+  typename H::Config hc;
+  hc.everett = FlashEverett<Scalar>::kTable;
+  hc.grid = 4, hc.u_min = c.u_min, hc.u_max = c.u_max;
+  CHECK(b.configure(c).ok() && h.configure(hc).ok());
+  CHECK(b.config().everett.data == FlashEverett<Scalar>::kTable.data());  // read in place, never copied
+  CHECK(b.span() == Scalar(4.5) && b.apply(Scalar(kHi)) == Scalar(4.5) && b.apply(Scalar(kLo)) == Scalar(-4.5));
+  (void)h.apply(Scalar(kHi)), (void)h.apply(Scalar(kLo));
+  flexctl_test::Rng r(2102);
+  for (int k = 0; k < 2000; ++k) {
+    const Scalar u = Scalar(r.uniform(kLo - 0.3, kHi + 0.3));
+    const Scalar yb = b.apply(u), yh = h.apply(u);
+    CHECK(std::memcmp(&yb, &yh, sizeof yb) == 0);
+  }
+  // A null view, a view without the entries G x G reads ((G - 1) MaxGrid + G): refused naming everett, the old
+  // configuration kept.
+  auto bad = c;
+  bad.everett = {};
+  CHECK(B::validate(bad).status == Status::OutOfRange && B::validate(bad).field == B::kEverett);
+  CHECK(B::validate(typename B::Config{}).status == Status::OutOfRange);
+  bad = c;
+  bad.everett.size = 15;
+  CHECK(B::validate(bad).status == Status::TooLong && B::validate(bad).field == B::kEverett);
+  bad.grid = 3;  // G = 3 reads 2 * 4 + 3 = 11 entries
+  bad.everett.size = 11;
+  CHECK(B::validate(bad).status != Status::TooLong);
+  bad.everett.size = 10;
+  CHECK(B::validate(bad).status == Status::TooLong);
+  CHECK(!b.configure(bad).ok());
+  CHECK(b.config().everett.data == FlashEverett<Scalar>::kTable.data() && b.config().grid == 4);
+}
+
+FLEXCTL_TEST(preisach_borrowed_static_table) {
+  preisach_borrowed_static_table<double>();
+  preisach_borrowed_static_table<float>();
+}
+
+// Held and Borrowed over the same random table: bitwise the same outputs, memory and merges over a long random run
+// (nested reversals, excursions past both ends, a small memory that merges), and the same CNIA inversions.
+template <typename Scalar>
+void preisach_borrowed_equals_held() {
+  using H = Model<Scalar, 6>;
+  using B = flexctl::Preisach<Scalar, kG, 6, flexctl::Borrowed>;
+  static H h;
+  static B b;
+  static typename H::Config hc;  // its table is the caller's storage of the borrowed model too
+  flexctl_test::Rng r(2103);
+  hc = random_table<H>(r);
+  hc.max_memory = 6;
+  typename B::Config bc;
+  bc.everett = flexctl::borrow(hc.everett);
+  bc.grid = hc.grid, bc.u_min = hc.u_min, bc.u_max = hc.u_max, bc.max_memory = hc.max_memory;
+  CHECK(h.configure(hc).ok() && b.configure(bc).ok());
+  double phase = 0.0;
+  for (int k = 0; k < 200000; ++k) {
+    phase += 0.15 * r.normal();
+    const Scalar u = Scalar(0.5 + 1.7 * std::sin(phase) * (0.3 + 0.7 * std::fabs(std::sin(0.01 * k))) + 0.05 * r.normal());
+    const Scalar yh = h.apply(u), yb = b.apply(u);
+    CHECK(std::memcmp(&yh, &yb, sizeof yh) == 0);
+  }
+  CHECK(h.merges() > 0u && h.merges() == b.merges() && h.memory_length() == b.memory_length());
+  for (int k = 0; k < h.memory_length(); ++k) CHECK(h.memory(k) == b.memory(k));
+  static flexctl::Cnia<Scalar> ih, ib;
+  CHECK(ih.configure({}).ok() && ib.configure({}).ok());
+  for (int k = 0; k < 20000; ++k) {
+    const Scalar fd = Scalar(r.uniform(-1.05, 1.05)) * h.span();
+    const Scalar uh = ih.step(h, fd), ub = ib.step(b, fd);
+    CHECK(std::memcmp(&uh, &ub, sizeof uh) == 0 && ih.iterations() == ib.iterations());
+  }
+  CHECK(h.output() == b.output() && h.input() == b.input());
+}
+
+FLEXCTL_TEST(preisach_borrowed_equals_held) {
+  preisach_borrowed_equals_held<double>();
+  preisach_borrowed_equals_held<float>();
 }
 
 }  // namespace

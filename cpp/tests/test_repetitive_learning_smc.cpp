@@ -313,13 +313,17 @@ FLEXCTL_TEST(repetitive_learning_soak_period_index) {
   CHECK_NEAR(r.coefficient(0, 4), -hits * 0.7 * inc, 1e-9, 0.0);
   for (int n = 0; n < 10; ++n)
     if (n != 3 && n != 4) CHECK(r.coefficient(0, n) == 0.0);
+  // The counter is a flexctl::Step: it saturates at kStepMax = 2^63 - 1 (seek() clamps to it too), and the
+  // phase keeps following the true step count across that boundary (and across 2^32).
   for (std::uint64_t start : {(1ULL << 32) - 500, (1ULL << 63) - 500, ~0ULL - 1001}) {
     r.reset();
     r.seek(start);
-    for (int k = 0; k < 1000; ++k) {  // P steps: phase 370 exactly once
-      const std::uint64_t kk = r.k();
+    CHECK(r.k() == (start < flexctl::kStepMax ? start : flexctl::kStepMax) && r.phase() == start % P);
+    std::uint64_t kk = start;  // the true count
+    for (int k = 0; k < 1000; ++k, ++kk) {  // P steps: phase 370 exactly once
       r.step(kk % P == 370 ? one : zero, zero);
       CHECK(r.phase() == (kk + 1) % P);
+      CHECK(r.k() == (kk + 1 < flexctl::kStepMax ? kk + 1 : flexctl::kStepMax));
     }
     CHECK_NEAR(r.coefficient(0, 3), -0.3 * inc, 1e-12, 0.0);
     CHECK_NEAR(r.coefficient(0, 4), -0.7 * inc, 1e-12, 0.0);

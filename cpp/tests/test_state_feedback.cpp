@@ -42,12 +42,12 @@ void hand_step() {
   SF2<Scalar> s;
   auto c = di_config<Scalar>();
   CHECK(s.configure(c).ok());
-  typename SF2<Scalar>::State x0;
+  typename SF2<Scalar>::StateVector x0;
   x0 << Scalar(0.2), Scalar(-0.1);
   CHECK(s.reset(x0));
   typename SF2<Scalar>::Output y;
   y << Scalar(0.25);
-  typename SF2<Scalar>::State xr;
+  typename SF2<Scalar>::StateVector xr;
   xr << Scalar(0.3), Scalar(0.05);
   typename SF2<Scalar>::Input uff;
   uff << Scalar(0.7);
@@ -72,7 +72,7 @@ void hand_step() {
   CHECK_NEAR(s.x_hat()(1), -0.1 + 0.1 * 1.0 + 1.0 * r, tol<Scalar>(), 0.0);
 
   // Measured-state form: u = clamp(u_ff - K (x - x_ref)), x_hat = x.
-  typename SF2<Scalar>::State x;
+  typename SF2<Scalar>::StateVector x;
   x << Scalar(0.31), Scalar(0.04);
   CHECK_NEAR(s.step_state(x, xr, uff)(0), 0.7 - (10 * 0.01 + 5 * -0.01), tol<Scalar>(), 1e-6);
   CHECK(s.x_hat() == x && s.k() == 2u);
@@ -93,7 +93,7 @@ void deadbeat_observer() {
   CHECK(s.configure(c).ok());
   double x[2] = {0.7, -0.4};
   const double dt = 0.1;
-  const typename SF2<Scalar>::State xr = SF2<Scalar>::State::Zero();
+  const typename SF2<Scalar>::StateVector xr = SF2<Scalar>::StateVector::Zero();
   typename SF2<Scalar>::Input uff;
   flexctl_test::Rng rng(7);
   for (int k = 0; k < 40; ++k) {
@@ -138,10 +138,16 @@ void invalid_fields() {
   auto c = di_config<Scalar>();
   CHECK(S::validate(c).ok());
   c.A(1, 0) = nan;
+  expect(c, flexctl::Status::NotFinite, "A");
+  c = di_config<Scalar>();
+  c.A(0, 1) = big;
   expect(c, flexctl::Status::OutOfRange, "A");
   c = di_config<Scalar>();
   c.B(1) = inf;
-  expect(c, flexctl::Status::OutOfRange, "B");
+  expect(c, flexctl::Status::NotFinite, "B");
+  c = di_config<Scalar>();
+  c.B(0) = -inf;
+  expect(c, flexctl::Status::NotFinite, "B");
   c = di_config<Scalar>();
   c.C(0) = -big;
   expect(c, flexctl::Status::OutOfRange, "C");
@@ -150,19 +156,30 @@ void invalid_fields() {
   expect(c, flexctl::Status::OutOfRange, "K");
   c = di_config<Scalar>();
   c.L(0) = nan;
-  expect(c, flexctl::Status::OutOfRange, "L");
+  expect(c, flexctl::Status::NotFinite, "L");
+  c = di_config<Scalar>();
+  c.C(1) = nan;  // a NaN after a finite entry beyond the bound: NotFinite first, for every matrix
+  c.C(0) = big;
+  expect(c, flexctl::Status::NotFinite, "C");
   c = di_config<Scalar>();
   c.K(1) = S::bound();  // the bound itself is accepted
   CHECK(S::validate(c).ok());
   c = di_config<Scalar>();
   c.u_min = Scalar(1), c.u_max = Scalar(1);
-  expect(c, flexctl::Status::NotOrdered, "u_max");
+  expect(c, flexctl::Status::NotOrdered, "u_min");
+  c.u_min = Scalar(2), c.u_max = Scalar(1);
+  expect(c, flexctl::Status::NotOrdered, "u_min");
   c.u_min = nan, c.u_max = Scalar(1);
-  expect(c, flexctl::Status::NotOrdered, "u_max");
+  expect(c, flexctl::Status::NotFinite, "u_min");
+  c.u_min = -inf, c.u_max = Scalar(1);
+  expect(c, flexctl::Status::NotFinite, "u_min");
   c.u_min = Scalar(0), c.u_max = nan;
-  expect(c, flexctl::Status::NotOrdered, "u_max");
-  c.u_min = -inf, c.u_max = inf;
+  expect(c, flexctl::Status::NotFinite, "u_max");
+  c.u_min = Scalar(0), c.u_max = inf;
+  expect(c, flexctl::Status::NotFinite, "u_max");
+  c.u_min = std::numeric_limits<Scalar>::lowest(), c.u_max = std::numeric_limits<Scalar>::max();  // no limit
   CHECK(S::validate(c).ok());
+  CHECK(typename S::Config{}.u_min == c.u_min && typename S::Config{}.u_max == c.u_max);  // the default
   // configure() keeps the old configuration on failure
   S s;
   CHECK(s.configure(di_config<Scalar>()).ok());
@@ -190,7 +207,7 @@ void faults() {
   S s, twin;
   CHECK(s.configure(c).ok() && twin.configure(c).ok());
   typename S::Output y;
-  typename S::State xr = S::State::Zero();
+  typename S::StateVector xr = S::StateVector::Zero();
   typename S::Input uff = S::Input::Zero();
   y << nan;
   CHECK(s.step(y, xr, uff)(0) == Scalar(0.5));  // before the first good step: clamp(0, u_min, u_max)
@@ -204,10 +221,10 @@ void faults() {
     CHECK(s.step(y, xr, uff)(0) == u && !s.fault());
     CHECK(s.x_hat() == twin.x_hat());
     if (k % 17 == 3) {  // poison one input, the state and counter stay
-      const typename S::State before = s.x_hat();
+      const typename S::StateVector before = s.x_hat();
       const std::uint64_t kb = s.k();
       typename S::Output yb = y;
-      typename S::State xb = xr;
+      typename S::StateVector xb = xr;
       typename S::Input ub = uff;
       const int which = k % 3;
       const Scalar bad = (k % 2) ? inf : S::bound() * Scalar(1.5);
@@ -223,25 +240,25 @@ void faults() {
   c.L << S::bound() / Scalar(4), Scalar(0);
   CHECK(s.configure(c).ok());
   y << Scalar(1e3);
-  s.step(y, S::State::Zero(), S::Input::Zero());
-  CHECK(s.fault() && s.x_hat() == S::State::Zero());
+  s.step(y, S::StateVector::Zero(), S::Input::Zero());
+  CHECK(s.fault() && s.x_hat() == S::StateVector::Zero());
   y << Scalar(1);
-  s.step(y, S::State::Zero(), S::Input::Zero());
+  s.step(y, S::StateVector::Zero(), S::Input::Zero());
   CHECK(!s.fault());
   // step_state faults on its inputs only
-  typename S::State xm;
+  typename S::StateVector xm;
   xm << Scalar(0), nan;
-  s.step_state(xm, S::State::Zero(), S::Input::Zero());
+  s.step_state(xm, S::StateVector::Zero(), S::Input::Zero());
   CHECK(s.fault());
   // reset(x0) refuses a non-storable x0 and changes nothing
   xm << Scalar(1), S::bound() * Scalar(2);
-  const typename S::State keep = s.x_hat();
+  const typename S::StateVector keep = s.x_hat();
   CHECK(!s.reset(xm) && s.x_hat() == keep);
   xm << Scalar(1), Scalar(2);
   CHECK(s.reset(xm) && s.x_hat() == xm && s.k() == 0u && !s.fault() && s.fault_count() == 0u);
   // before configure(): every step faults and returns 0
   S fresh;
-  CHECK(fresh.step(y, S::State::Zero(), S::Input::Zero())(0) == Scalar(0) && fresh.fault());
+  CHECK(fresh.step(y, S::StateVector::Zero(), S::Input::Zero())(0) == Scalar(0) && fresh.fault());
 }
 
 FLEXCTL_TEST(state_feedback_faults) {
@@ -266,7 +283,7 @@ FLEXCTL_TEST(state_feedback_index_order_4x2x2) {
   double xh[4] = {0, 0, 0, 0};
   for (int k = 0; k < 300; ++k) {
     S::Output y;
-    S::State xr;
+    S::StateVector xr;
     S::Input uff;
     for (int i = 0; i < 2; ++i) y(i) = rng.normal(), uff(i) = rng.normal();
     for (int i = 0; i < 4; ++i) xr(i) = rng.normal();

@@ -445,4 +445,41 @@ FLEXCTL_TEST(trajectory_random_configs_consistent) {
   }
 }
 
+// The one step counter of the library (numeric.hpp): flexctl::Step saturates at kStepMax = 2^63 - 1 (never wraps),
+// and step_time(k, dt) is the nearest Scalar to k times dt on both sides of 2^32 (where a 32-bit core switches from
+// its 32-bit conversion to the 64-bit one) and up to kStepMax.
+template <typename Scalar>
+void step_counter_boundaries() {
+  using flexctl::kStepMax;
+  using flexctl::Step;
+  CHECK(kStepMax == static_cast<Step>(std::numeric_limits<std::int64_t>::max()));
+  Step k = kStepMax - 2;
+  flexctl::advance(k);
+  CHECK(k == kStepMax - 1);
+  flexctl::advance(k);
+  CHECK(k == kStepMax);
+  flexctl::advance(k);
+  CHECK(k == kStepMax);  // saturated, not wrapped
+  k = 0;
+  flexctl::advance(k);
+  CHECK(k == 1u);
+  const Scalar dt = Scalar(1e-3);
+  for (Step q : {Step(0), Step(1), Step(0xFFFFFFFFu) - 1, Step(0xFFFFFFFFu), Step(0x100000000u), Step(0x100000001u),
+                 (Step(1) << 53) + 1, kStepMax - 1, kStepMax}) {
+    const Scalar want = static_cast<Scalar>(q) * dt;  // the unsigned conversion, rounded to nearest
+    CHECK(flexctl::step_time(q, dt) == want);
+  }
+  // sample(k) beyond kStepMax reads kStepMax, where step() stops.
+  static Traj<Scalar> t;
+  CHECK(t.configure(base_config<Scalar>()).ok());
+  const auto at_max = t.sample(kStepMax);
+  CHECK(t.sample(~Step(0)) == at_max && t.sample(kStepMax + 1) == at_max);
+  CHECK(at_max(0) == base_config<Scalar>().distance);
+}
+
+FLEXCTL_TEST(step_counter_saturates_and_converts_at_its_boundaries) {
+  step_counter_boundaries<double>();
+  step_counter_boundaries<float>();
+}
+
 }  // namespace

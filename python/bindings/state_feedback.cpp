@@ -133,10 +133,10 @@ class Feedback : public SizedOver<kMaxX + 1, CoreAt> {
     vector_arg(uff, "u_ff", nu_, uv);
     return visit([&](auto& c) {
       using Core = std::decay_t<decltype(c)>;
-      const auto xref = Core::State::Map(xv);
+      const auto xref = Core::StateVector::Map(xv);
       const auto ff = Core::Input::Map(uv);
       if constexpr (Measured)
-        return vec(c.step_state(Core::State::Map(yv), xref, ff).data(), nu_);
+        return vec(c.step_state(Core::StateVector::Map(yv), xref, ff).data(), nu_);
       else
         return vec(c.step(Core::Output::Map(yv), xref, ff).data(), nu_);
     });
@@ -147,9 +147,9 @@ class Feedback : public SizedOver<kMaxX + 1, CoreAt> {
       using Core = std::decay_t<decltype(c)>;
       // an exact instantiation: row lengths known at compile time
       constexpr bool exact = !std::is_same_v<Core, Any>;
-      const int nx = exact ? Core::State::RowsAtCompileTime : nx_, nu = exact ? 1 : nu_, ny = exact ? 1 : ny_;
+      const int nx = exact ? Core::StateVector::RowsAtCompileTime : nx_, nu = exact ? 1 : nu_, ny = exact ? 1 : ny_;
       typename Core::Output yv = Core::Output::Zero();
-      typename Core::State xv = Core::State::Zero();
+      typename Core::StateVector xv = Core::StateVector::Zero();
       typename Core::Input uv = Core::Input::Zero();
       return r.run(*this, nu, [&](py::ssize_t t) -> decltype(auto) {
         std::copy_n(r.row(0, t, ny), ny, yv.data());
@@ -163,7 +163,7 @@ class Feedback : public SizedOver<kMaxX + 1, CoreAt> {
     if (x0.is_none()) return visit([](auto& c) { c.reset(); });
     double x[kMaxX] = {};
     vector_arg(x0, "x0", nx_, x);
-    if (!visit([&](auto& c) { return c.reset(std::decay_t<decltype(c)>::State::Map(x)); }))
+    if (!visit([&](auto& c) { return c.reset(std::decay_t<decltype(c)>::StateVector::Map(x)); }))
       raise_value("x0", "every component must be finite with |x0| <= sqrt(max) / 64");
   }
   py::array x_hat() const { return visit([&](auto& c) { return vec(c.x_hat().data(), nx_); }); }

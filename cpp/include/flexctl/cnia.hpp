@@ -83,10 +83,9 @@ class Cnia {
 
   /// Check a configuration without touching the instance.
   static Result validate(const Config& c) noexcept {
-    if (!is_finite(c.eps)) return reject(Status::NotFinite, kEps);
-    if (c.eps < Scalar(0)) return reject(Status::OutOfRange, kEps);
-    if (!is_finite(c.rel_eps)) return reject(Status::NotFinite, kRelEps);
-    if (c.rel_eps < Scalar(0)) return reject(Status::OutOfRange, kRelEps);
+    Result r = check_non_negative(c.eps, kEps);
+    if (r.ok()) r = check_non_negative(c.rel_eps, kRelEps);
+    if (!r.ok()) return r;
     if (c.eps == Scalar(0) && c.rel_eps == Scalar(0)) return reject(Status::OutOfRange, kEps);
     if (c.max_iterations < 1 || c.max_iterations > kMaxIterationsCap) return reject(Status::OutOfRange, kMaxIterations);
     return Result{};
@@ -132,10 +131,9 @@ class Cnia {
   template <class Model>
   Scalar step(Model& model, Scalar f_d) noexcept {
     if (!configured_ || !model.configured() || !is_finite(f_d)) {
-      fault_ = true;
       iterations_ = 0;
-      if (fault_count_ != std::numeric_limits<std::uint32_t>::max()) ++fault_count_;
-      return model.input();
+      const Scalar held = model.input();
+      return hold(held, fault_, fault_count_);
     }
     fault_ = false;
     const Scalar tol = tolerance(model);

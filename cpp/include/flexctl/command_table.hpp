@@ -6,17 +6,25 @@
 // Row k of the playback (k = 0, 1, ... counts step() calls since reset()):
 //   end = Hold:   index = min(k, T - 1)   (the last row is held: a move ends at rest)
 //   end = Repeat: index = k mod T         (a periodic scan: one row per sample, forever)
-// step() outputs row index, then k += 1 (k saturates at its maximum; it never wraps to 0).
-// The index is kept alongside k and advanced by one compare-and-select per step (k mod T as a
-// 64-bit division would be a library call on a 32-bit core); both agree for every reachable k.
-// t = k dt from the integer counter (never accumulated). No run-time input: no fault is possible
-// (fault() is always false, fault_count() 0), and every output is a finite table entry.
+// step() outputs row index, then k += 1 (k is a Step: it saturates at kStepMax = 2^63 - 1 and never
+// wraps to 0, numeric.hpp). The index is kept alongside k and advanced by one compare-and-select per
+// step (k mod T as a 64-bit division would be a library call on a 32-bit core); both agree for every
+// k below kStepMax. t = step_time(k, dt), the product of the integer counter and dt (never
+// accumulated). No run-time input: no fault is possible (fault() is always false, fault_count() 0),
+// and every output is a finite table entry.
+//
+// Storage (the TableStorage parameter): Held (the default, what the Python binding uses) keeps the
+// table in the Config, copied in by configure(); Borrowed makes Config::table a TableRef to rows the
+// caller owns (const, e.g. a static const array in flash; borrow(array) forms it), read in place. The
+// step code is the same (one pointer to the rows, table_data()); configure() refuses a null view
+// (OutOfRange) and a view shorter than `rows` (TooLong), both naming `table`.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "flexctl/numeric.hpp"
 #include "flexctl/status.hpp"
@@ -34,17 +42,20 @@ enum class End : std::uint8_t {
 /// @tparam Scalar  float or double
 /// @tparam MaxRows capacity in rows (samples), >= 1
 /// @tparam Width   values per row (e.g. NU feedforward inputs + NX reference states), >= 1
-template <typename Scalar, int MaxRows, int Width>
+/// @tparam TableStorage Held (the table in the Config) or Borrowed (a TableRef to caller-owned rows)
+template <typename Scalar, int MaxRows, int Width, class TableStorage = Held>
 class CommandTable {
   static_assert(MaxRows >= 1 && Width >= 1, "CommandTable needs MaxRows >= 1 and Width >= 1");
 
  public:
   using Row = Eigen::Matrix<Scalar, Width, 1>;  ///< one output row
-  using Storage = std::array<std::array<Scalar, Width>, MaxRows>;  ///< rows x Width, zeros by default
+  using TableRow = std::array<Scalar, Width>;  ///< one stored row
+  /// rows x Width: a std::array (Held, zeros by default) or a TableRef<TableRow> (Borrowed)
+  using Storage = typename TableStorage::template Table<TableRow, static_cast<std::size_t>(MaxRows)>;
 
   /// Config fields, in the order validate() checks them (index = Field).
   static constexpr std::array<FieldInfo, 3> kFields{{
-      {"table", "1 <= rows <= MaxRows, every entry finite"},
+      {"table", "1 <= rows <= MaxRows (and <= the borrowed view's size), every entry finite"},
       {"end", "'hold' or 'repeat' (End::Hold, End::Repeat)"},
       {"dt", "finite, > 0, with 1/dt finite"},
   }};
@@ -53,7 +64,7 @@ class CommandTable {
 
   /// The table and how it is played (member names are the Python keywords; `rows` is the table's length).
   struct Config {
-    Storage table{};         ///< rows 0..rows-1 are played; the rest is ignored
+    Storage table{};         ///< rows 0..rows-1 are played; the rest is ignored (Borrowed: a view)
     std::uint32_t rows = 0;  ///< T, the number of rows in use
     End end = End::Hold;     ///< after the last row: hold it, or repeat from row 0
     Scalar dt = Scalar(0);   ///< sample period, s (only for t() = k dt)
@@ -61,20 +72,21 @@ class CommandTable {
 
   /// Check a configuration without touching the instance.
   static Result validate(const Config& c) noexcept {
+    const TableRow* const tab = table_data(c.table);
+    if (tab == nullptr) return reject(Status::OutOfRange, kTable);  // a Borrowed view of nothing
     if (c.rows == 0) return reject(Status::OutOfRange, kTable);
     if (c.rows > static_cast<std::uint32_t>(MaxRows)) return reject(Status::TooLong, kTable);
-    bool ok = true;
-    for (std::uint32_t i = 0; i < c.rows; ++i)
-      for (int j = 0; j < Width; ++j) ok = ok & is_finite(c.table[i][j]);
-    if (!ok) return reject(Status::OutOfRange, kTable);
+    if (c.rows > table_size(c.table)) return reject(Status::TooLong, kTable);  // a short Borrowed view
+    for (std::uint32_t i = 0; i < c.rows; ++i) {
+      const Result r = check_finite(tab[i], kTable);
+      if (!r.ok()) return r;
+    }
     if (c.end != End::Hold && c.end != End::Repeat) return reject(Status::OutOfRange, kEnd);
-    if (!is_finite(c.dt)) return reject(Status::NotFinite, kDt);
-    if (!(c.dt > Scalar(0))) return reject(Status::OutOfRange, kDt);
-    if (!is_finite(Scalar(1) / c.dt)) return reject(Status::NotFinite, kDt);
-    return Result{};
+    return check_dt(c.dt, kDt);
   }
 
-  /// Accept a configuration (the table is copied); on failure the previous one stays in force.
+  /// Accept a configuration (Held: the table is copied; Borrowed: the view is kept, the rows are read in
+  /// place from then on); on failure the previous one stays in force.
   /// A successful configure() is followed by reset().
   Result configure(const Config& c) noexcept {
     const Result r = validate(c);
@@ -94,9 +106,9 @@ class CommandTable {
   /// Row index of the table (see the header comment), then k += 1. Before a successful configure():
   /// zeros, and the counter does not move.
   Eigen::Map<const Row> step() noexcept {
-    const Eigen::Map<const Row> row(cfg_.table[index_].data());
+    const Eigen::Map<const Row> row(table_data(cfg_.table)[index_].data());
     if (!configured_) return row;
-    if (k_ != std::numeric_limits<std::uint64_t>::max()) ++k_;
+    advance(k_);
     const std::uint32_t next = index_ + 1;
     const std::uint32_t last = cfg_.rows - 1;
     const bool repeat = cfg_.end == End::Repeat;
@@ -106,15 +118,10 @@ class CommandTable {
 
   /// Row the next step() outputs.
   std::uint32_t index() const noexcept { return index_; }
-  /// step() calls since reset() (saturating).
-  std::uint64_t k() const noexcept { return k_; }
-  /// Time of the next step, k dt.
-  Scalar t() const noexcept {
-    const Scalar ks = k_ <= std::numeric_limits<std::uint32_t>::max()
-                          ? static_cast<Scalar>(static_cast<std::uint32_t>(k_))
-                          : static_cast<Scalar>(k_);  // 32-bit conversion while it fits (cheap on Cortex-M)
-    return ks * cfg_.dt;
-  }
+  /// step() calls since reset() (saturating at kStepMax).
+  Step k() const noexcept { return k_; }
+  /// Time of the next step, step_time(k, dt) = k dt.
+  Scalar t() const noexcept { return step_time(k_, cfg_.dt); }
   /// End::Hold and every row played (k >= T): the output stays the last row.
   bool done() const noexcept { return configured_ && cfg_.end == End::Hold && k_ >= cfg_.rows; }
   /// T, the rows in use (0 before configure()).
@@ -127,12 +134,26 @@ class CommandTable {
   std::uint32_t fault_count() const noexcept { return 0; }
   /// True once configure() succeeded.
   bool configured() const noexcept { return configured_; }
-  /// The configuration in force (Config{} before the first successful configure()).
+  /// The configuration in force (Config{} before the first successful configure(); Borrowed: a view of
+  /// one row of zeros, with rows = 0).
   const Config& config() const noexcept { return cfg_; }
 
  private:
-  Config cfg_{};
-  std::uint64_t k_ = 0;
+  // Before configure(), step() reads row 0 of cfg_.table: Held, the zeros of Config{}; Borrowed, this
+  // row of zeros (a Config{} views nothing), so the step code has no test of the storage.
+  static constexpr TableRow kZeroRow{};
+  static constexpr Config initial_config() noexcept {
+    if constexpr (std::is_same_v<TableStorage, Borrowed>) {
+      Config c{};
+      c.table = Storage{&kZeroRow, 1};
+      return c;
+    } else {
+      return Config{};
+    }
+  }
+
+  Config cfg_ = initial_config();
+  Step k_ = 0;
   std::uint32_t index_ = 0;
   bool configured_ = false;
 };

@@ -75,8 +75,8 @@ class ImpulseShaper {
       {"count", "1..MaxImpulses"},
       {"dt", "finite, > 0"},
       {"rounding", "Split or Nearest"},
-      {"y_min", "not NaN, < y_max"},
-      {"y_max", "not NaN, > y_min"},
+      {"y_min", "finite, < y_max"},
+      {"y_max", "finite, > y_min"},
   }};
   /// Indices into kFields.
   enum Field : std::uint8_t { kAmplitudes = 0, kTimes, kCount, kDt, kRounding, kYMin, kYMax };
@@ -127,7 +127,7 @@ class ImpulseShaper {
   /// Fill the history with x0; an x0 that is not storable (|x0| > input_bound(), NaN, Inf)
   /// is replaced by 0 and flags a fault. The held output is clamp(x0).
   void reset(Scalar x0 = Scalar(0)) noexcept {
-    const bool ok = std::fabs(x0) <= taps_.bound;
+    const bool ok = within(x0, taps_.bound);
     const Scalar v = ok ? x0 : Scalar(0);
     for (int i = 0; i < 2 * taps_.span; ++i) state_.history[i] = v;
     state_.head = 0;
@@ -144,7 +144,7 @@ class ImpulseShaper {
       state_.fault = true;
       return state_.last_output;
     }
-    if (!(std::fabs(x) <= taps_.bound)) return fault_step();  // also NaN/Inf
+    if (!within(x, taps_.bound)) return fault_step();  // also NaN/Inf
     const Scalar* const base = push(x);
     // |y| <= max / 2 (see the header comment): finite, no test needed.
     const Scalar y = tap_sum(base);
@@ -181,12 +181,12 @@ class ImpulseShaper {
       int bad = 0;
       for (int i = 0; i < len; ++i) {
         upper[i] = x[i];
-        bad += !(std::fabs(x[i]) <= bound);
+        bad += !within(x[i], bound);
       }
       if (bad != 0) {  // rare: redo the block sample by sample (stored value and held output)
         Scalar last = state_.last_input;
         for (int i = 0; i < len; ++i) {
-          last = std::fabs(x[i]) <= bound ? x[i] : last;
+          last = within(x[i], bound) ? x[i] : last;
           upper[i] = last;
         }
       }
@@ -203,13 +203,13 @@ class ImpulseShaper {
         bool f = false;
         for (int i = 0; i < len; ++i) {
           // x[i] is still the input here: y may alias x, but y[i] is written after x[i] is read.
-          f = !(std::fabs(x[i]) <= bound);
+          f = !within(x[i], bound);
           last = f ? last : clamp(acc[i], lo, hi);
           y[i] = last;
         }
         state_.last_output = last;
         state_.fault = f;
-        count_faults(static_cast<std::uint32_t>(bad));
+        count_faults(state_.fault_count, static_cast<std::uint32_t>(bad));
       }
       state_.head = head + len - 1;
       done += len;
@@ -253,11 +253,6 @@ class ImpulseShaper {
     return d;
   }
 
-  void count_faults(std::uint32_t n) noexcept {
-    const std::uint32_t room = std::numeric_limits<std::uint32_t>::max() - state_.fault_count;
-    state_.fault_count += n < room ? n : room;
-  }
-
   // Advances the head and stores v in both copies of its slot; returns the slot's address.
   Scalar* push(Scalar v) noexcept {
     const int span = taps_.span;
@@ -275,9 +270,7 @@ class ImpulseShaper {
   // line moves on), the output is held.
   Scalar fault_step() noexcept {
     (void)push(state_.last_input);
-    state_.fault = true;
-    count_faults(1u);
-    return state_.last_output;
+    return hold(state_.last_output, state_.fault, state_.fault_count);
   }
 
   // sum_j w_j base[span - d_j] in ascending j, starting from +0: unrolled as a jump into a
@@ -353,14 +346,13 @@ class ImpulseShaper {
   }
 
   static Result build(const Config& c, Taps& t) noexcept {
-    if (!is_finite(c.dt)) return reject(Status::NotFinite, kDt);
-    if (!(c.dt > Scalar(0))) return reject(Status::OutOfRange, kDt);
+    const Result r = check_positive(c.dt, kDt);
+    if (!r.ok()) return r;
     if (c.count < 1 || c.count > MaxImpulses) return reject(Status::OutOfRange, kCount);
     if (c.rounding != DelayRounding::Split && c.rounding != DelayRounding::Nearest)
       return reject(Status::OutOfRange, kRounding);
-    if (c.y_min != c.y_min) return reject(Status::NotFinite, kYMin);
-    if (c.y_max != c.y_max) return reject(Status::NotFinite, kYMax);
-    if (!(c.y_min < c.y_max)) return reject(Status::NotOrdered, kYMin);  // as Smcpe names u_min
+    const Result lim = check_limits(c.y_min, c.y_max, kYMin, kYMax);
+    if (!lim.ok()) return lim;
     Scalar sum = Scalar(0);
     for (int i = 0; i < c.count; ++i) {
       if (!is_finite(c.amplitudes[i])) return reject(Status::NotFinite, kAmplitudes);

@@ -29,7 +29,8 @@
 // average of points of the ball, so d1 stays in the ball (Remark 1) and F(d1(t)) obeys Theorem 2 (eq. 24).
 // In discrete time s leaves 0 by at most about dt (t + theta)(k_t + |f|) per step (the Euler error of s').
 //
-// Discretisation (step k = 0, 1, ..., t = k dt from the integer counter): errors; on the first step eta and
+// Discretisation (step k = 0, 1, ..., a Step saturating at 2^63 - 1; t = step_time(k, dt), numeric.hpp:
+// no 64-bit integer conversion in software per step on a 32-bit core): errors; on the first step eta and
 // the status initial_result() (OutOfRange on `radius` when ||eta|| > r - the controller still runs, with
 // s(0) = eta - P(eta) != 0 and a reaching phase); a; w; P, H a; s; Sign; k_t; u, clamped to
 // [u_min, u_max]; then zeta += dt a (explicit Euler, eq. 11). Sign is exact (sign(0) = 0) or, with
@@ -128,8 +129,8 @@ class MirrorDescentIsm {
       {"loss", "'l1' or 'eps' (Loss::L1, Loss::Eps; the compile-time policy's loss)"},
       {"eps", "finite, >= 0"},
       {"boundary", "finite, >= 0 (0: exact Sign)"},
-      {"u_min", "not NaN, u_min < u_max (may be -inf)"},
-      {"u_max", "not NaN, u_min < u_max (may be +inf)"},
+      {"u_min", "finite, u_min < u_max"},
+      {"u_max", "finite"},
   }};
   /// Index of each Config field in kFields (Result::field).
   enum Field : std::uint8_t { kDt = 0, kRadius, kTheta, kC0, kC1, kC2, kRho, kLoss, kEps, kBoundary, kUMin, kUMax };
@@ -143,7 +144,7 @@ class MirrorDescentIsm {
     Vector s = Vector::Zero();     ///< last sliding variable (sec. 4.1)
     Vector zeta = Vector::Zero();  ///< integral of the loss subgradient (eq. 11), explicit Euler
     Vector eta = Vector::Zero();   ///< theta d2(0) + d1(0), fixed by the first good step (eq. 18)
-    std::int64_t k = 0;            ///< good steps since reset(): t = k dt
+    Step k = 0;                    ///< good steps since reset() (saturating): t = step_time(k, dt)
     Result initial{};              ///< OutOfRange on radius when ||eta|| > r (eq. 19)
     bool fault = false;            ///< the last step faulted (output held)
     std::uint32_t fault_count = 0; ///< faulted steps since reset (saturates)
@@ -151,26 +152,18 @@ class MirrorDescentIsm {
 
   /// Check a configuration without touching the instance.
   static Result validate(const Config& c) noexcept {
-    if (!is_finite(c.dt)) return reject(Status::NotFinite, kDt);
-    if (!(c.dt > Scalar(0))) return reject(Status::OutOfRange, kDt);
-    if (!is_finite(Scalar(1) / c.dt)) return reject(Status::NotFinite, kDt);
-    const Result r = positive(c.radius, kRadius);
-    if (!r.ok()) return r;
-    const Result th = positive(c.theta, kTheta);
-    if (!th.ok()) return th;
+    Result r = check_dt(c.dt, kDt);
+    if (r.ok()) r = check_positive(c.radius, kRadius);
+    if (r.ok()) r = check_positive(c.theta, kTheta);
     const Scalar* gains[4] = {&c.c0, &c.c1, &c.c2, &c.rho};
-    for (int i = 0; i < 4; ++i) {
-      const Result g = non_negative(*gains[i], static_cast<std::uint8_t>(kC0 + i));
-      if (!g.ok()) return g;
-    }
+    for (int i = 0; i < 4 && r.ok(); ++i) r = check_non_negative(*gains[i], static_cast<std::uint8_t>(kC0 + i));
+    if (!r.ok()) return r;
     if (c.loss != Loss::L1 && c.loss != Loss::Eps) return reject(Status::OutOfRange, kLoss);
     if (!LossPolicy::kRuntime && c.loss != LossPolicy::kLoss) return reject(Status::OutOfRange, kLoss);
-    const Result e = non_negative(c.eps, kEps);
-    if (!e.ok()) return e;
-    const Result b = non_negative(c.boundary, kBoundary);
-    if (!b.ok()) return b;
-    if (!(c.u_min < c.u_max)) return reject(Status::NotOrdered, kUMax);  // NaN on either side included
-    return Result{};
+    r = check_non_negative(c.eps, kEps);
+    if (r.ok()) r = check_non_negative(c.boundary, kBoundary);
+    if (r.ok()) r = check_limits(c.u_min, c.u_max, kUMin, kUMax);
+    return r;
   }
 
   /// Accept a configuration (the storable bound and the loss threshold computed here, once);
@@ -201,10 +194,14 @@ class MirrorDescentIsm {
     const Scalar thr = threshold();
     Scalar d1[N], d2[N], a[N], w[N], eta[N];
     Scalar n1 = Scalar(0), n2 = Scalar(0), nw2 = Scalar(0), wa = Scalar(0);
-    Scalar big = Scalar(0);  // largest |input|
+    StorableGuard<Scalar> guard;  // |inputs| by magnitude(); s and u by finite()
     for (int i = 0; i < N; ++i) {
       // and + max per input, no branch; a NaN is dropped by the max, but it reaches s or u (tested below)
-      big = max_abs(max_abs(max_abs(max_abs(max_abs(big, x1(i)), x2(i)), x1_ref(i)), x2_ref(i)), x2_ref_dot(i));
+      guard.magnitude(x1(i));
+      guard.magnitude(x2(i));
+      guard.magnitude(x1_ref(i));
+      guard.magnitude(x2_ref(i));
+      guard.magnitude(x2_ref_dot(i));
       d1[i] = x1(i) - x1_ref(i);
       d2[i] = x2(i) - x2_ref(i);
       n1 += x1(i) * x1(i);
@@ -228,11 +225,10 @@ class MirrorDescentIsm {
     const Scalar q_out = wa / nw2;
     const Scalar scale = inside ? Scalar(1) : r_over;
     const Scalar q = inside ? Scalar(0) : q_out;
-    const Scalar tau = static_cast<Scalar>(st_.k) * cfg_.dt + cfg_.theta;
+    const Scalar tau = step_time(st_.k, cfg_.dt) + cfg_.theta;
     const Scalar inv_tau = Scalar(1) / tau;
     const Scalar kt = ((cfg_.c0 + cfg_.c1 * Eigen::numext::sqrt(n1)) + cfg_.c2 * Eigen::numext::sqrt(n2)) + cfg_.rho;
     Vector s, u;
-    Scalar nonfinite = Scalar(0);
     for (int i = 0; i < N; ++i) {
       s(i) = (tau * d2[i] + d1[i]) - scale * w[i];  // sec. 4.1
       const Scalar ha = scale * (a[i] - w[i] * q);
@@ -240,10 +236,10 @@ class MirrorDescentIsm {
       // (limits read from members: with the constants +-1 folded in, compilers emit data-dependent branches)
       const Scalar sg = clamp((s(i) * g1_) * g2_, -unit_, unit_);
       const Scalar v = (x2_ref_dot(i) - kt * sg) - (Scalar(2) * d2[i] + ha) * inv_tau;  // eq. 17
-      nonfinite += s(i) * Scalar(0) + v * Scalar(0);  // 0 when both are finite, NaN otherwise
+      guard.finite(s(i), v);  // adds 0 when both are finite, NaN otherwise
       u(i) = clamp(v, cfg_.u_min, cfg_.u_max);
     }
-    if (!(big <= x_bound_ && nonfinite == nonfinite)) return hold();
+    if (!guard.ok(x_bound_)) return hold();
     if (first) {
       for (int i = 0; i < N; ++i) st_.eta(i) = eta[i];
       st_.initial = inside ? Result{} : reject(Status::OutOfRange, kRadius);  // eq. 19
@@ -251,7 +247,7 @@ class MirrorDescentIsm {
     for (int i = 0; i < N; ++i) st_.zeta(i) += cfg_.dt * a[i];  // eq. 11, after u
     st_.u = u;
     st_.s = s;
-    ++st_.k;
+    advance(st_.k);
     st_.fault = false;
     return st_.u;
   }
@@ -264,10 +260,10 @@ class MirrorDescentIsm {
   const Vector& zeta() const noexcept { return st_.zeta; }
   /// eta = theta d2(0) + d1(0) of the first good step after reset() (0 before it).
   const Vector& eta() const noexcept { return st_.eta; }
-  /// Good steps since reset() (the next step runs at t = k dt).
-  std::int64_t k() const noexcept { return st_.k; }
-  /// Time of the next step, k dt.
-  Scalar t() const noexcept { return static_cast<Scalar>(st_.k) * cfg_.dt; }
+  /// Good steps since reset() (the next step runs at t = k dt; saturates at kStepMax).
+  Step k() const noexcept { return st_.k; }
+  /// Time of the next step, step_time(k, dt) = k dt.
+  Scalar t() const noexcept { return step_time(st_.k, cfg_.dt); }
   /// Ok, or OutOfRange on `radius` when the first good step found ||eta|| > r (eq. 19: s(0) != 0).
   Result initial_result() const noexcept { return st_.initial; }
   /// The loss in force (Config::loss).
@@ -292,11 +288,6 @@ class MirrorDescentIsm {
     else return Scalar(0);
   }
 
-  // max(m, |v|) as and + max (a NaN v leaves m unchanged)
-  static Scalar max_abs(Scalar m, Scalar v) noexcept {
-    const Scalar a = std::fabs(v);
-    return m < a ? a : m;
-  }
   // The two factors of Sign(s) = clamp(s g1 g2, -1, 1), one multiply-and-clamp whatever the mode:
   //  - exact Sign (boundary = 0): g1 = g2 = G = 2^ceil((digits - min_exponent + 6) / 2), so g1 g2 >= 2^1080
   //    (double; 2^154 float): every nonzero finite s, down to the smallest subnormal, lands beyond +-1 (or at
@@ -324,11 +315,7 @@ class MirrorDescentIsm {
     return std::fabs(v) > thr ? one : Scalar(0);
   }
 
-  const Vector& hold() noexcept {
-    st_.fault = true;
-    if (st_.fault_count < std::numeric_limits<std::uint32_t>::max()) ++st_.fault_count;
-    return st_.u;
-  }
+  const Vector& hold() noexcept { return flexctl::hold(st_.u, st_.fault, st_.fault_count); }
 
   // The storable input bound of the header comment, in exactly that order of operations.
   static Scalar bound_of(const Config& c) noexcept {
@@ -338,16 +325,6 @@ class MirrorDescentIsm {
     return quad < lin ? quad : lin;
   }
 
-  static Result positive(Scalar v, std::uint8_t f) noexcept {
-    if (!is_finite(v)) return reject(Status::NotFinite, f);
-    if (!(v > Scalar(0))) return reject(Status::OutOfRange, f);
-    return Result{};
-  }
-  static Result non_negative(Scalar v, std::uint8_t f) noexcept {
-    if (!is_finite(v)) return reject(Status::NotFinite, f);
-    if (!(v >= Scalar(0))) return reject(Status::OutOfRange, f);
-    return Result{};
-  }
 
   Config cfg_{};
   Scalar threshold_ = Scalar(0);

@@ -1,7 +1,10 @@
 // flexctl/numeric.hpp - small helpers shared by every controller (no heap, no throw).
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <limits>
 
 namespace flexctl {
@@ -68,10 +71,139 @@ Scalar storable_bound(Scalar s) noexcept {
   return x;
 }
 
-/// True when |x| <= bound: one comparison, false for NaN and +/-Inf (for a finite bound).
+/// The storable-input guard of one value: |x| <= bound, one mask and one comparison, false for NaN
+/// and +/-Inf (for a finite bound). Every controller's test of a run-time input is this, or the
+/// branch-free StorableGuard below for several values at once.
 template <typename Scalar>
-constexpr bool within(Scalar x, Scalar bound) noexcept {
-  return (x < Scalar(0) ? -x : x) <= bound;
+inline bool within(Scalar x, Scalar bound) noexcept {
+  return std::fabs(x) <= bound;
+}
+
+/// The storable-input guard of a set of values, without a data-dependent branch: the largest |v| seen
+/// by magnitude() (a NaN is dropped by the max) and the sum of v * 0 seen by finite() (0 for finite v,
+/// NaN for NaN and +/-Inf; it cannot overflow). add() does both; ok(bound) then decides with one branch.
+/// A controller whose NaN inputs always reach a value it tests with finite() feeds them to magnitude()
+/// only (MirrorDescentIsm: the inputs reach s and u).
+template <typename Scalar>
+struct StorableGuard {
+  Scalar big = Scalar(0);  ///< largest |v| given to magnitude() (NaN dropped)
+  Scalar bad = Scalar(0);  ///< sum of v * 0 of the values given to finite(): NaN unless all were finite
+
+  /// Track |v| (max, no branch).
+  void magnitude(Scalar v) noexcept {
+    const Scalar a = std::fabs(v);
+    big = big < a ? a : big;
+  }
+  /// Track whether v is finite.
+  void finite(Scalar v) noexcept { bad += v * Scalar(0); }
+  /// Track whether a and b are finite, with one addition (a * 0 + b * 0: no longer dependency chain).
+  void finite(Scalar a, Scalar b) noexcept { bad += a * Scalar(0) + b * Scalar(0); }
+  /// Both: |v| and whether v is finite.
+  void add(Scalar v) noexcept {
+    magnitude(v);
+    finite(v);
+  }
+  /// True when every |v| was <= bound and every value given to finite() was finite.
+  bool ok(Scalar bound) const noexcept { return big <= bound && bad == bad; }
+};
+
+/// A step that faulted: raise the fault flag, count it (saturating at the largest uint32) and return the
+/// held (last) output. The one form of every controller's hold().
+template <class Out>
+inline const Out& hold(const Out& last, bool& fault, std::uint32_t& fault_count) noexcept {
+  fault = true;
+  if (fault_count != std::numeric_limits<std::uint32_t>::max()) ++fault_count;
+  return last;
+}
+
+/// fault_count += n, saturating at the largest uint32 (a block of n faulted samples).
+inline void count_faults(std::uint32_t& fault_count, std::uint32_t n) noexcept {
+  const std::uint32_t room = std::numeric_limits<std::uint32_t>::max() - fault_count;
+  fault_count += n < room ? n : room;
+}
+
+/// The step counter of every controller that counts its steps: k = 0 after reset(), advanced by
+/// advance() once per counted step.
+using Step = std::uint64_t;
+
+/// Where a Step stops: 2^63 - 1 (292 years of steps at 1 GHz). advance() saturates here (it never wraps
+/// to 0), and step_time() relies on it (the signed conversion below).
+inline constexpr Step kStepMax = static_cast<Step>(std::numeric_limits<std::int64_t>::max());
+
+/// k += 1, saturating at kStepMax (branch-free: compare and add-with-carry): a counter never wraps to 0.
+inline void advance(Step& k) noexcept { k += k < kStepMax ? 1u : 0u; }
+
+/// t = k dt for k <= kStepMax (advance() keeps a counter there; a k from outside, e.g. sample(k), is
+/// clamped to kStepMax first): the one rule for turning a Step into time. The product of the counter
+/// (rounded once to the nearest Scalar) and dt, never an accumulated sum. No per-step 64-bit integer
+/// conversion in software: on a 64-bit core the signed conversion is one instruction (cvtsi2sd on x86-64;
+/// the unsigned one adds a sign test and a halving branch); a 32-bit core (Cortex-M4F, where a 64-bit
+/// integer to float conversion is the library call __aeabi_l2f / __aeabi_ul2f) converts through 32 bits
+/// while k fits (2^32 steps: 49 days at 1 kHz) and pays the 64-bit conversion only beyond. Every path
+/// rounds the same integer to the nearest Scalar: the same t on every core. With float, k is exact only
+/// below 2^24 (double: 2^53).
+template <typename Scalar>
+inline Scalar step_time(Step k, Scalar dt) noexcept {
+  if constexpr (sizeof(void*) >= sizeof(std::int64_t)) {
+    return static_cast<Scalar>(static_cast<std::int64_t>(k)) * dt;
+  } else {
+    const Scalar ks = k <= std::numeric_limits<std::uint32_t>::max()
+                          ? static_cast<Scalar>(static_cast<std::uint32_t>(k))
+                          : static_cast<Scalar>(k);
+    return ks * dt;
+  }
+}
+
+/// Table storage policy: the table is a member of the Config (copied in by configure(), owned by the
+/// controller). The default of every controller with a large table.
+struct Held {
+  /// The table member's type: N entries of T.
+  template <class T, std::size_t N>
+  using Table = std::array<T, N>;
+};
+
+/// A view of n entries of T that the caller owns (const: it may sit in flash, e.g. a static const array).
+/// The controller stores the pointer, never a copy; the storage must outlive every configure() that uses
+/// it. Not owning, no heap.
+template <class T>
+struct TableRef {
+  const T* data = nullptr;  ///< first entry (nullptr: no table; configure() refuses it)
+  std::size_t size = 0;     ///< entries available from data on
+};
+
+/// A view of a whole std::array (e.g. a `static const std::array<...> kTable{...}` in flash).
+template <class T, std::size_t N>
+constexpr TableRef<T> borrow(const std::array<T, N>& a) noexcept {
+  return TableRef<T>{a.data(), N};
+}
+
+/// Table storage policy: the Config holds a TableRef to storage the caller owns. The step code is the
+/// same as with Held: both read through table_data().
+struct Borrowed {
+  /// The table member's type: a view of T entries (its size is checked by configure()).
+  template <class T, std::size_t N>
+  using Table = TableRef<T>;
+};
+
+/// First entry of a held table.
+template <class T, std::size_t N>
+constexpr const T* table_data(const std::array<T, N>& t) noexcept {
+  return t.data();
+}
+/// First entry of a borrowed table (nullptr when none).
+template <class T>
+constexpr const T* table_data(const TableRef<T>& t) noexcept {
+  return t.data;
+}
+/// Entries of a held table (its capacity).
+template <class T, std::size_t N>
+constexpr std::size_t table_size(const std::array<T, N>&) noexcept {
+  return N;
+}
+/// Entries of a borrowed table (nullptr: 0).
+template <class T>
+constexpr std::size_t table_size(const TableRef<T>& t) noexcept {
+  return t.data == nullptr ? 0 : t.size;
 }
 
 /// Boundary-layer saturation: z for |z| <= 1, sign(z) otherwise.

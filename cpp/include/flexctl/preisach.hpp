@@ -51,6 +51,13 @@
 // reversal needs one more, the innermost pair (the smallest inner loop) is merged away first, and
 // merges() counts it. trial(v) gives the output apply(v) would give, bit for bit, without changing
 // anything (what an inversion searches with).
+//
+// Storage (the TableStorage parameter): Held (the default, what the Python binding uses) keeps the
+// table in the Config, copied in by configure(); Borrowed makes Config::everett a TableRef to a table
+// the caller owns (const, e.g. a static const array in flash; borrow(array) forms it), read in place,
+// with the same layout (row stride MaxGrid: for a G x G table in flash, instantiate MaxGrid = G). The
+// evaluation is the same code (one pointer to the table, table_data()); configure() refuses a null
+// view (OutOfRange) and a view with fewer than (G - 1) MaxGrid + G entries (TooLong), naming everett.
 #pragma once
 
 #include <array>
@@ -67,7 +74,8 @@ namespace flexctl {
 /// @tparam Scalar     float or double
 /// @tparam MaxGrid    largest table size G (Config::grid <= MaxGrid)
 /// @tparam MaxMemory  largest number of stored extrema (Config::max_memory <= MaxMemory)
-template <typename Scalar, int MaxGrid, int MaxMemory>
+/// @tparam TableStorage Held (the table in the Config) or Borrowed (a TableRef to a caller-owned table)
+template <typename Scalar, int MaxGrid, int MaxMemory, class TableStorage = Held>
 class Preisach {
   static_assert(MaxGrid >= 2, "MaxGrid must be >= 2");
   static_assert(MaxGrid <= 4096, "MaxGrid * MaxGrid must stay a sensible table");
@@ -77,8 +85,8 @@ class Preisach {
   /// The Config fields, in the order of Field; names are the members' (and Python's keywords).
   /// The table size `grid` is part of `everett` (its shape in Python) and reported as `everett`.
   static constexpr std::array<FieldInfo, 4> kFields{{
-      {"everett", "G x G with 2 <= G <= MaxGrid, every entry finite, zero diagonal, "
-                  "0 < E(u_max, u_min) <= max (1 - 2^-20), cell masses >= 0"},
+      {"everett", "G x G with 2 <= G <= MaxGrid (and inside the borrowed view), every entry finite, "
+                  "zero diagonal, 0 < E(u_max, u_min) <= max (1 - 2^-20), cell masses >= 0"},
       {"u_min", "finite, < u_max"},
       {"u_max", "finite, > u_min, (u_max - u_min) / (G - 1) finite and > 0"},
       {"max_memory", "2..MaxMemory"},
@@ -92,9 +100,12 @@ class Preisach {
   static constexpr Scalar kTotalMax =
       std::numeric_limits<Scalar>::max() * (Scalar(1) - Scalar(1) / Scalar(1024 * 1024));
 
+  /// The table member: MaxGrid x MaxGrid entries (Held) or a TableRef<Scalar> to them (Borrowed).
+  using Table = typename TableStorage::template Table<Scalar, static_cast<std::size_t>(MaxGrid) * MaxGrid>;
+
   /// The model: Everett table on a uniform grid over [u_min, u_max].
   struct Config {
-    std::array<Scalar, MaxGrid * MaxGrid> everett{};  ///< E(u_i, u_j) at [i * MaxGrid + j], i >= j
+    Table everett{};                                   ///< E(u_i, u_j) at [i * MaxGrid + j], i >= j
     int grid = 0;                                      ///< G, table size, 2..MaxGrid
     Scalar u_min = Scalar(0);                          ///< lower end of the input range
     Scalar u_max = Scalar(0);                          ///< upper end of the input range
@@ -103,11 +114,14 @@ class Preisach {
 
   /// Check a configuration without touching the instance.
   static Result validate(const Config& c) noexcept {
+    if (table_data(c.everett) == nullptr) return reject(Status::OutOfRange, kEverett);  // Borrowed: no table
     if (c.grid < 2) return reject(Status::OutOfRange, kEverett);
     if (c.grid > MaxGrid) return reject(Status::TooLong, kEverett);
-    if (!is_finite(c.u_min)) return reject(Status::NotFinite, kUMin);
-    if (!is_finite(c.u_max)) return reject(Status::NotFinite, kUMax);
-    if (!(c.u_min < c.u_max)) return reject(Status::NotOrdered, kUMax);
+    // the entries read: up to row G - 1, column G - 1 (always inside a Held table)
+    if (table_size(c.everett) < static_cast<std::size_t>(c.grid - 1) * MaxGrid + static_cast<std::size_t>(c.grid))
+      return reject(Status::TooLong, kEverett);
+    const Result lim = check_limits(c.u_min, c.u_max, kUMin, kUMax);
+    if (!lim.ok()) return lim;
     const Scalar h = step_of(c);
     if (!is_finite(h)) return reject(Status::NotFinite, kUMax);
     if (!(h > Scalar(0))) return reject(Status::OutOfRange, kUMax);
@@ -175,11 +189,7 @@ class Preisach {
   /// always finite and inside [-span(), span()]. A non-finite v changes nothing: the last output is
   /// held and fault() is set until the next finite input. Before configure(): returns 0, faults.
   Scalar apply(Scalar v) noexcept {
-    if (!configured_ || !is_finite(v)) {
-      fault_ = true;
-      if (fault_count_ != std::numeric_limits<std::uint32_t>::max()) ++fault_count_;
-      return y_;
-    }
+    if (!configured_ || !is_finite(v)) return hold(y_, fault_, fault_count_);
     fault_ = false;
     Move m;
     const Scalar y = evaluate(v, m);
@@ -247,7 +257,7 @@ class Preisach {
 
   /// The interpolated Everett function E(a, b) for u_min <= b <= a <= u_max (see the header).
   Scalar everett(Scalar a, Scalar b) const noexcept {
-    const Scalar* const e = config_.everett.data();
+    const Scalar* const e = table_data(config_.everett);
     const int top = config_.grid - 2;
     const Scalar x = (a - config_.u_min) / h_;
     const Scalar y = (b - config_.u_min) / h_;
@@ -291,7 +301,9 @@ class Preisach {
     return c;
   }
 
-  static Scalar at(const Config& c, int i, int j) noexcept { return c.everett[static_cast<std::size_t>(i * MaxGrid + j)]; }
+  static Scalar at(const Config& c, int i, int j) noexcept {
+    return table_data(c.everett)[static_cast<std::size_t>(i * MaxGrid + j)];
+  }
   static Scalar step_of(const Config& c) noexcept { return (c.u_max - c.u_min) / Scalar(c.grid - 1); }
 
   void reset_default() noexcept {

@@ -17,7 +17,8 @@
 // Every time is an integer index: |tau_j - t| is d = |i - j alpha| mod P, min(d, P - d) steps,
 // K_j = max(0, 1 - m (d dt)); the hat coordinate of tau_j is x = (j alpha N) / P formed in floating
 // point from the integers (n0 = floor(x), f = x - n0). The phase is kept as its own wrapping
-// counter next to k (uint64), so it stays exact for ever (no float time, no k mod P of a float).
+// counter next to k (a Step, numeric.hpp: saturates at 2^63 - 1), so it stays exact for ever (no
+// float time, no k mod P of a float), also once k has saturated.
 //
 // Cost: I_hat is cached on the learning grid (I_j = (1 - f_j) C[n0_j] + f_j C[n0_j + 1], the same
 // expression as a fresh evaluation, so the cache is bit-identical to it); a learning step changes
@@ -76,7 +77,7 @@ class RepetitiveLearningSmc {
       {"delta", "finite, > 0"},
       {"u_min", "finite, u_min < u_max on every axis"},
       {"u_max", "finite"},
-      {"integral_limit", "> 0 (inf: no anti-windup bound)"},
+      {"integral_limit", "finite, > 0 (the largest Scalar: no anti-windup bound)"},
   }};
   /// Index of each Config field in kFields (Result::field).
   enum Field : std::uint8_t {
@@ -99,7 +100,7 @@ class RepetitiveLearningSmc {
     Vector delta = Vector::Ones();              ///< smoothing of sgn(s) as s / (|s| + delta) (eq. 36)
     Vector u_min = Vector::Constant(Scalar(-1));  ///< actuator lower limit
     Vector u_max = Vector::Constant(Scalar(1));   ///< actuator upper limit
-    Vector integral_limit = Vector::Constant(std::numeric_limits<Scalar>::infinity());  ///< anti-windup |z| bound
+    Vector integral_limit = Vector::Constant(std::numeric_limits<Scalar>::max());  ///< anti-windup |z| bound (default: none)
   };
 
   /// Check a configuration without touching the instance.
@@ -205,14 +206,14 @@ class RepetitiveLearningSmc {
     c_[static_cast<std::size_t>(n)][static_cast<std::size_t>(a)] = clamp(v, -x_(a), x_(a));
     refresh(n);
   }
-  /// Steps since reset() (uint64, never wraps in practice).
-  std::uint64_t k() const noexcept { return k_; }
+  /// Steps since reset() (saturating at kStepMax; the phase goes on).
+  Step k() const noexcept { return k_; }
   /// Phase index i = k mod P of the next step.
   std::uint64_t phase() const noexcept { return phase_; }
   /// Continue from step counter k (phase k mod P) keeping the state, e.g. to resume a
-  /// controller after a restart at a known point of the period.
+  /// controller after a restart at a known point of the period. k() is then min(k, kStepMax).
   void seek(std::uint64_t k) noexcept {
-    k_ = k;
+    k_ = k < kStepMax ? k : kStepMax;
     phase_ = p_ ? k % p_ : 0;
     jg_ = phase_ / alpha_;
     r_ = phase_ % alpha_;
@@ -235,15 +236,11 @@ class RepetitiveLearningSmc {
   const Config& config() const noexcept { return cfg_; }
 
  private:
-  const Vector& hold() noexcept {
-    fault_ = true;
-    if (fault_count_ < std::numeric_limits<std::uint32_t>::max()) ++fault_count_;
-    return u_;
-  }
+  const Vector& hold() noexcept { return flexctl::hold(u_, fault_, fault_count_); }
 
   // k, the phase i and its split i = jg alpha + r, all as wrapping integer counters (no division).
   void advance() noexcept {
-    ++k_;
+    flexctl::advance(k_);
     if (++phase_ == p_) phase_ = 0;
     if (++r_ == alpha_) {
       r_ = 0;
@@ -361,10 +358,9 @@ class RepetitiveLearningSmc {
   }
 
   static Result check(const Config& c, std::uint64_t& p) noexcept {
-    if (!is_finite(c.dt)) return reject(Status::NotFinite, kDt);
-    if (!(c.dt > Scalar(0))) return reject(Status::OutOfRange, kDt);
-    if (!is_finite(c.period)) return reject(Status::NotFinite, kPeriod);
-    if (!(c.period > Scalar(0))) return reject(Status::OutOfRange, kPeriod);
+    Result res = check_positive(c.dt, kDt);
+    if (res.ok()) res = check_positive(c.period, kPeriod);
+    if (!res.ok()) return res;
     Scalar top = Scalar(1);
     for (int b = 0; b < std::numeric_limits<Scalar>::digits; ++b) top *= Scalar(2);
     const Scalar r = c.period / c.dt;
@@ -382,30 +378,21 @@ class RepetitiveLearningSmc {
     if (c.alpha < 1 || p % static_cast<std::uint64_t>(c.alpha) != 0) return reject(Status::OutOfRange, kAlpha);
     if (p / static_cast<std::uint64_t>(c.alpha) > static_cast<std::uint64_t>(MaxGrid))
       return reject(Status::TooLong, kAlpha);
-    if (!is_finite(c.kernel_slope)) return reject(Status::NotFinite, kKernelSlope);
-    if (!(c.kernel_slope > Scalar(0)) || !(Scalar(2) / c.kernel_slope <= c.period))
-      return reject(Status::OutOfRange, kKernelSlope);
+    res = check_positive(c.kernel_slope, kKernelSlope);
+    if (!res.ok()) return res;
+    if (!(Scalar(2) / c.kernel_slope <= c.period)) return reject(Status::OutOfRange, kKernelSlope);
     const Vector* gains[] = {&c.Lambda, &c.Gamma, &c.Q, &c.K, &c.K_L};
-    for (int g = 0; g < 5; ++g) {
-      const auto f = static_cast<std::uint8_t>(kLambda + g);
-      if (!all_finite(*gains[g])) return reject(Status::NotFinite, f);
-      if ((gains[g]->array() < Scalar(0)).any()) return reject(Status::OutOfRange, f);
-    }
-    if (!all_finite(c.delta)) return reject(Status::NotFinite, kDelta);
-    if (!(c.delta.array() > Scalar(0)).all()) return reject(Status::OutOfRange, kDelta);
-    if (!all_finite(c.u_min)) return reject(Status::NotFinite, kUMin);
-    if (!all_finite(c.u_max)) return reject(Status::NotFinite, kUMax);
-    if (!(c.u_min.array() < c.u_max.array()).all()) return reject(Status::NotOrdered, kUMin);
-    for (int a = 0; a < Axes; ++a) {
-      const Scalar v = c.integral_limit(a);
-      if (v != v) return reject(Status::NotFinite, kIntegralLimit);
-      if (!(v > Scalar(0))) return reject(Status::OutOfRange, kIntegralLimit);
-    }
-    return Result{};
+    for (int g = 0; g < 5 && res.ok(); ++g) res = check_non_negative(*gains[g], static_cast<std::uint8_t>(kLambda + g));
+    if (res.ok()) res = check_positive(c.delta, kDelta);
+    if (res.ok()) res = check_limits(c.u_min, c.u_max, kUMin, kUMax);
+    if (res.ok()) res = check_positive(c.integral_limit, kIntegralLimit);
+    return res;
   }
 
   Config cfg_{};
-  std::uint64_t p_ = 0, alpha_ = 1, k_ = 0, phase_ = 0;
+  std::uint64_t p_ = 0, alpha_ = 1;
+  Step k_ = 0;
+  std::uint64_t phase_ = 0;
   std::uint64_t jg_ = 0, r_ = 0;                 // phase = jg_ alpha + r_
   std::uint64_t sup_lo_ = 0, sup_hi_ = 0, rem_lo_ = 0, rem_hi_ = 0;
   std::int64_t q_lo_ = 0, q_hi_ = 0;

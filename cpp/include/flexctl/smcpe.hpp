@@ -198,7 +198,8 @@ class Smcpe {
     // d * 0 and du * 0 are 0 when finite and NaN otherwise: one sum decides, and cannot
     // overflow. NaN fails the storable comparison too.
     const bool finite = all_finite(Vector(d * Scalar(0) + du * Scalar(0)));
-    const bool storable = (x.col(N - 1).cwiseAbs().array() <= x_bound_).all();
+    bool storable = true;
+    for (int j = 0; j < M; ++j) storable = storable & within(x(j, N - 1), x_bound_);
     if (!(finite && storable)) return hold();
     if (primed) {
       st_.xhat_e = xhat;
@@ -234,10 +235,8 @@ class Smcpe {
 
  private:
   const Vector& hold() noexcept {
-    st_.fault = true;
     st_.primed = false;
-    if (st_.fault_count < std::numeric_limits<std::uint32_t>::max()) ++st_.fault_count;
-    return st_.u;
+    return flexctl::hold(st_.u, st_.fault, st_.fault_count);
   }
 
   // B^-1 and the bound Lx that depends on it.
@@ -252,7 +251,8 @@ class Smcpe {
   // Scale-free singularity test on B / max|B_ij| (closed-form inverse, M <= 4), so that
   // nothing can overflow or underflow in the test itself.
   static Result invert(const Matrix& b, Matrix& inv) noexcept {
-    if (!b.allFinite()) return reject(Status::NotFinite, kB);
+    const Result f = check_finite(b, kB);
+    if (!f.ok()) return f;
     const Scalar scale = b.cwiseAbs().maxCoeff();
     if (!(scale > Scalar(0))) return reject(Status::Singular, kB);
     const Matrix bn = b / scale;
@@ -267,28 +267,20 @@ class Smcpe {
   }
 
   static Result check(const Config& c, Matrix& inv) noexcept {
-    if (!is_finite(c.dt)) return reject(Status::NotFinite, kDt);
-    if (!(c.dt > Scalar(0))) return reject(Status::OutOfRange, kDt);
-    if (!is_finite(Scalar(1) / c.dt)) return reject(Status::NotFinite, kDt);
-    if (!c.surface.allFinite()) return reject(Status::NotFinite, kSurface);
+    Result r = check_dt(c.dt, kDt);
+    if (r.ok()) r = check_finite(c.surface, kSurface);
+    if (!r.ok()) return r;
     for (int j = 0; j < M; ++j) {
       std::array<Scalar, (N > 1 ? N - 1 : 1)> poly{};
       for (int i = 0; i < N - 1; ++i) poly[i] = c.surface(j, i);
       if (!monic_hurwitz<Scalar, N - 1>(poly)) return reject(Status::NotHurwitz, kSurface);
     }
-    if (!c.P.allFinite()) return reject(Status::NotFinite, kP);
-    if ((c.P.array() < Scalar(0)).any()) return reject(Status::OutOfRange, kP);
-    if (!c.k.allFinite()) return reject(Status::NotFinite, kK);
-    if ((c.k.array() < Scalar(0)).any()) return reject(Status::OutOfRange, kK);
-    if (!c.eps.allFinite()) return reject(Status::NotFinite, kEps);
-    if (!(c.eps.array() > Scalar(0)).all()) return reject(Status::OutOfRange, kEps);
-    if (!c.eps.cwiseInverse().allFinite()) return reject(Status::NotFinite, kEps);
-    const Result r = invert(c.B, inv);
-    if (!r.ok()) return r;
-    if (!c.u_min.allFinite()) return reject(Status::NotFinite, kUMin);
-    if (!c.u_max.allFinite()) return reject(Status::NotFinite, kUMax);
-    if (!(c.u_min.array() < c.u_max.array()).all()) return reject(Status::NotOrdered, kUMin);
-    return Result{};
+    r = check_non_negative(c.P, kP);
+    if (r.ok()) r = check_non_negative(c.k, kK);
+    if (r.ok()) r = check_dt(c.eps, kEps);  // finite, > 0, 1/eps finite
+    if (r.ok()) r = invert(c.B, inv);
+    if (r.ok()) r = check_limits(c.u_min, c.u_max, kUMin, kUMax);
+    return r;
   }
 
   Config cfg_{};

@@ -26,10 +26,11 @@
 // Faults: a step faults when an input component (y, x_ref, u_ff; x in step_state) is NaN or larger
 // than BOUND in magnitude, or (observer form) when a component of x_next is: the last output is held
 // (clamp(0, u_min, u_max) before the first good step), x_hat and k do not change, fault() is set and
-// fault_count() counts it (saturating); the next good step resumes and clears the flag.
+// fault_count() counts it (saturating); the next good step resumes and clears the flag. k, the good
+// steps since reset(), is a Step (numeric.hpp: saturates at 2^63 - 1).
 // Cost: NU (NX) + NX (NX + NU + NY) + NY NX multiply-adds per observer step (NX = 4, NU = NY = 1: 32),
 // no branch on the data: the fault decision accumulates max |v| and the NaN/Inf detector v * 0 over the
-// components and branches once.
+// components (StorableGuard, numeric.hpp) and branches once.
 #pragma once
 
 #include <Eigen/Core>
@@ -55,7 +56,7 @@ class StateFeedback {
                 "StateFeedback needs 1 <= NX, NU, NY <= 64");
 
  public:
-  using State = Eigen::Matrix<Scalar, NX, 1>;   ///< x, x_hat, x_ref
+  using StateVector = Eigen::Matrix<Scalar, NX, 1>;  ///< x, x_hat, x_ref
   using Input = Eigen::Matrix<Scalar, NU, 1>;   ///< u, u_ff
   using Output = Eigen::Matrix<Scalar, NY, 1>;  ///< y
   using MatA = Eigen::Matrix<Scalar, NX, NX>;   ///< A
@@ -71,8 +72,8 @@ class StateFeedback {
       {"C", "(ny, nx), every entry finite with |c| <= sqrt(max) / 64"},
       {"K", "(nu, nx), every entry finite with |k| <= sqrt(max) / 64"},
       {"L", "(nx, ny), every entry finite with |l| <= sqrt(max) / 64"},
-      {"u_min", "not NaN, u_min < u_max (may be -inf)"},
-      {"u_max", "not NaN, u_min < u_max (may be +inf)"},
+      {"u_min", "finite, u_min < u_max"},
+      {"u_max", "finite"},
   }};
   /// Index of each Config field in kFields (Result::field).
   enum Field : std::uint8_t { kA = 0, kB, kC, kK, kL, kUMin, kUMax };
@@ -84,8 +85,8 @@ class StateFeedback {
     MatC C = MatC::Zero();  ///< output matrix
     MatK K = MatK::Zero();  ///< state-feedback gain
     MatL L = MatL::Zero();  ///< prediction-observer gain
-    Scalar u_min = -std::numeric_limits<Scalar>::infinity();  ///< lower limit of every input
-    Scalar u_max = std::numeric_limits<Scalar>::infinity();   ///< upper limit of every input
+    Scalar u_min = std::numeric_limits<Scalar>::lowest();  ///< lower limit of every input (default: none)
+    Scalar u_max = std::numeric_limits<Scalar>::max();     ///< upper limit of every input (default: none)
   };
 
   /// sqrt(max) / 64: the largest |entry|, |input| and |state| accepted (see the header comment).
@@ -94,13 +95,13 @@ class StateFeedback {
   /// Check a configuration without touching the instance.
   static Result validate(const Config& c) noexcept {
     const Scalar b = bound();
-    if (!entries_within(c.A, b)) return reject(Status::OutOfRange, kA);
-    if (!entries_within(c.B, b)) return reject(Status::OutOfRange, kB);
-    if (!entries_within(c.C, b)) return reject(Status::OutOfRange, kC);
-    if (!entries_within(c.K, b)) return reject(Status::OutOfRange, kK);
-    if (!entries_within(c.L, b)) return reject(Status::OutOfRange, kL);
-    if (!(c.u_min < c.u_max)) return reject(Status::NotOrdered, kUMax);  // NaN on either side included
-    return Result{};
+    Result r = entries_within(c.A, b, kA);
+    if (r.ok()) r = entries_within(c.B, b, kB);
+    if (r.ok()) r = entries_within(c.C, b, kC);
+    if (r.ok()) r = entries_within(c.K, b, kK);
+    if (r.ok()) r = entries_within(c.L, b, kL);
+    if (r.ok()) r = check_limits(c.u_min, c.u_max, kUMin, kUMax);
+    return r;
   }
 
   /// Accept a configuration; on failure the previous one stays in force. A successful configure()
@@ -116,12 +117,12 @@ class StateFeedback {
   }
 
   /// x_hat = 0, k = 0, fault cleared, fault_count = 0, held u = clamp(0, u_min, u_max).
-  void reset() noexcept { start(State::Zero()); }
+  void reset() noexcept { start(StateVector::Zero()); }
 
   /// As reset(), with x_hat = x0. Returns false (and changes nothing) when a component of x0 is NaN
   /// or larger than bound() in magnitude.
-  bool reset(const State& x0) noexcept {
-    Guard g;
+  bool reset(const StateVector& x0) noexcept {
+    StorableGuard<Scalar> g;
     for (int i = 0; i < NX; ++i) g.add(x0(i));
     if (!g.ok(bound_)) return false;
     start(x0);
@@ -130,17 +131,17 @@ class StateFeedback {
 
   /// Observer form: the measured output y, the nominal state x_ref and the feedforward u_ff of this
   /// sample. Returns the clamped u and advances the estimate; a faulted step holds the last u.
-  const Input& step(const Output& y, const State& x_ref, const Input& u_ff) noexcept {
+  const Input& step(const Output& y, const StateVector& x_ref, const Input& u_ff) noexcept {
     if (!configured_) return hold();
-    Guard in;
+    StorableGuard<Scalar> in;
     inputs(in, x_ref, u_ff);
     for (int i = 0; i < NY; ++i) in.add(y(i));
     Input u;
     control(st_.x_hat, x_ref, u_ff, u);
     Scalar r[NY];  // innovation y - C x_hat
     for (int i = 0; i < NY; ++i) r[i] = y(i) - dot_row(cfg_.C, i, st_.x_hat);
-    State next;
-    Guard nx;
+    StateVector next;
+    StorableGuard<Scalar> nx;
     for (int i = 0; i < NX; ++i) {
       Scalar ax = Scalar(0), bu = Scalar(0), lr = Scalar(0);
       for (int j = 0; j < NX; ++j) ax += cfg_.A(i, j) * st_.x_hat(j);
@@ -155,9 +156,9 @@ class StateFeedback {
   }
 
   /// Measured-state form: u = clamp(u_ff - K (x - x_ref)), then x_hat = x (faults on the inputs only).
-  const Input& step_state(const State& x, const State& x_ref, const Input& u_ff) noexcept {
+  const Input& step_state(const StateVector& x, const StateVector& x_ref, const Input& u_ff) noexcept {
     if (!configured_) return hold();
-    Guard in;
+    StorableGuard<Scalar> in;
     inputs(in, x_ref, u_ff);
     for (int i = 0; i < NX; ++i) in.add(x(i));
     if (!in.ok(bound_)) return hold();
@@ -168,11 +169,11 @@ class StateFeedback {
   }
 
   /// Current state estimate (the prediction of the state at the next step, observer form).
-  const State& x_hat() const noexcept { return st_.x_hat; }
+  const StateVector& x_hat() const noexcept { return st_.x_hat; }
   /// Last applied (clamped) input; clamp(0, u_min, u_max) before the first good step.
   const Input& u() const noexcept { return st_.u; }
-  /// Good steps since reset().
-  std::uint64_t k() const noexcept { return st_.k; }
+  /// Good steps since reset() (saturating at kStepMax).
+  Step k() const noexcept { return st_.k; }
   /// True when the last step faulted (u held).
   bool fault() const noexcept { return st_.fault; }
   /// Faulted steps since reset() (saturates).
@@ -184,64 +185,50 @@ class StateFeedback {
 
  private:
   struct Run {
-    State x_hat = State::Zero();
+    StateVector x_hat = StateVector::Zero();
     Input u = Input::Zero();
-    std::uint64_t k = 0;
+    Step k = 0;
     std::uint32_t fault_count = 0;
     bool fault = false;
   };
 
+  // Every entry finite (NotFinite), then every |entry| <= b (OutOfRange).
   template <class M>
-  static bool entries_within(const M& m, Scalar b) noexcept {
+  static Result entries_within(const M& m, Scalar b, std::uint8_t f) noexcept {
+    const Result r = check_finite(m, f);
+    if (!r.ok()) return r;
     bool ok = true;
-    for (int j = 0; j < m.cols(); ++j)
-      for (int i = 0; i < m.rows(); ++i) ok = ok & within(m(i, j), b);
-    return ok;
+    for (int i = 0; i < m.size(); ++i) ok = ok & within(m.data()[i], b);
+    return ok ? Result{} : reject(Status::OutOfRange, f);
   }
   template <class M>
-  static Scalar dot_row(const M& m, int i, const State& v) noexcept {
+  static Scalar dot_row(const M& m, int i, const StateVector& v) noexcept {
     Scalar s = Scalar(0);
     for (int j = 0; j < NX; ++j) s += m(i, j) * v(j);
     return s;
   }
-  // The storable test of a set of values without a data-dependent branch: the largest |v| (a NaN is
-  // dropped by the max) and v * 0 summed (0 for finite v, NaN for NaN and +/-Inf).
-  struct Guard {
-    Scalar big = Scalar(0);
-    Scalar bad = Scalar(0);
-    void add(Scalar v) noexcept {
-      const Scalar a = std::fabs(v);
-      big = big < a ? a : big;
-      bad += v * Scalar(0);
-    }
-    bool ok(Scalar bound) const noexcept { return big <= bound && bad == bad; }
-  };
-  static void inputs(Guard& g, const State& x_ref, const Input& u_ff) noexcept {
+  static void inputs(StorableGuard<Scalar>& g, const StateVector& x_ref, const Input& u_ff) noexcept {
     for (int i = 0; i < NX; ++i) g.add(x_ref(i));
     for (int i = 0; i < NU; ++i) g.add(u_ff(i));
   }
   // u = clamp(u_ff - K (x - x_ref)): d first, then the index-order sum.
-  void control(const State& x, const State& x_ref, const Input& u_ff, Input& u) const noexcept {
-    State d;
+  void control(const StateVector& x, const StateVector& x_ref, const Input& u_ff, Input& u) const noexcept {
+    StateVector d;
     for (int j = 0; j < NX; ++j) d(j) = x(j) - x_ref(j);
     for (int i = 0; i < NU; ++i) u(i) = clamp(u_ff(i) - dot_row(cfg_.K, i, d), cfg_.u_min, cfg_.u_max);
   }
-  void start(const State& x0) noexcept {
+  void start(const StateVector& x0) noexcept {
     st_ = Run{};
     st_.x_hat = x0;
     if (configured_) st_.u.setConstant(clamp(Scalar(0), cfg_.u_min, cfg_.u_max));
   }
   const Input& accept(const Input& u) noexcept {
     st_.u = u;
-    if (st_.k != std::numeric_limits<std::uint64_t>::max()) ++st_.k;
+    advance(st_.k);
     st_.fault = false;
     return st_.u;
   }
-  const Input& hold() noexcept {
-    st_.fault = true;
-    if (st_.fault_count < std::numeric_limits<std::uint32_t>::max()) ++st_.fault_count;
-    return st_.u;
-  }
+  const Input& hold() noexcept { return flexctl::hold(st_.u, st_.fault, st_.fault_count); }
 
   Config cfg_{};
   Scalar bound_ = bound();

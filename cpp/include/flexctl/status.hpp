@@ -7,6 +7,9 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
+
+#include "flexctl/numeric.hpp"
 
 namespace flexctl {
 
@@ -14,9 +17,9 @@ namespace flexctl {
 /// the field index of Result says which Config member the code is about.
 enum class Status : std::uint8_t {
   Ok = 0,         ///< accepted
-  NotFinite,      ///< NaN/Inf, or a quantity derived from it (1/dt, B^-1, a plan time) is not finite
+  NotFinite,      ///< NaN/Inf in the field (any entry), or a quantity derived from it (1/dt, B^-1, a plan time)
   OutOfRange,     ///< finite, but outside its interval (dt <= 0, a negative gain, a count out of 1..Max)
-  NotOrdered,     ///< must be ascending / min < max
+  NotOrdered,     ///< must be ascending / min < max (an inverted or equal pair names its min side)
   NotHurwitz,     ///< a polynomial that must be strictly Hurwitz is not
   Singular,       ///< a matrix that must be invertible is (numerically) singular
   TooLong,        ///< does not fit a compile-time capacity
@@ -65,6 +68,87 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::TooLong: return "exceeds the compile-time capacity";
   }
   return "unknown status";
+}
+
+// -- The checks every validate() is made of ------------------------------------------------------------
+// One rule for every controller: a NaN or an infinity in any real field (a scalar, or any entry of a
+// vector, matrix or table) is NotFinite naming that field; a limits pair (u_min/u_max, y_min/y_max)
+// with min >= max is NotOrdered naming the min side. A field is a Scalar, or a container of them with
+// data() and size() (a fixed-size Eigen matrix, column-major, or a std::array): every entry is checked.
+
+/// Number of Scalar entries of a field (1 for a Scalar).
+template <class F>
+constexpr std::size_t entry_count(const F& v) noexcept {
+  if constexpr (std::is_floating_point_v<F>) {
+    (void)v;
+    return 1;
+  } else {
+    return static_cast<std::size_t>(v.size());
+  }
+}
+/// Entry i of a field (the value itself for a Scalar).
+template <class F>
+constexpr auto entry(const F& v, std::size_t i) noexcept {
+  if constexpr (std::is_floating_point_v<F>) {
+    (void)i;
+    return v;
+  } else {
+    return v.data()[i];
+  }
+}
+
+/// NotFinite unless every entry of v is finite.
+template <class F>
+constexpr Result check_finite(const F& v, std::uint8_t f) noexcept {
+  bool ok = true;
+  for (std::size_t i = 0; i < entry_count(v); ++i) ok = ok & is_finite(entry(v, i));
+  return ok ? Result{} : reject(Status::NotFinite, f);
+}
+
+/// Finite (NotFinite), and every entry >= 0 (OutOfRange).
+template <class F>
+constexpr Result check_non_negative(const F& v, std::uint8_t f) noexcept {
+  const Result r = check_finite(v, f);
+  if (!r.ok()) return r;
+  for (std::size_t i = 0; i < entry_count(v); ++i)
+    if (!(entry(v, i) >= decltype(entry(v, i))(0))) return reject(Status::OutOfRange, f);
+  return Result{};
+}
+
+/// Finite (NotFinite), and every entry > 0 (OutOfRange).
+template <class F>
+constexpr Result check_positive(const F& v, std::uint8_t f) noexcept {
+  const Result r = check_finite(v, f);
+  if (!r.ok()) return r;
+  for (std::size_t i = 0; i < entry_count(v); ++i)
+    if (!(entry(v, i) > decltype(entry(v, i))(0))) return reject(Status::OutOfRange, f);
+  return Result{};
+}
+
+/// The sample-period check: finite, > 0, and 1/v finite (NotFinite: 1/dt overflows). Also any other
+/// field a controller divides by (Smcpe's eps).
+template <class F>
+constexpr Result check_dt(const F& v, std::uint8_t f) noexcept {
+  const Result r = check_positive(v, f);
+  if (!r.ok()) return r;
+  for (std::size_t i = 0; i < entry_count(v); ++i) {
+    using S = decltype(entry(v, i));
+    if (!is_finite(S(1) / entry(v, i))) return reject(Status::NotFinite, f);
+  }
+  return Result{};
+}
+
+/// A limits pair: lo finite (NotFinite naming f_lo), hi finite (naming f_hi), and lo < hi entry by
+/// entry (NotOrdered naming f_lo, the min side, whether inverted or equal).
+template <class F>
+constexpr Result check_limits(const F& lo, const F& hi, std::uint8_t f_lo, std::uint8_t f_hi) noexcept {
+  const Result a = check_finite(lo, f_lo);
+  if (!a.ok()) return a;
+  const Result b = check_finite(hi, f_hi);
+  if (!b.ok()) return b;
+  for (std::size_t i = 0; i < entry_count(lo); ++i)
+    if (!(entry(lo, i) < entry(hi, i))) return reject(Status::NotOrdered, f_lo);
+  return Result{};
 }
 
 /// One entry of a controller's kFields: the Config member's name and what it must satisfy.

@@ -39,7 +39,8 @@
 //  built from non-negative terms and ends at |D|/2 (1 + 1e-9), the deceleration half
 //  is |D| minus such a value.
 //
-// Sampling: t_k = k dt from the integer counter (never accumulated). Right-continuous
+// Sampling: t_k = step_time(k, dt) = k dt from the integer counter (never accumulated; a Step, numeric.hpp,
+// stopping at 2^63 - 1). Right-continuous
 // at phase boundaries (the phase starting there is used). Impulses are not
 // representable: the bang-bang jerk and every snap are 0. The second half is evaluated
 // in the time to go r = T - t through x(T - r) = D - x(r), which is eq. 23's form.
@@ -117,7 +118,7 @@ class TimeOptimalTrajectory {
     config_ = c;
     dt_ = c.dt;
     configured_ = true;
-    k_limit_ = kStepLimit;
+    k_limit_ = kStepMax;
     reset();
     return r;
   }
@@ -131,7 +132,7 @@ class TimeOptimalTrajectory {
     phase_ = 0;
   }
 
-  /// Derivatives at t = k dt, then ++k (k stops at 2^63 - 1). Before a successful
+  /// Derivatives at t = k dt, then ++k (k stops at kStepMax = 2^63 - 1). Before a successful
   /// configure(): the rest state (zeros) and the counter does not move.
   Derivatives step() noexcept {
     // No early return for the unconfigured case: its zeros and the evaluated phase then
@@ -140,7 +141,7 @@ class TimeOptimalTrajectory {
     // kEnd, every coefficient +0) walks t = 0 to the rest phase, whose outputs are +0, and
     // k_limit_ = 0 holds the counter. The expressions evaluated are unchanged, so are the
     // outputs, bit for bit (including where a compiler contracts them to FMAs).
-    const Scalar t = step_time();
+    const Scalar t = step_time(k_, dt_);
     int ph = phase_;
     while (t >= plan_.end[ph]) ++ph;  // end[kEnd] is NaN: the comparison is false there
     phase_ = ph;
@@ -150,10 +151,11 @@ class TimeOptimalTrajectory {
     return d;
   }
 
-  /// Derivatives at t = k dt (does not move the counter). Zeros before configure().
+  /// Derivatives at t = k dt (does not move the counter; k beyond kStepMax is read as kStepMax, where
+  /// step() stops). Zeros before configure().
   Derivatives sample(std::uint64_t k) const noexcept {
     if (!configured_) return Derivatives::Zero();
-    return at(time_of(k));
+    return at(step_time(k < kStepMax ? k : kStepMax, dt_));
   }
 
   /// Derivatives at time t (s); t < 0 gives zeros, t >= duration() gives (D, 0, 0, 0, 0).
@@ -176,7 +178,7 @@ class TimeOptimalTrajectory {
   /// Length Ta of each constant-acceleration phase (t_s / 2 for bang-bang).
   Scalar constant_acceleration_time() const noexcept { return plan_.t2 - plan_.t1; }
   /// Index k of the next step().
-  std::uint64_t index() const noexcept { return k_; }
+  Step index() const noexcept { return k_; }
   /// Sample period in force.
   Scalar dt() const noexcept { return dt_; }
   /// True once configure() succeeded.
@@ -200,27 +202,6 @@ class TimeOptimalTrajectory {
     Scalar sdist = Scalar(0);  // s |D| = D
     Scalar szero = Scalar(0);  // s 0: the sign the zero jerk of B / snap carry inside the move
   };
-
-  // t = k dt. Converts through 32 bits while the counter fits (49 days at 1 kHz): a 64-bit
-  // integer to float conversion is a software routine on 32-bit cores (__aeabi_ul2f on
-  // Cortex-M). Both conversions round the same integer to the nearest Scalar: equal results.
-  Scalar time_of(std::uint64_t k) const noexcept {
-    const Scalar ks = k <= std::numeric_limits<std::uint32_t>::max()
-                          ? static_cast<Scalar>(static_cast<std::uint32_t>(k))
-                          : static_cast<Scalar>(k);
-    return ks * dt_;
-  }
-
-  // t_k of step(): k_ < 2^63 (k_limit_), so on a 64-bit core the signed conversion, one
-  // instruction (cvtsi2sd on x86-64, where the unsigned one is a sign test and a halving
-  // branch), gives the same nearest Scalar as time_of(). 32-bit cores keep time_of().
-  Scalar step_time() const noexcept {
-    if constexpr (sizeof(void*) >= sizeof(std::int64_t)) {
-      return static_cast<Scalar>(static_cast<std::int64_t>(k_)) * dt_;
-    } else {
-      return time_of(k_);
-    }
-  }
 
   // Derivatives of phase ph at t (t inside it).
   void eval(int ph, Scalar t, Derivatives& d) const noexcept {
@@ -379,12 +360,11 @@ class TimeOptimalTrajectory {
   Plan plan_{};
   Config config_{};
   Scalar dt_ = Scalar(0);
-  // step() stops k_ at k_limit_: 0 before configure() (the counter does not move), then
-  // 2^63 - 1 (292 years of steps at 1 GHz), which keeps k_ in the range of the signed
-  // conversion of step_time().
-  static constexpr std::uint64_t kStepLimit = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
-  std::uint64_t k_ = 0;
-  std::uint64_t k_limit_ = 0;
+  // step() stops k_ at k_limit_: 0 before configure() (the counter does not move), then kStepMax
+  // (numeric.hpp: advance()'s limit, in the range of step_time()). advance() with a limit that is 0
+  // until configure(): step() needs no test of configured_.
+  Step k_ = 0;
+  Step k_limit_ = 0;
   int phase_ = 0;
   bool configured_ = false;
 };

@@ -125,7 +125,7 @@ struct BenchCases {
   static inline typename Md3::Vector md_in[kSmall][5];  // x1, x2, x1_ref, x2_ref, x2_ref_dot
   static inline typename Rlsmc3::Vector e3[kSmall], ed3[kSmall];
   static inline typename Sf4::Output sf_y[kSmall];
-  static inline typename Sf4::State sf_xr[kSmall];
+  static inline typename Sf4::StateVector sf_xr[kSmall];
   static inline typename Sf4::Input sf_uff[kSmall];
   // Preisach/CNIA input histories of depth 4, 16, 32, and the desired outputs of the CNIA cases (the
   // model's outputs on those histories).

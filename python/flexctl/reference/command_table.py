@@ -91,7 +91,7 @@ class CommandTable:
             raise reject("end", "OutOfRange", _RULES["end"], f"got {end!r}")
 
         if not np.all(np.isfinite(tab)):
-            raise reject("table", "OutOfRange", _RULES["table"])
+            raise reject("table", "NotFinite", _RULES["table"])
         if not math.isfinite(dt):
             raise reject("dt", "NotFinite", _RULES["dt"])
         if not dt > 0.0:

@@ -39,13 +39,13 @@ _RULES = {
     "count": f"1..{MAX_IMPULSES} impulses",
     "dt": "finite, > 0",
     "rounding": "'split' or 'nearest'",
-    "y_min": "a real number, not NaN, < y_max",
-    "y_max": "a real number, not NaN, > y_min",
+    "y_min": "finite, < y_max",
+    "y_max": "finite, > y_min",
 }
 
 
 def _limit(value, name: str) -> float:
-    """A real scalar output limit (+-inf allowed, NaN rejected by the caller)."""
+    """A real scalar output limit (NaN and +-inf rejected by the caller)."""
     if value is None or isinstance(value, (str, bytes, bool, np.bool_)):
         raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
     a = v.real_array(value, name)
@@ -84,7 +84,8 @@ class ImpulseShaper:
     ``ImpulseShaper(shaper, dt, rounding="split")`` or ``ImpulseShaper(amplitudes, times, dt, rounding="split")``.
     """
 
-    def __init__(self, *args, rounding: str = "split", y_min: float = -math.inf, y_max: float = math.inf, **kw):
+    def __init__(self, *args, rounding: str = "split", y_min: float = -np.finfo(float).max,
+                 y_max: float = np.finfo(float).max, **kw):
         if "shaper" in kw or (len(args) in (1, 2, 3) and hasattr(args[0], "amplitudes")):
             shaper = kw.pop("shaper", args[0] if args else None)
             rest = list(args[1:])
@@ -159,9 +160,9 @@ class ImpulseShaper:
             raise reject("times", "TooLong", _RULES["times"],
                          f"the longest delay needs more than {CAPACITY - 1} samples of history")
         # limits
-        if math.isnan(y_min):
+        if not math.isfinite(y_min):
             raise reject("y_min", "NotFinite", _RULES["y_min"])
-        if math.isnan(y_max):
+        if not math.isfinite(y_max):
             raise reject("y_max", "NotFinite", _RULES["y_max"])
         if not y_min < y_max:
             raise reject("y_min", "NotOrdered", _RULES["y_min"])

@@ -92,7 +92,8 @@ _RULES = {
     "loss": "one of " + ", ".join(repr(x) for x in LOSSES),
     "eps": "finite, >= 0",
     "boundary": "finite, >= 0",
-    "u_max": "u_min < u_max (not NaN; infinite allowed)",
+    "u_min": "finite, u_min < u_max",
+    "u_max": "finite",
 }
 
 #: Statuses of :attr:`MirrorDescentIsm.initial_status` (names of the core's ``Status``).
@@ -188,7 +189,7 @@ class MirrorDescentIsm(Faults):
     """
 
     def __init__(self, dt, radius, theta, c0, c1, c2, rho, loss="l1", eps=0.0, boundary=0.0,
-                 u_min=-math.inf, u_max=math.inf, n=3):
+                 u_min=-np.finfo(float).max, u_max=np.finfo(float).max, n=3):
         n = v.integer(n, "n", 1)
         if n > 3:
             raise ValueError(f"n: expected 1, 2 or 3, got {n}")
@@ -228,8 +229,11 @@ class MirrorDescentIsm(Faults):
                 raise reject(name, "NotFinite", _RULES[name])
             if not x >= 0.0:
                 raise reject(name, "OutOfRange", _RULES[name], f"got {x!r}")
-        if not u_min < u_max:  # NaN on either side included
-            raise reject("u_max", "NotOrdered", _RULES["u_max"], f"u_min = {u_min!r}, u_max = {u_max!r}")
+        for name, x in (("u_min", u_min), ("u_max", u_max)):
+            if not math.isfinite(x):
+                raise reject(name, "NotFinite", _RULES[name])
+        if not u_min < u_max:
+            raise reject("u_min", "NotOrdered", _RULES["u_min"], f"u_min = {u_min!r}, u_max = {u_max!r}")
 
         self.dt = dt
         self._n = n

@@ -138,7 +138,7 @@ def _validate_range(u_min: float, u_max: float, g: int) -> float:
     if not math.isfinite(u_max):
         raise reject("u_max", "NotFinite", _RULES["u_max"])
     if not u_min < u_max:
-        raise reject("u_max", "NotOrdered", _RULES["u_max"], f"u_min = {u_min!r}, u_max = {u_max!r}")
+        raise reject("u_min", "NotOrdered", _RULES["u_min"], f"u_min = {u_min!r}, u_max = {u_max!r}")
     h = (u_max - u_min) / (g - 1)
     if not math.isfinite(h):
         raise reject("u_max", "NotFinite", _RULES["u_max"], "(u_max - u_min)/(G - 1) overflows")

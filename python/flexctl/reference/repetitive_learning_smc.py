@@ -40,7 +40,7 @@ _RULES = {  # the compiled core's rule texts, so that the two messages read alik
     "delta": "finite, > 0",
     "u_min": "finite, u_min < u_max on every axis",
     "u_max": "finite",
-    "integral_limit": "> 0 (inf: no anti-windup bound)",
+    "integral_limit": "finite, > 0 (the largest float: no anti-windup bound)",
 }
 
 
@@ -160,7 +160,7 @@ class RepetitiveLearningSmc(Faults):
     """
 
     def __init__(self, dt, period, n_shapes, alpha, kernel_slope, Lambda, Gamma, Q, K, K_L, delta, u_min, u_max,
-                 integral_limit=math.inf):
+                 integral_limit=np.finfo(float).max):
         dt = _scalar(dt, "dt")
         period = _scalar(period, "period")
         n_shapes = _count(n_shapes, "n_shapes")
@@ -232,7 +232,7 @@ class RepetitiveLearningSmc(Faults):
         if not np.all(lo < hi):
             raise reject("u_min", "NotOrdered", _RULES["u_min"])
         lim = arrays["integral_limit"]
-        if np.any(np.isnan(lim)):
+        if not np.all(np.isfinite(lim)):
             raise reject("integral_limit", "NotFinite", _RULES["integral_limit"])
         if not np.all(lim > 0.0):
             raise reject("integral_limit", "OutOfRange", _RULES["integral_limit"])

@@ -73,7 +73,8 @@ _RULES = {
     "C": "every entry finite with |a| <= sqrt(DBL_MAX)/64; shape (NY, NX)",
     "K": "every entry finite with |a| <= sqrt(DBL_MAX)/64; shape (NU, NX)",
     "L": "every entry finite with |a| <= sqrt(DBL_MAX)/64; shape (NX, NY)",
-    "u_max": "u_min < u_max (not NaN; infinite allowed)",
+    "u_min": "finite, u_min < u_max",
+    "u_max": "finite",
 }
 
 
@@ -153,7 +154,7 @@ class StateFeedback(Faults):
         A parameter that is not made of real numbers (or an array for ``u_min``/``u_max``).
     """
 
-    def __init__(self, A, B, C, K, L, u_min=-math.inf, u_max=math.inf):
+    def __init__(self, A, B, C, K, L, u_min=-sys.float_info.max, u_max=sys.float_info.max):
         # Types and shapes first (A fixes NX, B fixes NU, C fixes NY), then the values in the Config's order.
         a = _matrix(A, "A", None)
         b = _matrix(B, "B", "column")
@@ -178,10 +179,15 @@ class StateFeedback(Faults):
             raise ValueError(f"L: expected shape ({nx}, {ny})" + (f" or ({nx},)" if ny == 1 else "")
                              + f", got shape {l_.shape}")
         for name, m in (("A", a), ("B", b), ("C", c), ("K", k), ("L", l_)):
-            if not np.all(np.abs(m) <= BOUND):  # false for NaN too
+            if not np.all(np.isfinite(m)):
+                raise reject(name, "NotFinite", _RULES[name])
+            if not np.all(np.abs(m) <= BOUND):
                 raise reject(name, "OutOfRange", _RULES[name])
-        if not lo < hi:  # NaN on either side included
-            raise reject("u_max", "NotOrdered", _RULES["u_max"], f"u_min = {lo!r}, u_max = {hi!r}")
+        for name, x in (("u_min", lo), ("u_max", hi)):
+            if not math.isfinite(x):
+                raise reject(name, "NotFinite", _RULES[name])
+        if not lo < hi:
+            raise reject("u_min", "NotOrdered", _RULES["u_min"], f"u_min = {lo!r}, u_max = {hi!r}")
 
         self._nx, self._nu, self._ny = nx, nu, ny
         self._A, self._B, self._C, self._K, self._L = a, b, c, k, l_
