@@ -29,6 +29,7 @@ from flexctl import _testing as testing
 from flexctl.reference import TimeOptimalTrajectory as TrajectoryTwin
 
 NAN, INF = math.nan, math.inf
+MAX = sys.float_info.max  # "no limit": every real Config field is finite (an infinity is NotFinite)
 VALUE, SHAPE = "value", "shape"  # value: the core's own check (validate() names it too); shape: the binding's
 
 

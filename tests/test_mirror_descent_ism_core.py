@@ -9,7 +9,7 @@ import sys
 
 import numpy as np
 import pytest
-from contract import INF, NAN, SHAPE, VALUE, Row, example_values, rel_err
+from contract import INF, MAX, NAN, SHAPE, VALUE, Row, example_values, rel_err
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -317,11 +317,11 @@ def mdism_invalid(n: int) -> tuple:
         ("eps", dict(eps=INF), VALUE, "both"),
         ("boundary", dict(boundary=-1.0), VALUE, "both"),
         ("boundary", dict(boundary=NAN), VALUE, "both"),
-        ("u_max", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
-        ("u_max", dict(u_min=2.0, u_max=-2.0), VALUE, "both"),
-        ("u_max", dict(u_min=NAN), VALUE, "both"),
+        ("u_min", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
+        ("u_min", dict(u_min=2.0, u_max=-2.0), VALUE, "both"),
+        ("u_min", dict(u_min=NAN), VALUE, "both"),
         ("u_max", dict(u_max=NAN), VALUE, "both"),
-        ("u_max", dict(u_min=INF, u_max=INF), VALUE, "both"),
+        ("u_min", dict(u_min=INF, u_max=INF), VALUE, "both"),
         ("n", dict(n=0), SHAPE, "core"),
         ("n", dict(n=4), SHAPE, "core"),  # the binding instantiates n = 1..3
     )
@@ -347,7 +347,7 @@ def mdism_row(id: str, n: int, start: float, **over) -> Row:
 
 ROWS = (
     mdism_row("mirror_descent_ism_3", 3, 0.02),  # l1, exact Sign, starts inside the ball
-    mdism_row("mirror_descent_ism_2_eps", 2, 1.0, loss="eps", eps=0.05, boundary=0.1, u_min=-INF, u_max=INF),  # outside
+    mdism_row("mirror_descent_ism_2_eps", 2, 1.0, loss="eps", eps=0.05, boundary=0.1, u_min=-MAX, u_max=MAX),  # outside
     mdism_row("mirror_descent_ism_1", 1, 0.3, u_min=-2.0, u_max=3.0),
 )
 

@@ -316,8 +316,8 @@ PREISACH_INVALID = (
     ("u_min", dict(u_min=-INF), VALUE, "both"),
     ("u_max", dict(u_max=INF), VALUE, "both"),
     ("u_max", dict(u_max=NAN), VALUE, "both"),
-    ("u_max", dict(u_min=2.0), VALUE, "both"),  # u_min == u_max
-    ("u_max", dict(u_min=3.0), VALUE, "both"),
+    ("u_min", dict(u_min=2.0), VALUE, "both"),  # u_min == u_max
+    ("u_min", dict(u_min=3.0), VALUE, "both"),
     ("u_max", dict(u_min=-1.5e308, u_max=1.5e308), VALUE, "both"),  # the grid step overflows
     ("max_memory", dict(max_memory=1), VALUE, "both"),
     ("max_memory", dict(max_memory=65), VALUE, "both"),

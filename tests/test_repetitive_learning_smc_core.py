@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from contract import INF, NAN, SHAPE, VALUE, Row, example_values
+from contract import INF, MAX, NAN, SHAPE, VALUE, Row, example_values
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -274,7 +274,7 @@ def test_learned_feedforward_approaches_the_inverse_dynamics_on_the_robot():
 RLSMC_GOOD = dict(dt=1e-3, period=1.0, n_shapes=20, alpha=5, kernel_slope=10.0, Lambda=[30.0, 20.0, 10.0],
                   Gamma=[30.0, 5.0, 0.0], Q=[1.0, 0.5, 2.0], K=[100.0, 350.0, 380.0], K_L=[150.0, 850.0, 950.0],
                   delta=[0.01, 0.05, 0.1], u_min=[-50.0, -40.0, -30.0], u_max=[50.0, 60.0, 30.0],
-                  integral_limit=[INF, 0.05, 1.0])
+                  integral_limit=[MAX, 0.05, 1.0])
 
 
 def rlsmc_inputs(gen, t):

@@ -11,7 +11,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from contract import INF, NAN, SHAPE, VALUE, Row, example_values
+from contract import INF, MAX, NAN, SHAPE, VALUE, Row, example_values
 from scipy.signal import place_poles
 
 import _bounds
@@ -360,7 +360,7 @@ def sf_good(nx: int, nu: int, ny: int, seed: int, limits: tuple) -> dict:
     n *= 0.8 / np.max(np.sum(np.abs(n), axis=1))
     B, C = gen.normal(size=(nx, nu)), gen.normal(size=(ny, nx))
     K, L = 0.5 * gen.normal(size=(nu, nx)), 0.3 * gen.normal(size=(nx, ny))
-    A = n + L @ C + (B @ K if math.isinf(limits[1]) else 0.0)
+    A = n + L @ C + (B @ K if limits[1] == MAX else 0.0)
     squeeze = lambda m: m.ravel() if 1 in m.shape else m  # NU = 1 / NY = 1 passed as 1-D vectors
     return dict(A=A, B=squeeze(B) if nu == 1 else B, C=squeeze(C) if ny == 1 else C, K=squeeze(K) if nu == 1 else K,
                 L=squeeze(L) if ny == 1 else L, u_min=limits[0], u_max=limits[1])
@@ -394,11 +394,11 @@ def sf_invalid(good: dict) -> tuple:
         ("C", with_entry("C", -INF), VALUE, "both"),
         ("K", with_entry("K", 1e300), VALUE, "both"),
         ("L", with_entry("L", NAN), VALUE, "both"),
-        ("u_max", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
-        ("u_max", dict(u_min=3.0, u_max=-3.0), VALUE, "both"),
-        ("u_max", dict(u_min=NAN), VALUE, "both"),
+        ("u_min", dict(u_min=1.0, u_max=1.0), VALUE, "both"),
+        ("u_min", dict(u_min=3.0, u_max=-3.0), VALUE, "both"),
+        ("u_min", dict(u_min=NAN), VALUE, "both"),
         ("u_max", dict(u_max=NAN), VALUE, "both"),
-        ("u_max", dict(u_min=INF, u_max=INF), VALUE, "both"),
+        ("u_min", dict(u_min=INF, u_max=INF), VALUE, "both"),
         ("A", dict(A=np.ones((nx, nx - 1))), SHAPE, "both"),  # not square
         ("B", dict(B=np.ones(nx + 1)), SHAPE, "both"),
         ("C", dict(C=np.ones((1, nx + 1))), SHAPE, "both"),
@@ -431,7 +431,7 @@ def sf_row(id: str, nx: int, nu: int, ny: int, seed: int, limits: tuple) -> Row:
 
 ROWS = (
     sf_row("state_feedback_4", 4, 1, 1, 1101, (-2.0, 2.0)),  # the bench shape: nx = 4, nu = ny = 1, observer form
-    sf_row("state_feedback_3x2x2", 3, 2, 2, 1102, (-INF, INF)),
+    sf_row("state_feedback_3x2x2", 3, 2, 2, 1102, (-MAX, MAX)),
 )
 
 
