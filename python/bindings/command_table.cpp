@@ -31,20 +31,22 @@ bool table_ok(int nd, py::ssize_t t, py::ssize_t w) {
 struct Spec {
   static constexpr const char* kName = "CommandTable.Config";
   static constexpr const char* kSizeFrom = "W from table";
+  using Core = Any;
   using Default = flexctl::CommandTable<double, 1, 1>::Config;  // the core's defaults, without 512 KiB of rows
   static constexpr std::array<Field, 3> kFields{{
-      Field{"table", Kind::Array, "a (T,) or (T, W) array of 1 <= T <= 65536 rows (one per sample), 1 <= W <= 8 columns",
-            table_ok}.kept_2d('c'),
-      {"dt", Kind::Real, "Sample period, s (t = k dt)."},
-      {"end", Kind::Choice, "'hold' or 'repeat'.", nullptr, false, false, {"hold", "repeat"}},
+      Field::array("table", "a (T,) or (T, W) array of 1 <= T <= 65536 rows (one per sample), 1 <= W <= 8 columns",
+                   table_ok).kept_2d('c'),
+      Field::choice("end", "'hold' or 'repeat'.", {"hold", "repeat"}),
+      Field::real("dt", "Sample period, s (t = k dt)."),
   }};
   template <class C>
-  static auto members(C& c) { return std::tuple_cat(std::make_tuple(counted(c.table, c.rows)), std::tie(c.dt, c.end)); }
+  static auto members(C& c) { return std::tuple_cat(std::make_tuple(counted(c.table, c.rows)), std::tie(c.end, c.dt)); }
 };
 using Config = Mirror<Spec>;
 
+constexpr int kTable = Config::index("table"), kEnd = Config::index("end");
 /// The instantiation: W - 1, W from the table.
-int width_index(const Config& k) { return static_cast<int>(k.f[0].cols()) - 1; }
+int width_index(const Config& k) { return static_cast<int>(k.f[kTable].cols()) - 1; }
 
 class Table : public Tuned<SizedOver<kMaxW, CoreAt>, Spec, Any, &width_index, true> {  // a table of up to 4 MiB
  public:
@@ -84,10 +86,10 @@ void bind_command_table(py::module_& m) {
   using C = Config;
   using T = Table;
   auto cls = bind_class<T>(m, "CommandTable", doc::command_table);
-  const auto sig = signature_of<Spec, 2>({py::str("hold")});
+  const auto sig = signature_of<Spec, 2>({"table", "dt", "end"}, {py::str("hold")});  // dt required: before end
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::command_table_config), sig)
-      .def_property_readonly("rows", [](py::handle h) { return self<C>(h).f[0].rows(); }, "T.")
-      .def_property_readonly("width", [](py::handle h) { return self<C>(h).f[0].cols(); }, "W.");
+      .def_property_readonly("rows", [](py::handle h) { return self<C>(h).f[kTable].rows(); }, "T.")
+      .def_property_readonly("width", [](py::handle h) { return self<C>(h).f[kTable].cols(); }, "W.");
   sig.def_init(cls, &adopting<T>);
   def_contract(cls, "then reset()", "Always False (no run-time input).")
       .def("step", guard(&T::step), "The row `index` (W,), then k += 1.")
@@ -101,10 +103,9 @@ void bind_command_table(py::module_& m) {
       .def_property_readonly("width", guard(&T::width), "W, values per row.")
       .def_property_readonly("duration", FLEXCTL_CORE(T, static_cast<double>(c.rows()) * c.config().dt),
                              "rows * dt, s: one pass through the table.")
-      .def_property_readonly("end", FLEXCTL_CORE(T, Spec::kFields[2].choices[static_cast<std::size_t>(c.config().end)]),
+      .def_property_readonly("end", FLEXCTL_CORE(T, Spec::kFields[kEnd].choices[static_cast<std::size_t>(c.config().end)]),
                              "'hold' or 'repeat'.")
       .def_property_readonly("dt", FLEXCTL_CORE(T, c.config().dt), "Sample period, s.");
-  sig.install_fast<&adopting<T>>(cls);
 }
 
 }  // namespace flexctl_py

@@ -2,7 +2,6 @@
 // Status / Result types every validate() / configure() reports with.
 #include "common.hpp"
 
-#include <structmember.h>
 
 #include <pybind11/detail/function_record_pyobject.h>
 
@@ -24,21 +23,6 @@ PyObject* contiguous(const py::array& raw, PyObject* descr, const char* name) {
   return c;
 }
 }  // namespace
-
-PyTypeObject* metaclass() {
-  static PyTypeObject* meta = [] {
-    static PyMemberDef members[] = {
-        {"__vectorcalloffset__", T_PYSSIZET, offsetof(PyTypeObject, tp_vectorcall), READONLY, nullptr}, {}};
-    static PyType_Slot slots[] = {{Py_tp_members, members}, {0, nullptr}};
-    static PyType_Spec spec = {"flexctl._core.flexctl_type", 0, 0,
-                               Py_TPFLAGS_DEFAULT | Py_TPFLAGS_BASETYPE | Py_TPFLAGS_HAVE_VECTORCALL, slots};
-    PyObject* base = reinterpret_cast<PyObject*>(py::detail::get_internals().default_metaclass);
-    PyObject* t = PyType_FromSpecWithBases(&spec, py::make_tuple(py::handle(base)).ptr());
-    if (!t) throw py::error_already_set();
-    return reinterpret_cast<PyTypeObject*>(t);
-  }();
-  return meta;
-}
 
 void init_common() {
   Globals& g = globals();

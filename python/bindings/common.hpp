@@ -10,7 +10,7 @@
 //   * guard(&Wrapper::method): every method/property checks that __init__ ran (an object made
 //     by cls.__new__(cls) raises TypeError instead of running on unconstructed memory) and that
 //     no batch run() of the same object is in progress in another thread;
-//   * init(factory) / FastInit: __init__ from a factory (Config, then configure());
+//   * init(factory): __init__ from a factory (Config, then configure());
 //   * batch(): long loops release the GIL;
 //   * dispatch_size<MaxM, MaxN>(m, n, f): runtime shape -> compile-time instantiation.
 #pragma once
@@ -27,6 +27,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "flexctl/flexctl.hpp"
 #include "flexctl/status.hpp"
 
 namespace flexctl_py {
@@ -46,12 +47,6 @@ inline Globals& globals() {
   return g;
 }
 void init_common();
-
-/// The metaclass of every flexctl class: pybind11's own, plus vectorcall (PEP 590), so that a class
-/// with a FastInit constructor is called without an argument tuple, type_call's tp_new/tp_init
-/// round trip and pybind11's after-__init__ check. A class without one (tp_vectorcall is never
-/// inherited) takes pybind11's path unchanged.
-PyTypeObject* metaclass();
 
 // -- errors: messages are built here, on the failure path only ----------------------------------
 
@@ -301,7 +296,7 @@ PyTypeObject*& type_slot() {
 }
 template <class W, class... Extra>
 py::class_<W> bind_class(py::handle scope, const char* name, const char* doc) {
-  py::class_<W> cls(scope, name, doc, py::metaclass(reinterpret_cast<PyObject*>(metaclass())));
+  py::class_<W> cls(scope, name, doc);
   auto* t = reinterpret_cast<PyTypeObject*>(cls.ptr());
   type_slot<W>() = t;
   if (PyType_Check(scope.ptr())) {  // a nested class (Smcpe.Config): C-level messages name it in full
@@ -392,38 +387,6 @@ auto guard(R (W::*f)(A...) const) {
   };
 }
 
-/// A read/write float property over member `m` of the struct at `W::*core` (a core Config).
-template <class W, class S>
-void def_real(py::class_<W>& cls, const char* name, S W::*core, double S::*m, const char* doc) {
-  cls.def_property(
-      name, [core, m](py::handle h) { return (self<W>(h).*core).*m; },
-      [core, m, name](py::handle h, py::handle v) { ((*Lease<W>(h)).*core).*m = real(v, name); }, doc);
-}
-
-template <class W>
-void def_real(py::class_<W>& cls, const char* name, double W::*m, const char* doc) {
-  cls.def_property(
-      name, [m](py::handle h) { return self<W>(h).*m; },
-      [m, name](py::handle h, py::handle v) { (*Lease<W>(h)).*m = real(v, name); }, doc);
-}
-
-/// Config.__repr__ from the core's own field list: "Smcpe.Config(dt=0.001, surface=array(...), ...)",
-/// every kFields name the Python Config exposes, so a retuned Config can be read (and pasted) at a glance.
-template <class Core, class W>
-void def_config_repr(py::class_<W>& cls) {
-  cls.def("__repr__", [](py::handle h) {
-    (void)self<W>(h);
-    std::string out = std::string(W::kName) + "(";
-    bool first = true;
-    for (const flexctl::FieldInfo& f : Core::kFields) {
-      if (!py::hasattr(h, f.name)) continue;
-      out += (first ? "" : ", ") + std::string(f.name) + "=" + py::repr(h.attr(f.name)).cast<std::string>();
-      first = false;
-    }
-    return out + ")";
-  });
-}
-
 /// __init__ from a factory returning W or std::unique_ptr<W>. A second __init__ of an initialised object
 /// is ignored (retune with configure()): before the factory runs, and after it, when a conversion of one
 /// of its arguments initialised the object meanwhile (constructing over the holder in force would leak it
@@ -447,117 +410,6 @@ auto init(R (*make)(A...)) {
   };
 }
 #define FLEXCTL_INIT(factory) "__init__", ::flexctl_py::init(factory), ::pybind11::detail::is_new_style_constructor()
-
-/// The constructor's C-level fast path: the class's tp_vectorcall (and tp_init, for subclasses and
-/// explicit __init__ calls) take positional/keyword arguments by name (no pybind11 dispatcher, no
-/// py::kwargs) and call the same factory as the bound __init__ (which stays, for introspection and
-/// super().__init__).
-/// Call install() after the last .def(): setting a type attribute resets the slots.
-template <class W, int K>
-struct FastInit {
-  using Make = std::unique_ptr<W> (*)(PyObject* const* argv);
-  static inline Make make = nullptr;
-  static inline PyObject* names[K] = {};     // interned keyword names
-  static inline PyObject* defaults[K] = {};  // nullptr: required
-  static inline py::detail::type_info* tinfo = nullptr;
-  static inline PyTypeObject* type = nullptr;
-
-  /// argv[i] = the argument named names[i] (positional first, then keywords, then defaults).
-  static void bind(PyObject* const* pos, Py_ssize_t npos, PyObject* key, PyObject* value, PyObject** argv) {
-    if (!key) {
-      if (npos > K) raise_type(W::kName, ("takes at most " + std::to_string(K) + " arguments").c_str());
-      for (Py_ssize_t i = 0; i < npos; ++i) argv[i] = pos[i];
-      return;
-    }
-    int i = 0;
-    while (i < K && key != names[i]) ++i;
-    for (int j = 0; i == K && j < K; ++j)
-      if (PyUnicode_Compare(key, names[j]) == 0) i = j;
-    if (i == K) raise_type(W::kName, ("unexpected argument '" + shown(key) + "'").c_str());
-    if (argv[i]) raise_type(W::kName, ("argument '" + shown(key) + "' given twice").c_str());
-    argv[i] = value;
-  }
-  static void fill_defaults(PyObject** argv) {
-    for (int i = 0; i < K; ++i)
-      if (!argv[i] && !(argv[i] = defaults[i]))
-        raise_type(W::kName, ("missing argument '" + shown(names[i]) + "'").c_str());
-  }
-  /// The holder set up directly, and the instance entered in pybind11's registry of C++ pointers: an
-  /// unregistered instance is taken by pybind11's own __init__ for one an old-style constructor
-  /// preallocated, and freed under any call still running on it when __init__ is called again.
-  static void construct(py::detail::value_and_holder v_h, PyObject* const* argv) {
-    std::unique_ptr<W> w = make(argv);
-    if (v_h.holder_constructed()) return;  // a conversion ran __init__ on this object meanwhile: that one stands
-    v_h.value_ptr() = w.get();
-    new (std::addressof(v_h.holder<std::unique_ptr<W>>())) std::unique_ptr<W>(std::move(w));
-    v_h.set_holder_constructed();
-    py::detail::register_instance(v_h.inst, v_h.value_ptr(), v_h.type);
-    v_h.set_instance_registered();
-  }
-  static void set_error() noexcept {
-    try {
-      throw;
-    } catch (py::error_already_set& e) {
-      e.restore();
-    } catch (py::builtin_exception& e) {
-      e.set_error();
-    } catch (const std::exception& e) {
-      PyErr_SetString(PyExc_RuntimeError, e.what());
-    }
-  }
-
-  static PyObject* vectorcall(PyObject* cls, PyObject* const* args, size_t nargsf, PyObject* kwnames) noexcept {
-    const Py_ssize_t npos = PyVectorcall_NARGS(nargsf);
-    PyObject* self = type->tp_alloc(type, 0);  // zeroed: no value, no holder, not registered
-    if (!self) return nullptr;
-    (void)cls;  // == type: tp_vectorcall is set on the class itself and never inherited
-    auto* inst = reinterpret_cast<py::detail::instance*>(self);
-    inst->simple_layout = true;  // as allocate_layout() for one type with a one-pointer holder
-    inst->owned = true;
-    try {
-      PyObject* argv[K] = {};
-      bind(args, npos, nullptr, nullptr, argv);
-      const Py_ssize_t nkw = kwnames ? PyTuple_GET_SIZE(kwnames) : 0;
-      for (Py_ssize_t i = 0; i < nkw; ++i) bind(nullptr, 0, PyTuple_GET_ITEM(kwnames, i), args[npos + i], argv);
-      fill_defaults(argv);
-      construct(inst->get_value_and_holder(tinfo, false), argv);
-      return self;
-    } catch (...) {
-      set_error();
-    }
-    Py_DECREF(self);
-    return nullptr;
-  }
-  static int tp_init(PyObject* self, PyObject* args, PyObject* kwargs) noexcept {
-    try {
-      PyObject* argv[K] = {};
-      bind(&PyTuple_GET_ITEM(args, 0), PyTuple_GET_SIZE(args), nullptr, nullptr, argv);
-      Py_ssize_t pos = 0;
-      PyObject *key, *value;
-      while (kwargs && PyDict_Next(kwargs, &pos, &key, &value)) bind(nullptr, 0, key, value, argv);
-      fill_defaults(argv);
-      auto v_h = reinterpret_cast<py::detail::instance*>(self)->get_value_and_holder(tinfo, true);
-      if (v_h.holder_constructed()) return 0;  // as pybind11: a second __init__ is ignored
-      construct(v_h, argv);
-      return 0;
-    } catch (...) {
-      set_error();
-    }
-    return -1;
-  }
-  /// names[i] with defaults[i] (a null handle: required).
-  static void install(py::class_<W>& cls, Make f, const char* const (&name)[K], const py::object (&dflt)[K]) {
-    make = f;
-    for (int i = 0; i < K; ++i) {
-      names[i] = PyUnicode_InternFromString(name[i]);
-      defaults[i] = dflt[i] ? py::object(dflt[i]).release().ptr() : nullptr;
-    }
-    tinfo = py::detail::get_type_info(typeid(W));
-    type = reinterpret_cast<PyTypeObject*>(cls.ptr());
-    type->tp_init = &tp_init;
-    type->tp_vectorcall = &vectorcall;
-  }
-};
 
 // -- batch loops ------------------------------------------------------------------------------------
 
@@ -601,14 +453,10 @@ decltype(auto) dispatch_size(int m, int n, F&& f) {
 /// Every pybind11 function of module m checks its keyword names before pybind11's dispatcher (common.cpp).
 void check_keyword_names(py::module_& m);
 void bind_status(py::module_& m);
-void bind_impulse_shaper(py::module_& m);
-void bind_smcpe(py::module_& m);
-void bind_time_optimal_trajectory(py::module_& m);
-void bind_repetitive_learning_smc(py::module_& m);
-void bind_mirror_descent_ism(py::module_& m);
-void bind_preisach(py::module_& m);  // Preisach and Cnia
-void bind_state_feedback(py::module_& m);
-void bind_command_table(py::module_& m);
+/// bind_<stem>(m) of every controller (python/bindings/<stem>.cpp), from the registry.
+#define FLEXCTL_PY_DECLARE_BIND(stem, Class) void bind_##stem(py::module_& m);
+FLEXCTL_CONTROLLERS(FLEXCTL_PY_DECLARE_BIND)
+#undef FLEXCTL_PY_DECLARE_BIND
 void bind_bench_floor(py::module_& m);  // bench/run.py's floor_ns (bench_floor.cpp)
 
 }  // namespace flexctl_py

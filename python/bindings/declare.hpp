@@ -17,12 +17,15 @@
 namespace flexctl_py {
 
 /// An __init__ signature: K parameter names, the first R required, the others with defaults. Declared
-/// once per controller, it gives the Config's __init__, the controller's __init__ and the controller's
-/// FastInit (pybind11 wants required and defaulted arguments as different types: hence R at compile time).
+/// once per controller, it gives the Config's __init__ and the controller's __init__ (pybind11 wants required
+/// and defaulted arguments as different types: hence R at compile time).
 template <int R, int K>
 struct Signature {
   std::array<const char*, K> names;
   std::array<py::object, K - R> defaults;
+  /// A factory of the K arguments as an array gets argument i at h[slot[i]] (the Spec's order of the
+  /// fields, when the keyword order differs from it: required first).
+  std::array<int, K> slot = identity();
 
   /// cls.__init__(names...) from factory f (extra: more pybind11 attributes, e.g. keep_alive).
   template <class Cls, class F, class... Extra>
@@ -34,43 +37,28 @@ struct Signature {
   void def_init(Cls& cls, W (*f)(const py::handle*)) const {
     def_array_init(cls, f, std::make_index_sequence<R>{}, std::make_index_sequence<K - R>{});
   }
-  /// Cls's C-level constructor (FastInit) over `Make`, a factory taking K py::handle arguments.
-  template <auto Make, class W>
-  void install_fast(py::class_<W>& cls) const {
-    const char* name[K];
-    py::object dflt[K];
-    for (int i = 0; i < K; ++i) name[i] = names[static_cast<std::size_t>(i)];
-    for (int i = R; i < K; ++i) dflt[i] = defaults[static_cast<std::size_t>(i - R)];
-    FastInit<W, K>::install(cls, &call<Make, W>, name, dflt);
-  }
 
  private:
   template <class Cls, class F, std::size_t... I, std::size_t... J, class... Extra>
   void def_init(Cls& cls, F f, std::index_sequence<I...>, std::index_sequence<J...>, const Extra&... extra) const {
     cls.def(FLEXCTL_INIT(f), py::arg(names[I])..., py::arg_v(names[R + J], defaults[J])..., extra...);
   }
-  template <auto Make, class W>
-  static std::unique_ptr<W> call(PyObject* const* argv) {
-    return call<Make, W>(argv, std::make_index_sequence<K>{});
-  }
-  template <auto Make, class W, std::size_t... I>
-  static std::unique_ptr<W> call(PyObject* const* argv, std::index_sequence<I...>) {
-    if constexpr (std::is_invocable_v<decltype(Make), const py::handle*>) {
-      const py::handle h[] = {py::handle(argv[I])...};
-      return Make(h);
-    } else {
-      return Make(py::handle(argv[I])...);
-    }
-  }
   template <std::size_t>
   using Arg = py::handle;
+  static constexpr std::array<int, K> identity() {
+    std::array<int, K> s{};
+    for (int i = 0; i < K; ++i) s[static_cast<std::size_t>(i)] = i;
+    return s;
+  }
   template <class Cls, class W, std::size_t... I, std::size_t... J>
   void def_array_init(Cls& cls, W (*f)(const py::handle*), std::index_sequence<I...>, std::index_sequence<J...>) const {
     using V = typename made<W>::type;
     cls.def(
         "__init__",
-        [f](py::detail::value_and_holder& v_h, Arg<I>... a, Arg<R + J>... b) {
-          const py::handle h[] = {a..., b...};
+        [f, slot = slot](py::detail::value_and_holder& v_h, Arg<I>... a, Arg<R + J>... b) {
+          const py::handle given[] = {a..., b...};
+          py::handle h[K];
+          for (int i = 0; i < K; ++i) h[slot[static_cast<std::size_t>(i)]] = given[i];
           construct_once<V>(v_h, [&] { return f(h); });
         },
         py::detail::is_new_style_constructor(), py::arg(names[I])..., py::arg_v(names[R + J], defaults[J])...);
@@ -78,7 +66,7 @@ struct Signature {
 };
 
 /// S made from the K arguments of its Signature: S::Config::make(h), then adopted (the controller's
-/// keyword constructor, its FastInit included).
+/// keyword constructor).
 template <class S>
 std::unique_ptr<S> adopting(const py::handle* h) {
   auto s = std::make_unique<S>();
@@ -93,6 +81,19 @@ inline void vector_arg(py::handle obj, const char* name, int n, double* dst, boo
     raise_value(name, "expected shape (" + std::to_string(n) + ",)" + (scalar_ok && n == 1 ? " or a scalar" : "") +
                           ", got " + shape_str(a.ndim, a.shape));
   std::copy(a.data, a.data + n, dst);
+}
+
+/// A 1-D real array (argument `name`) -> a new array of f(sample) (the batch loop runs without the GIL when long).
+template <class W, class F>
+py::array batch_1d(W& w, py::handle x, const char* name, F&& f) {
+  const RealArray in = real_array(x, name);
+  if (in.ndim != 1) raise_value(name, "expected a 1-D array, got shape " + shape_str(in.ndim, in.shape));
+  py::array y = new_f64(1, &in.size, name);
+  double* out = data_of(y);
+  batch(w, in.size, [&] {
+    for (py::ssize_t i = 0; i < in.size; ++i) out[i] = f(in.data[i]);
+  });
+  return y;
 }
 
 /// The time-first records of a batch run(): array i of shape (T, n[i]), or (T,) when n[i] == 1 and flat_ok;

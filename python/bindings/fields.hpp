@@ -32,10 +32,12 @@ enum class Kind : unsigned char {
   Choice,  ///< one of `choices` (a str); the value is its index (`alias` stands for choice `alias_of`)
 };
 
-/// One field of a Python Config: its name (the core's kFields name, or a binding-only size such as `n`),
+/// One field of a Python Config: its name (the core's kFields name, or a binding-only one such as `n`),
 /// how it is given, and its docstring (for an Array, the shapes it accepts: also the message when refused).
+/// Made with the named factories (Field::real, Field::count, Field::choice, Field::array) and refined with
+/// the chained ones (matrix(), single(), kept_2d(), none_is(), binding_only()).
 struct Field {
-  const char* name;
+  const char* name = "";
   Kind kind = Kind::Real;
   const char* doc = "";
   bool (*ok)(int nd, py::ssize_t rows, py::ssize_t cols) = nullptr;  ///< Array: accepted shapes (rows = cols = 1 for missing axes)
@@ -47,19 +49,126 @@ struct Field {
   std::int64_t lo = std::numeric_limits<std::int64_t>::min(), hi = std::numeric_limits<std::int64_t>::max();
   double init = 0.0;  ///< default of a binding-only field (one the core Config has no member for)
   char one_d = 0;     ///< Array: a 1-D (n,) array kept 2-D, as the column (n, 1) ('c') or the row (1, n) ('r')
+  bool own = false;   ///< binding-only: not a member of the core Config (after the core's fields)
+  bool nullable = false;   ///< None is accepted, as the value `none`
+  bool none_back = false;  ///< ... and `none` reads back as None (so `none` itself cannot be given)
+  double none = 0.0;
+  py::ssize_t cap = 0;          ///< Array: at most `cap` rows (0: no bound), the core's TooLong beyond
+  const char* cap_rule = "";    ///< ... the core's rule for it
 
-  /// This field with one_d = how (a constant expression: for a kFields entry).
+  /// A float (real()).
+  static constexpr Field real(const char* name, const char* doc) { return with(name, Kind::Real, doc); }
+  /// An integer in [lo, hi] (a Python int beyond int64 saturates, then fails the range).
+  static constexpr Field count(const char* name, const char* doc, std::int64_t lo = std::numeric_limits<std::int64_t>::min(),
+                               std::int64_t hi = std::numeric_limits<std::int64_t>::max()) {
+    Field f = with(name, Kind::Count, doc);
+    f.lo = lo, f.hi = hi;
+    return f;
+  }
+  /// One of up to three names (a str), the value its index (the core's enumerator).
+  static constexpr Field choice(const char* name, const char* doc, std::array<const char*, 3> names) {
+    Field f = with(name, Kind::Choice, doc);
+    f.choices = names;
+    return f;
+  }
+  /// Reals of 0-2 dimensions in a shape `ok` accepts (`doc` says which: the message when refused).
+  static constexpr Field array(const char* name, const char* doc, bool (*ok)(int, py::ssize_t, py::ssize_t)) {
+    Field f = with(name, Kind::Array, doc);
+    f.ok = ok;
+    return f;
+  }
+  constexpr Field as_matrix() const { return but([](Field& f) { f.matrix = true; }); }
+  constexpr Field single_fills() const { return but([](Field& f) { f.single = true; }); }
+  /// A 1-D (n,) array kept 2-D, as the column (n, 1) ('c') or the row (1, n) ('r').
   constexpr Field kept_2d(char how) const {
     Field g = *this;
     g.one_d = how;
     return g;
   }
+  /// Choice: `name` also stands for choices[of].
+  constexpr Field alias_for(const char* other, int of) const {
+    Field g = *this;
+    g.alias = other, g.alias_of = of;
+    return g;
+  }
+  /// None given means `value`; with `reads_back`, `value` reads back as None and cannot be given itself (the
+  /// core's "0: no limit" is Python's None).
+  constexpr Field none_is(double value, bool reads_back = false) const {
+    Field g = *this;
+    g.nullable = true, g.none = value, g.none_back = reads_back;
+    return g;
+  }
+  /// Array: at most `rows` rows, refused beyond as the core's TooLong with its `rule` (a compile-time capacity).
+  constexpr Field at_most(py::ssize_t rows, const char* rule) const {
+    Field g = *this;
+    g.cap = rows, g.cap_rule = rule;
+    return g;
+  }
+  /// A field of the binding only (a size the core has as a template parameter), `init` by default.
+  constexpr Field binding_only(double value) const {
+    Field g = *this;
+    g.own = true, g.init = value;
+    return g;
+  }
+
+ private:
+  static constexpr Field with(const char* name, Kind kind, const char* doc) {
+    Field f;
+    f.name = name, f.kind = kind, f.doc = doc;
+    return f;
+  }
+  template <class F>
+  constexpr Field but(F set) const {
+    Field g = *this;
+    set(g);
+    return g;
+  }
 };
 
-/// Field i of Core::kFields as a Python Config field: its name, and its rule as the docstring.
+namespace detail {
+constexpr bool same(const char* a, const char* b) {
+  while (*a && *a == *b) ++a, ++b;
+  return *a == *b;
+}
+}  // namespace detail
+
+/// The rule Core::kFields states for field `name` ("" when it names none): a field's docstring.
 template <class Core>
-constexpr Field core_field(int i, Kind kind = Kind::Real) {
-  return Field{Core::kFields[static_cast<std::size_t>(i)].name, kind, Core::kFields[static_cast<std::size_t>(i)].rule};
+constexpr const char* rule_of(const char* name) {
+  for (const flexctl::FieldInfo& f : Core::kFields)
+    if (detail::same(f.name, name)) return f.rule;
+  return "";
+}
+
+/// Index of field `name` in `fields` (-1: none): for constants such as `constexpr int kB = field_index(...)`.
+template <std::size_t K>
+constexpr int field_index(const std::array<Field, K>& fields, const char* name) {
+  for (std::size_t i = 0; i < K; ++i)
+    if (detail::same(fields[i].name, name)) return static_cast<int>(i);
+  return -1;
+}
+
+/// The fields follow the core's kFields: the core's fields first, named and ordered as in Core::kFields (a
+/// field the core derives, such as the shaper's count, may be left out), then the binding-only ones, which
+/// the core does not name.
+template <class Core, std::size_t K>
+constexpr bool follows_core(const std::array<Field, K>& fields) {
+  std::size_t j = 0;
+  bool own = false;
+  for (std::size_t i = 0; i < K; ++i) {
+    bool in_core = false;
+    for (const flexctl::FieldInfo& c : Core::kFields) in_core = in_core || detail::same(c.name, fields[i].name);
+    if (fields[i].own) {
+      if (in_core) return false;
+      own = true;
+      continue;
+    }
+    if (own) return false;
+    while (j < Core::kFields.size() && !detail::same(Core::kFields[j].name, fields[i].name)) ++j;
+    if (j == Core::kFields.size()) return false;
+    ++j;
+  }
+  return true;
 }
 
 /// A field's value as Python gave it.
@@ -74,6 +183,21 @@ struct Value {
   py::ssize_t cols() const noexcept { return nd == 0 ? 1 : shape[nd - 1]; }
 
   void set(py::handle obj, const Field& f) {
+    if (f.nullable && obj.is_none()) {
+      v.assign(1, f.none), nd = 0, n = static_cast<std::int64_t>(f.none);
+      return;
+    }
+    set_given(obj, f);
+    if (f.none_back && (f.kind == Kind::Count ? static_cast<double>(n) : v[0]) == f.none)
+      raise_value(f.name, "must not be " + py::repr(obj).cast<std::string>() + ": None stands for it (" + f.doc + ")");
+  }
+  py::object get(const Field& f) const {
+    if (f.none_back && (f.kind == Kind::Count ? static_cast<double>(n) : v[0]) == f.none) return py::none();
+    return get_given(f);
+  }
+
+ private:
+  void set_given(py::handle obj, const Field& f) {
     switch (f.kind) {
       case Kind::Real: v.assign(1, real(obj, f.name)); return;
       case Kind::Count: return set_count(obj, f);
@@ -81,7 +205,7 @@ struct Value {
       case Kind::Array: return set_array(obj, f);
     }
   }
-  py::object get(const Field& f) const {
+  py::object get_given(const Field& f) const {
     if (f.kind == Kind::Count) return py::int_(n);
     if (f.kind == Kind::Choice) return py::str(f.choices[static_cast<std::size_t>(n)]);
     if (nd == 0) return py::float_(v[0]);
@@ -89,6 +213,8 @@ struct Value {
     std::copy(v.begin(), v.end(), data_of(a));
     return std::move(a);
   }
+
+ public:
 
   // From a core Config member: a scalar, an integer, an enum, a vector (1-D) or a matrix (2-D).
   static Value of(double x, const Field&) { return Value{}.with(x); }
@@ -118,7 +244,14 @@ struct Value {
   void put(double& m, const Field&, const char*) const { m = v[0]; }
   template <class I, std::enable_if_t<std::is_integral_v<I> || std::is_enum_v<I>, int> = 0>
   void put(I& m, const Field&, const char*) const {
-    m = static_cast<I>(n);
+    if constexpr (std::is_enum_v<I>) {
+      m = static_cast<I>(n);
+    } else {  // saturated: a count beyond the member's type fails the core's range check, not wraps into it
+      using L = std::numeric_limits<I>;
+      m = n < static_cast<std::int64_t>(L::min()) ? L::min()
+          : static_cast<std::uint64_t>(n) > static_cast<std::uint64_t>(L::max()) && n > 0 ? L::max()
+                                                                                           : static_cast<I>(n);
+    }
   }
   /// A scalar (every entry); (C,) for every row, or a column (R,) when C = 1; (R, C).
   template <class S, int R, int C, int O, int MR, int MC>
@@ -178,6 +311,9 @@ struct Value {
     const RealArray a = real_array(obj, f.name);
     if (a.ndim > 2 || (f.ok && !f.ok(a.ndim, a.ndim > 0 ? a.shape[0] : 1, a.ndim > 1 ? a.shape[1] : 1)))
       raise_value(f.name, std::string("expected ") + f.doc + ", got shape " + shape_str(a.ndim, a.shape));
+    if (f.cap && a.ndim > 0 && a.shape[0] > f.cap)
+      raise_value(f.name, std::string(flexctl::to_string(flexctl::Status::TooLong)) + " (" + f.cap_rule + "); " +
+                              std::to_string(a.shape[0]) + " > " + std::to_string(f.cap));
     nd = a.ndim;
     shape[0] = shape[1] = 1;
     std::copy(a.shape, a.shape + a.ndim, shape);
@@ -191,15 +327,27 @@ struct Value {
   }
 };
 
-/// The Python Config of a controller from Spec: `kName`, `kFields` (std::array<Field, K>), `kSizeFrom`
-/// (where the sizes come from, said when an array does not fit them), `Default` (the core Config whose
-/// values are the Python defaults) and `members(c)` (a std::tie of the core Config's members for the
-/// first fields, in order; the fields after them are binding-only).
+template <class Spec, class = void>
+constexpr bool kAcross = false;
+template <class Spec>
+constexpr bool kAcross<Spec, std::void_t<decltype(&Spec::check_given), decltype(&Spec::after_make)>> = true;
+
+/// The Python Config of a controller from Spec: `kName`, `Core` (the core class whose kFields the fields
+/// follow: checked at compile time), `kFields` (std::array<Field, K>), `kSizeFrom` (where the sizes come
+/// from, said when an array does not fit them), `Default` (the core Config whose values are the Python
+/// defaults), `members(c)` (a std::tie of the core Config's members for the first fields, in order; the
+/// fields after them are binding-only) and, optionally, a rule across the keyword constructor's arguments:
+/// `check_given(h)` (before they are converted) and `after_make(k, h)` (on the converted fields).
 template <class Spec>
 struct Mirror {
   static constexpr const char* kName = Spec::kName;
   static constexpr int K = static_cast<int>(Spec::kFields.size());
+  static_assert(follows_core<typename Spec::Core>(Spec::kFields),
+                "the Spec's fields are the core's kFields, by name and in order, then the binding-only ones");
   std::array<Value, K> f;
+
+  /// Index of field `name` (a constant expression; -1: no such field).
+  static constexpr int index(const char* name) { return field_index(Spec::kFields, name); }
 
   Mirror() {
     for (int i = 0; i < K; ++i) f[i].v[0] = Spec::kFields[i].init, f[i].n = static_cast<std::int64_t>(Spec::kFields[i].init);
@@ -211,8 +359,10 @@ struct Mirror {
   }
   /// From K Python objects in kFields order.
   static Mirror make(const py::handle* h) {
+    if constexpr (kAcross<Spec>) Spec::check_given(h);  // a rule across the arguments, before any conversion
     Mirror k = defaults();
     for (int i = 0; i < K; ++i) k.set(i, h[i]);
+    if constexpr (kAcross<Spec>) Spec::after_make(k, h);
     return k;
   }
   void set(int i, py::handle v) { f[i].set(v, Spec::kFields[i]); }
@@ -274,6 +424,17 @@ auto signature_of(std::array<py::object, D> defaults = {}) {
   for (int i = 0; i < K; ++i) sig.names[static_cast<std::size_t>(i)] = Spec::kFields[static_cast<std::size_t>(i)].name;
   return sig;
 }
+/// The keyword signature of Spec's fields in the keyword order `order` (every field once, by name; the
+/// first R required): for a core order with a required field after an optional one (CommandTable's dt).
+template <class Spec, int R, std::size_t K = Spec::kFields.size()>
+auto signature_of(const std::array<const char*, K>& order, std::array<py::object, K - R> defaults = {}) {
+  Signature<R, static_cast<int>(K)> sig{order, std::move(defaults)};
+  for (std::size_t i = 0; i < K; ++i) {
+    sig.slot[i] = Mirror<Spec>::index(order[i]);
+    if (sig.slot[i] < 0) throw std::logic_error(std::string("signature_of: no field ") + order[i]);
+  }
+  return sig;
+}
 
 /// The instantiation of a binding with a single one (the default Index of Tuned).
 template <class Spec>
@@ -305,24 +466,41 @@ struct Tuned : Base {
   }
 };
 
-/// Spec's fields as read/write properties of cls (Mirror<Spec>), and __init__(defaults) plus
-/// __init__(fields...) from sig (a Signature over the same names).
+/// Config.__repr__, the one of every Config: "Smcpe.Config(dt=0.001, surface=array(...), ...)", the core's
+/// kFields the Python Config has as attributes (a derived one such as the shaper's count included), then its
+/// binding-only fields, so that a retuned Config can be read (and pasted) at a glance.
+template <class Spec>
+std::string repr_of(py::handle h) {
+  std::string out = std::string(Spec::kName) + "(";
+  bool first = true;
+  auto show = [&](const char* name) {
+    out += (first ? "" : ", ") + std::string(name) + "=" + py::repr(h.attr(name)).template cast<std::string>();
+    first = false;
+  };
+  for (const flexctl::FieldInfo& f : Spec::Core::kFields)
+    if (py::hasattr(h, f.name)) show(f.name);
+  for (const Field& f : Spec::kFields)
+    if (f.own) show(f.name);
+  return out + ")";
+}
+
+/// Spec's fields as read/write properties of cls (Mirror<Spec>), __repr__ (repr_of), and __init__(defaults)
+/// plus __init__(fields...) from sig (a Signature over the same names).
 template <class Spec, class Sig>
 py::class_<Mirror<Spec>> def_fields(py::class_<Mirror<Spec>> cls, const Sig& sig) {
   using M = Mirror<Spec>;
   cls.def(FLEXCTL_INIT(&M::defaults));
   sig.def_init(cls, &M::make);
   cls.def("__repr__", [](py::handle h) {
-    const M& k = self<M>(h);
-    std::string out = std::string(M::kName) + "(";
-    for (int i = 0; i < M::K; ++i)
-      out += (i ? ", " : "") + std::string(Spec::kFields[i].name) + "=" + py::repr(k.get(i)).template cast<std::string>();
-    return out + ")";
+    (void)self<M>(h);
+    return repr_of<Spec>(h);
   });
   for (int i = 0; i < M::K; ++i) {
     const Field& f = Spec::kFields[i];
     auto set = [i](py::handle h, py::handle v) { self<M>(h).set(i, v); };
-    if (f.kind == Kind::Real)  // typed getters: the stub says float / int / str
+    if (f.none_back)  // float or None
+      cls.def_property(f.name, [i](py::handle h) { return self<M>(h).get(i); }, set, f.doc);
+    else if (f.kind == Kind::Real)  // typed getters: the stub says float / int / str
       cls.def_property(f.name, [i](py::handle h) { return self<M>(h).f[i].v[0]; }, set, f.doc);
     else if (f.kind == Kind::Count)
       cls.def_property(f.name, [i](py::handle h) { return self<M>(h).f[i].n; }, set, f.doc);
@@ -333,7 +511,6 @@ py::class_<Mirror<Spec>> def_fields(py::class_<Mirror<Spec>> cls, const Sig& sig
   }
   return cls;
 }
-
 
 /// The first `n` entries of a core std::array in use, `n` another member of the core Config (for
 /// Spec::members: counted(c.amplitudes, c.count)): a field of any length up to the array's capacity.

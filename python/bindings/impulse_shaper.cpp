@@ -24,14 +24,15 @@ bool impulses_ok(int nd, py::ssize_t r, py::ssize_t) { return nd == 1 && r >= 1 
 struct Spec {  // count = len(amplitudes); times must have as many
   static constexpr const char* kName = "ImpulseShaper.Config";
   static constexpr const char* kSizeFrom = "count from amplitudes";
+  using Core = flexctl_py::Core;
   using Default = Core::Config;
   static constexpr std::array<Field, 6> kFields{{
-      {"amplitudes", Kind::Array, "a 1-D array of 1 to 128 amplitudes A_i", impulses_ok},
-      {"times", Kind::Array, "a 1-D array of 1 to 128 impulse times t_i, s, as many as amplitudes", impulses_ok},
-      {"dt", Kind::Real, "Sample period, s."},
-      {"rounding", Kind::Choice, "'split' or 'nearest'.", nullptr, false, false, {"split", "nearest"}, "round", 1},
-      {"y_min", Kind::Real, "Lower output limit."},
-      {"y_max", Kind::Real, "Upper output limit."},
+      Field::array("amplitudes", "a 1-D array of 1 to 128 amplitudes A_i", impulses_ok),
+      Field::array("times", "a 1-D array of 1 to 128 impulse times t_i, s, as many as amplitudes", impulses_ok),
+      Field::real("dt", "Sample period, s."),
+      Field::choice("rounding", "'split' or 'nearest'.", {"split", "nearest"}).alias_for("round", 1),
+      Field::real("y_min", "Lower output limit."),
+      Field::real("y_max", "Upper output limit."),
   }};
   template <class C>
   static auto members(C& c) {
@@ -40,6 +41,7 @@ struct Spec {  // count = len(amplitudes); times must have as many
   }
 };
 using Config = Mirror<Spec>;
+constexpr int kAmplitudes = Config::index("amplitudes");
 
 /// An object with `amplitudes` and `times` (flexctl.shaping.Shaper). Loads without conversion
 /// only when both attributes exist, so ImpulseShaper(amplitudes, times, dt) picks the other overload.
@@ -125,9 +127,8 @@ void bind_impulse_shaper(py::module_& m) {
                                {py::str("split"), py::float_(kLowest), py::float_(kMax)}};
   const auto arrays = signature_of<Spec, 3>({py::str("split"), py::float_(kLowest), py::float_(kMax)});
   auto cfg = def_fields<Spec>(bind_class<C>(cls, "Config", doc::impulse_shaper_config), Forms{shaper, arrays});
-  cfg.def_property_readonly("count", [](py::handle h) { return self<C>(h).f[0].size(); }, "Number of impulses, len(amplitudes).");
-  py::delattr(cfg, "__repr__");  // the repr of the core's fields: count included
-  def_config_repr<Core>(cfg);
+  cfg.def_property_readonly("count", [](py::handle h) { return self<C>(h).f[kAmplitudes].size(); },
+                            "Number of impulses, len(amplitudes).");
 
   shaper.def_init(cls, &S::from);
   arrays.def_init(cls, &adopting<S>);

@@ -21,17 +21,26 @@ using Any = flexctl::MirrorDescentIsm<double, 1>;  // kFields is the same for ev
 using CC = flexctl::MirrorDescentIsmConfig<double>;
 constexpr const char* kInputs[] = {"x1", "x2", "x1_ref", "x2_ref", "x2_ref_dot"};
 constexpr const char* kBatch[] = {"X1", "X2", "X1R", "X2R", "X2RD"};
-constexpr Field real(int i) { return core_field<Any>(i); }
 
 struct Spec {
   static constexpr const char* kName = "MirrorDescentIsm.Config";
   static constexpr const char* kSizeFrom = "";
+  using Core = Any;
   using Default = CC;
   static constexpr std::array<Field, 13> kFields{{
-      real(0), real(1), real(2), real(3), real(4), real(5), real(6),
-      {"loss", Kind::Choice, "'l1' or 'eps' (eq. 8).", nullptr, false, false, {"l1", "eps"}},
-      real(8), real(9), real(10), real(11),
-      {"n", Kind::Count, "the sizes _core instantiates", nullptr, false, false, {}, nullptr, 0, 1, kMaxN, 3.0},
+      Field::real("dt", rule_of<Any>("dt")),
+      Field::real("radius", rule_of<Any>("radius")),
+      Field::real("theta", rule_of<Any>("theta")),
+      Field::real("c0", rule_of<Any>("c0")),
+      Field::real("c1", rule_of<Any>("c1")),
+      Field::real("c2", rule_of<Any>("c2")),
+      Field::real("rho", rule_of<Any>("rho")),
+      Field::choice("loss", "'l1' or 'eps' (eq. 8).", {"l1", "eps"}),
+      Field::real("eps", rule_of<Any>("eps")),
+      Field::real("boundary", rule_of<Any>("boundary")),
+      Field::real("u_min", rule_of<Any>("u_min")),
+      Field::real("u_max", rule_of<Any>("u_max")),
+      Field::count("n", "the sizes _core instantiates", 1, kMaxN).binding_only(3.0),
   }};
   template <class C>
   static auto members(C& c) {
@@ -39,7 +48,7 @@ struct Spec {
   }
 };
 using Config = Mirror<Spec>;
-constexpr int kNField = 12;
+constexpr int kNField = Config::index("n"), kLossField = Config::index("loss");
 int n_index(const Config& k) { return static_cast<int>(k.f[kNField].n) - 1; }
 
 template <int I>
@@ -56,7 +65,7 @@ class Ism : public Tuned<SizedOver<kMaxN, CoreAt>, Spec, Any, &n_index> {
     k.f[kNField].n = n();
     return k;
   }
-  std::string loss() const { return py::str(config().get(7)); }
+  std::string loss() const { return py::str(config().get(kLossField)); }
   py::array step(py::handle x1, py::handle x2, py::handle x1r, py::handle x2r, py::handle x2rd) {
     const py::handle in[5] = {x1, x2, x1r, x2r, x2rd};
     return visit([&](auto& c) {
@@ -109,7 +118,6 @@ void bind_mirror_descent_ism(py::module_& m) {
                              "Status.OutOfRange (field radius) when the first step had ||eta|| > radius (eq. 19).")
       .def_property_readonly("input_bound", FLEXCTL_CORE(S, c.input_bound()), "Largest |input| a step accepts.")
       .def_property_readonly("n", guard(&S::n), "Number of coordinates.");
-  sig.install_fast<&adopting<S>>(cls);
 }
 
 }  // namespace flexctl_py

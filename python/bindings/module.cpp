@@ -12,14 +12,9 @@ Every controller has a ``Config`` (fields read/write), ``validate(config) -> Res
 )doc";
   flexctl_py::init_common();
   flexctl_py::bind_status(m);
-  flexctl_py::bind_impulse_shaper(m);
-  flexctl_py::bind_smcpe(m);
-  flexctl_py::bind_mirror_descent_ism(m);
-  flexctl_py::bind_time_optimal_trajectory(m);
-  flexctl_py::bind_preisach(m);
-  flexctl_py::bind_repetitive_learning_smc(m);
-  flexctl_py::bind_state_feedback(m);
-  flexctl_py::bind_command_table(m);
+#define FLEXCTL_PY_BIND(stem, Class) flexctl_py::bind_##stem(m);
+  FLEXCTL_CONTROLLERS(FLEXCTL_PY_BIND)
+#undef FLEXCTL_PY_BIND
   flexctl_py::bind_bench_floor(m);
   // The registry of the Python layer: (stem, class) of every controller, in FLEXCTL_CONTROLLERS's order.
   pybind11::list rows;

@@ -25,23 +25,21 @@ using CoreAt = flexctl::RepetitiveLearningSmc<double, I + 1, kMaxShapes, kMaxGri
 using Any = CoreAt<0>;  // kFields is the same for every Axes
 
 bool per_axis_ok(int nd, py::ssize_t n, py::ssize_t) { return nd == 0 || (nd == 1 && n >= 1 && n <= kMaxAxes); }
-constexpr Field kPerAxis{"", Kind::Array, "a scalar or shape (Axes,) with 1 <= Axes <= 3", per_axis_ok, false, true};
 constexpr Field per_axis(const char* name) {
-  Field f = kPerAxis;
-  f.name = name;
-  return f;
+  return Field::array(name, "a scalar or shape (Axes,) with 1 <= Axes <= 3", per_axis_ok).single_fills();
 }
 
 struct Spec {
   static constexpr const char* kName = "RepetitiveLearningSmc.Config";
   static constexpr const char* kSizeFrom = "Axes from the longest per-axis parameter";
+  using Core = Any;
   using Default = Any::Config;
   static constexpr std::array<Field, 14> kFields{{
-      {"dt", Kind::Real, "Sample period, s."},
-      {"period", Kind::Real, "Period T of the reference, s (a whole number of steps)."},
-      {"n_shapes", Kind::Count, "Number N of hat shape functions over one period (eq. 44), 2..512."},
-      {"alpha", Kind::Count, "Learning every alpha steps, grid spacing alpha dt (eq. 43, 45); P / alpha <= 8192."},
-      {"kernel_slope", Kind::Real, "Slope m of the triangular kernel, span 2/m (eq. 40-42)."},
+      Field::real("dt", "Sample period, s."),
+      Field::real("period", "Period T of the reference, s (a whole number of steps)."),
+      Field::count("n_shapes", "Number N of hat shape functions over one period (eq. 44), 2..512."),
+      Field::count("alpha", "Learning every alpha steps, grid spacing alpha dt (eq. 43, 45); P / alpha <= 8192."),
+      Field::real("kernel_slope", "Slope m of the triangular kernel, span 2/m (eq. 40-42)."),
       per_axis("Lambda"), per_axis("Gamma"), per_axis("Q"), per_axis("K"), per_axis("K_L"), per_axis("delta"),
       per_axis("u_min"), per_axis("u_max"), per_axis("integral_limit"),
   }};
@@ -55,7 +53,7 @@ using Config = Mirror<Spec>;
 /// The instantiation: Axes - 1, Axes = the longest per-axis parameter.
 int axes_index(const Config& k) {
   py::ssize_t m = 1;
-  for (int i = 5; i < Config::K; ++i) m = std::max(m, k.f[i].size());
+  for (int i = Config::index("Lambda"); i < Config::K; ++i) m = std::max(m, k.f[i].size());  // the per-axis ones
   return static_cast<int>(m) - 1;
 }
 
@@ -139,7 +137,6 @@ void bind_repetitive_learning_smc(py::module_& m) {
       .def_property_readonly("support_points", FLEXCTL_CORE(S, c.support_points()),
                              "Grid points with K_j > 0 around a learning point (the trapezoid's support).")
       .def_property_readonly("axes", guard(&S::axes), "Number of axes.");
-  sig.install_fast<&adopting<S>>(cls);
 }
 
 }  // namespace flexctl_py

@@ -113,6 +113,21 @@ class Single : public Bound {
   }
   bool configured() const noexcept { return core_.configured(); }
 
+  /// Sized::adopt / Sized::validate of the one alternative (i is 0).
+  template <class Any, class ToCore>
+  void adopt(int, ToCore&& to_core) {
+    const auto made = to_core(tag<Core>{});
+    raise_if_rejected<Any>(core_.configure(made));
+  }
+  template <class Any, class ToCore>
+  static PyResult validate(int, ToCore&& to_core) {
+    return result_of<Any>(Core::validate(to_core(tag<Core>{})));
+  }
+  template <class C>
+  struct tag {
+    using type = C;
+  };
+
  protected:
   Core core_;
 };

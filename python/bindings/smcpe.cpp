@@ -36,23 +36,27 @@ constexpr const char* kPerM = "a scalar or shape (M,)";
 struct Spec {
   static constexpr const char* kName = "Smcpe.Config";
   static constexpr const char* kSizeFrom = "M from B, N - 1 from surface";
+  using Core = Any;
   using Default = Any::Config;
   static constexpr std::array<Field, 8> kFields{{
-      {"dt", Kind::Real, "Sample period, s."},
-      {"surface", Kind::Array, "shape (N-1,) or (M, N-1) with M <= 3, N <= 4", surface_ok, true},
-      {"P", Kind::Array, kPerM, per_m_ok},
-      {"k", Kind::Array, kPerM, per_m_ok},
-      {"eps", Kind::Array, kPerM, per_m_ok},
-      {"B", Kind::Array, "a scalar or a square (M, M) array with 1 <= M <= 3", square_ok, true},
-      {"u_min", Kind::Array, kPerM, per_m_ok},
-      {"u_max", Kind::Array, kPerM, per_m_ok},
+      Field::real("dt", "Sample period, s."),
+      Field::array("surface", "shape (N-1,) or (M, N-1) with M <= 3, N <= 4", surface_ok).as_matrix(),
+      Field::array("P", kPerM, per_m_ok),
+      Field::array("k", kPerM, per_m_ok),
+      Field::array("eps", kPerM, per_m_ok),
+      Field::array("B", "a scalar or a square (M, M) array with 1 <= M <= 3", square_ok).as_matrix(),
+      Field::array("u_min", kPerM, per_m_ok),
+      Field::array("u_max", kPerM, per_m_ok),
   }};
   template <class C>
   static auto members(C& c) { return std::tie(c.dt, c.surface, c.P, c.k, c.eps, c.B, c.u_min, c.u_max); }
 };
 using Config = Mirror<Spec>;
+constexpr int kB = Config::index("B"), kSurface = Config::index("surface");
 /// The instantiation of a Config: M from B, N from surface.
-int instantiation(const Config& k) { return (static_cast<int>(k.f[5].rows()) - 1) * kMaxN + static_cast<int>(k.f[1].cols()); }
+int instantiation(const Config& k) {
+  return (static_cast<int>(k.f[kB].rows()) - 1) * kMaxN + static_cast<int>(k.f[kSurface].cols());
+}
 
 /// (M, cols) C-order numpy -> Eigen (column-major); (cols,) accepted when M = 1.
 template <int M, int Cols, class Dst>
@@ -113,8 +117,8 @@ class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instan
     raise_if_rejected<Any>(visit([&](auto& c) {
       typename std::decay_t<decltype(c)>::Matrix bm;
       Value v;  // B's own rule, then the M in force
-      v.set(b, Spec::kFields[5]);
-      v.put(bm, Spec::kFields[5], "M in force");
+      v.set(b, Spec::kFields[kB]);
+      v.put(bm, Spec::kFields[kB], "M in force");
       return c.set_input_matrix(bm);
     }));
   }
@@ -166,7 +170,6 @@ void bind_smcpe(py::module_& m) {
       .def_property_readonly("input_bound", FLEXCTL_CORE(S, c.input_bound()), "Largest |x^(N-1)| a step accepts.")
       .def_property_readonly("M", guard(&S::m), "Number of coordinates.")
       .def_property_readonly("N", guard(&S::n), "Order of each coordinate.");
-  sig.install_fast<&adopting<S>>(cls);
 }
 
 }  // namespace flexctl_py

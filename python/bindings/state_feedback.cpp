@@ -32,15 +32,16 @@ enum { kA, kB, kC, kK, kL };  // the matrices, first in kFields
 struct Spec {
   static constexpr const char* kName = "StateFeedback.Config";
   static constexpr const char* kSizeFrom = "nx from A, nu from B, ny from C";
+  using Core = Any;
   using Default = flexctl::StateFeedback<double, 1, 1, 1>::Config;
   static constexpr std::array<Field, 7> kFields{{
-      {"A", Kind::Array, "a square (nx, nx) array with 1 <= nx <= 8", a_ok, true},
-      Field{"B", Kind::Array, "shape (nx,) or (nx, nu) with 1 <= nu <= 2", b_ok, true}.kept_2d('c'),
-      Field{"C", Kind::Array, "shape (nx,) or (ny, nx) with 1 <= ny <= 2", c_ok, true}.kept_2d('r'),
-      Field{"K", Kind::Array, "shape (nx,) when nu = 1, or (nu, nx)", any_ok, true}.kept_2d('r'),
-      Field{"L", Kind::Array, "shape (nx,) when ny = 1, or (nx, ny)", any_ok, true}.kept_2d('c'),
-      {"u_min", Kind::Real, "Lower limit of every input."},
-      {"u_max", Kind::Real, "Upper limit of every input."},
+      Field::array("A", "a square (nx, nx) array with 1 <= nx <= 8", a_ok).as_matrix(),
+      Field::array("B", "shape (nx,) or (nx, nu) with 1 <= nu <= 2", b_ok).as_matrix().kept_2d('c'),
+      Field::array("C", "shape (nx,) or (ny, nx) with 1 <= ny <= 2", c_ok).as_matrix().kept_2d('r'),
+      Field::array("K", "shape (nx,) when nu = 1, or (nu, nx)", any_ok).as_matrix().kept_2d('r'),
+      Field::array("L", "shape (nx,) when ny = 1, or (nx, ny)", any_ok).as_matrix().kept_2d('c'),
+      Field::real("u_min", "Lower limit of every input."),
+      Field::real("u_max", "Upper limit of every input."),
   }};
   template <class C>
   static auto members(C& c) {
@@ -211,7 +212,6 @@ void bind_state_feedback(py::module_& m) {
       .def_property_readonly("nx", guard(&S::nx), "States.")
       .def_property_readonly("nu", guard(&S::nu), "Inputs.")
       .def_property_readonly("ny", guard(&S::ny), "Measured outputs.");
-  sig.install_fast<&adopting<S>>(cls);
 }
 
 }  // namespace flexctl_py
