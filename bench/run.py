@@ -182,7 +182,7 @@ def stem_of(row: str) -> str | None:
 SHAPER_5SPLIT = dict(amplitudes=[0.1, 0.2, 0.4, 0.2, 0.1], times=[0.0003, 0.1207, 0.2411, 0.3615, 0.4819])
 RLSMC = dict(dt=1e-3, period=10.0, n_shapes=100, alpha=5, kernel_slope=2.0, Lambda=30.0, Gamma=30.0, Q=1.0,
              K=[100.0, 350.0, 380.0], K_L=[150.0, 850.0, 950.0], delta=0.01, u_min=-50.0, u_max=50.0,
-             integral_limit=np.inf)
+             integral_limit=sys.float_info.max)  # the default: no anti-windup bound, as bench_cases.hpp
 BENCH_CONFIG = {"impulse_shaper_5split": SHAPER_5SPLIT, "repetitive_learning_smc_3x100": RLSMC}
 
 

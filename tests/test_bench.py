@@ -40,6 +40,15 @@ FIELDS = {"native_ns": (), "native_p99_ns": (), "native_worst_ns": (), "ops": ()
           **{f: ("arm-none-eabi-g++", "qemu-system-arm") for f in ("m4_instructions", "m4_text", "m4_data", "m4_bss")}}
 
 
+#: fields that are None for a row without a hand count of operations (bench/run.py's native_ops: optional)
+OPTIONAL = ("ops", "instructions_per_op")
+
+
+def run_ops(name: str) -> float | None:
+    """The row's hand count of operations, as bench/run.py gives it (a CNIA row's with one trial per step)."""
+    return bench_run(BENCH_CASES.parents[3]).native_ops(name, {"cnia_trials": {name: 1.0}})
+
+
 def _have(tool: str) -> bool:
     return shutil.which(tool) is not None
 
@@ -64,11 +73,12 @@ def test_every_row_has_every_field(quick):
         r = by[name]
         for field, tools in FIELDS.items():
             assert field in r, (name, field)
-            if r[field] is None:
+            if r[field] is None and not (field in OPTIONAL and run_ops(name) is None):
                 assert tools and not all(_have(t) for t in tools), f"{name}.{field} is null with every tool present"
         assert r["native_ns"] > 0 and r["native_worst_ns"] >= r["native_p99_ns"] >= r["native_ns"]
-        assert r["ops"] > 0 and r["floor_ns"] > 0 and r["python_ns"] > 0
-        if r["instructions"] is not None:  # the ratio is the two columns', not a separate estimate
+        assert r["floor_ns"] > 0 and r["python_ns"] > 0
+        assert (r["ops"] is None) == (run_ops(name) is None) and (r["ops"] is None or r["ops"] > 0)
+        if r["instructions"] is not None and r["ops"] is not None:  # the ratio is the two columns', not a separate estimate
             assert r["instructions_per_op"] == pytest.approx(r["instructions"] / r["ops"])
 
 
@@ -83,7 +93,8 @@ def bench_run(root):
 def test_every_registry_controller_has_its_bench_rows_and_size_probes(root):
     """Every controller of _core.CONTROLLERS (the registry, in its order) has bench rows and size probes in
     bench_cases.hpp, each row named after it; bench/run.py makes each row's Python row from the controller's
-    contract rows (a real configuration: the core and the reference construct) and has its ops."""
+    contract rows (a real configuration: the core and the reference construct). Its hand count of operations
+    (bench/run.py's native_ops, the instructions / op column) is optional: a row without one has ops None."""
     rows, probes = case_lines("BENCH_ROWS"), case_lines("SIZE_PROBES")
     assert list(rows) == registry_stems() and list(probes) == registry_stems(), (list(rows), list(probes))
     run = bench_run(root)
@@ -96,8 +107,6 @@ def test_every_registry_controller_has_its_bench_rows_and_size_probes(root):
     for name, spec in specs.items():
         assert spec.id == name and spec.core is dict(_core.CONTROLLERS)[run.stem_of(name)]
         spec.make("core"), spec.make("reference")
-        extra = {"cnia_trials": {name: 4.0}} if run.stem_of(name) == "cnia" else {}
-        assert run.native_ops(name, extra) > 0, name
 
 
 def test_ops_are_the_hand_counts(root):

@@ -55,7 +55,7 @@ def test_configure_changes_width_and_keeps_the_old_table_when_rejected():
     ct.step()
     bad = Core.Config(np.full((2, 6), math.nan), 1e-3)
     res = Core.validate(bad)
-    assert not res and res.field == "table" and res.status == _core.Status.OutOfRange
+    assert not res and res.field == "table" and res.status == _core.Status.NotFinite
     with pytest.raises(ValueError, match="^table:"):
         ct.configure(bad)
     assert (ct.width, ct.rows) == (3, 5) and ct.k == 1  # the old table, and its position, kept

@@ -4,6 +4,7 @@ feedforward and nominal state), hold and repeat from the integer step counter, v
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -133,12 +134,14 @@ def test_empty_or_misshapen_tables_name_table(table):
 
 
 @pytest.mark.parametrize("bad", [NAN, INF, -INF])
-def test_non_finite_entries_are_out_of_range(bad):
+def test_non_finite_entries_are_not_finite(bad):
     tab = TABLE.copy()
     tab[1, 1] = bad
     with pytest.raises(ConfigError, match=r"^table:") as exc:
         CommandTable(tab, dt=1.0)
-    assert (exc.value.field, exc.value.status) == ("table", "OutOfRange")
+    assert (exc.value.field, exc.value.status) == ("table", "NotFinite")
+    tab[1, 1] = sys.float_info.max  # any finite entry is a command: the largest too
+    np.testing.assert_array_equal(CommandTable(tab, dt=1.0).run(3), tab)
 
 
 @pytest.mark.parametrize("dt,status", [(0.0, "OutOfRange"), (-1.0, "OutOfRange"), (NAN, "NotFinite"),

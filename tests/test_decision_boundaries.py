@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from contract import WITH_INPUTS, out, rel_err
+from contract import MAX, WITH_INPUTS, out, rel_err
 
 from flexctl import _testing as testing
 
@@ -71,5 +71,6 @@ def test_the_saturation_decision_on_inputs_that_ride_the_limits(row, scale):
     np.testing.assert_array_equal(fc, fr)
     assert rel_err(yc, yr) <= 1e-12
     at_limit = np.isclose(yc, np.broadcast_to(lo, yc.shape), rtol=0, atol=0) | (yc == np.broadcast_to(hi, yc.shape))
-    if np.isfinite(lo).all() and np.isfinite(hi).all() and row.id not in ("preisach", "cnia"):
+    real_limits = np.all(np.abs(lo) < MAX) and np.all(np.abs(hi) < MAX)  # -MAX, MAX: "no limit", never reached
+    if real_limits and row.id not in ("preisach", "cnia"):
         assert at_limit.any(), "no output reached its limit: the saturation decision was not exercised"

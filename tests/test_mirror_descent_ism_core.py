@@ -81,7 +81,12 @@ def test_validate_and_configure_report_the_field():
     res = Core.validate(Core.Config(**dict(GOOD, theta=-1.0)))
     assert not res and res.field == "theta" and res.status == _core.Status.OutOfRange
     res = Core.validate(Core.Config(**dict(GOOD, u_min=1.0, u_max=1.0)))
-    assert res.field == "u_max" and res.status == _core.Status.NotOrdered
+    assert res.field == "u_min" and res.status == _core.Status.NotOrdered  # an equal pair blames its min side
+    res = Core.validate(Core.Config(**dict(GOOD, u_max=INF)))
+    assert res.field == "u_max" and res.status == _core.Status.NotFinite  # "no limit" is -MAX, MAX
+    for cfg in (Core.Config(), Core.Config(**GOOD), Core(**GOOD).config):  # the same default by every road
+        assert (cfg.u_min, cfg.u_max) == (-MAX, MAX)
+    assert Core.validate(Core.Config(**GOOD))
     c = Core(**GOOD, n=2)
     with pytest.raises(ValueError, match=r"^radius: out of range"):
         c.configure(Core.Config(**dict(GOOD, radius=0.0, n=3)))
@@ -219,7 +224,7 @@ def test_run_is_bitwise_the_step_loop():
 @settings(max_examples=5)
 @given(seed=st.integers(0, 2**32 - 1), n=st.sampled_from([1, 2, 3]), loss=st.sampled_from(["l1", "eps"]),
        boundary=st.sampled_from([0.0, 0.05]), start=st.sampled_from([0.01, 2.0]),
-       limits=st.sampled_from([(-math.inf, math.inf), (-3.0, 2.0)]))
+       limits=st.sampled_from([(-MAX, MAX), (-3.0, 2.0)]))
 def test_core_equals_reference_over_long_runs(seed, n, loss, boundary, start, limits):
     """10_000 steps per example, w = eta - zeta crossing the ball's sphere, with a few faults."""
     gen = testing.rng(seed)
@@ -253,7 +258,7 @@ def test_core_equals_reference_over_long_runs(seed, n, loss, boundary, start, li
 
 def test_config_repr_pastes_back_with_n():
     cfg = Core.Config(**GOOD, loss="eps", eps=0.01, u_max=2.0, n=2)
-    back = eval(repr(cfg), {"MirrorDescentIsm": Core, "inf": math.inf})  # noqa: S307
+    back = eval(repr(cfg), {"MirrorDescentIsm": Core})  # noqa: S307 (every field finite: no name "inf" needed)
     assert repr(back) == repr(cfg) and back.n == 2 and back.loss == "eps" and back.u_max == 2.0
     assert Core.validate(back) and Core(**{k: getattr(back, k) for k in (*GOOD, "n")}).n == 2
 

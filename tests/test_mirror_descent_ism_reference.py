@@ -6,6 +6,7 @@ The step-by-step numbers were worked out by hand from the equations, not by runn
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -321,9 +322,10 @@ INVALID = [
     ("loss", dict(loss="l2"), "OutOfRange"),
     ("eps", dict(loss="eps", eps=-0.1), "OutOfRange"), ("eps", dict(eps=math.nan), "NotFinite"),
     ("boundary", dict(boundary=-1.0), "OutOfRange"), ("boundary", dict(boundary=math.inf), "NotFinite"),
-    ("u_max", dict(u_min=1.0, u_max=0.0), "NotOrdered"), ("u_max", dict(u_min=1.0, u_max=1.0), "NotOrdered"),
-    ("u_max", dict(u_min=math.nan), "NotOrdered"), ("u_max", dict(u_max=math.nan), "NotOrdered"),
-    ("u_max", dict(u_min=math.inf, u_max=math.inf), "NotOrdered"),
+    ("u_min", dict(u_min=1.0, u_max=0.0), "NotOrdered"), ("u_min", dict(u_min=1.0, u_max=1.0), "NotOrdered"),
+    ("u_min", dict(u_min=math.nan), "NotFinite"), ("u_max", dict(u_max=math.nan), "NotFinite"),
+    ("u_min", dict(u_min=math.inf, u_max=math.inf), "NotFinite"), ("u_min", dict(u_min=-math.inf), "NotFinite"),
+    ("u_max", dict(u_max=math.inf), "NotFinite"), ("u_max", dict(u_min=1.0, u_max=-math.inf), "NotFinite"),
 ]
 
 
@@ -346,6 +348,9 @@ def test_first_failure_in_field_order_and_types():
         make(n=4)
     with pytest.raises(ValueError, match=r"^n:"):
         make(n=0)
-    # infinite limits are allowed, and so is the default (none)
-    assert make(u_min=-math.inf, u_max=1.0).config["u_max"] == 1.0
-    assert make().config == dict(GOOD, loss="l1", eps=0.0, boundary=0.0, u_min=-math.inf, u_max=math.inf)
+    # "no limit" is the widest finite pair (the default); an infinite limit is refused naming its side
+    with pytest.raises(ValueError, match=r"^u_min:"):
+        make(u_min=-math.inf, u_max=1.0)
+    assert make(u_min=-sys.float_info.max, u_max=1.0).config["u_max"] == 1.0
+    assert make().config == dict(GOOD, loss="l1", eps=0.0, boundary=0.0, u_min=-sys.float_info.max,
+                                 u_max=sys.float_info.max)

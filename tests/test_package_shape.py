@@ -134,7 +134,6 @@ def test_no_import_cycle():
     assert cycles == []
 
 
-@pytest.mark.xfail(strict=True, reason="until every controller is split by stem (bindings, C++ and Python tests)")
 def test_every_registry_row_has_its_files():
     missing = []
     for stem, cls in _core.CONTROLLERS:
@@ -149,7 +148,6 @@ def test_every_registry_row_has_its_files():
 def test_every_registry_row_has_its_reference_class():
     from flexctl import reference
 
-    assert len(_core.CONTROLLERS) == 9
     for stem, cls in _core.CONTROLLERS:
         assert (PACKAGE / "reference" / f"{stem}.py").is_file(), stem
         ref = getattr(reference, cls.__name__)

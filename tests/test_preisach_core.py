@@ -36,7 +36,8 @@ def model(**over):
     (dict(u_min=[0.0, 1.0]), TypeError, "u_min"),
     (dict(u_max=None), TypeError, "u_max"),
     (dict(u_max=math.inf), ValueError, "u_max"),
-    (dict(u_min=2.0), ValueError, "u_max"),
+    (dict(u_min=2.0), ValueError, "u_min"),  # an inverted pair blames its min side
+    (dict(u_min=-math.inf), ValueError, "u_min"),
     (dict(max_memory=1), ValueError, "max_memory"),
     (dict(max_memory=-3), ValueError, "max_memory"),
     (dict(max_memory=2.5), TypeError, "max_memory"),

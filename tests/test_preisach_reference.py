@@ -363,8 +363,9 @@ def test_bad_tables_are_rejected_naming_everett():
 
 def test_bad_ranges_and_memory():
     e = random_table(_testing.rng(23), 5)
-    _rejected(lambda: Preisach(e, 1.0, 1.0), "u_max", "NotOrdered")
-    _rejected(lambda: Preisach(e, 2.0, 1.0), "u_max", "NotOrdered")
+    _rejected(lambda: Preisach(e, 1.0, 1.0), "u_min", "NotOrdered")  # an equal or inverted pair blames u_min
+    _rejected(lambda: Preisach(e, 2.0, 1.0), "u_min", "NotOrdered")
+    _rejected(lambda: Preisach(e, -math.inf, 1.0), "u_min", "NotFinite")
     _rejected(lambda: Preisach(e, math.nan, 1.0), "u_min", "NotFinite")
     _rejected(lambda: Preisach(e, 0.0, math.inf), "u_max", "NotFinite")
     _rejected(lambda: Preisach(e, -1e308, 1e308), "u_max", "NotFinite")  # h overflows

@@ -216,7 +216,8 @@ def test_config_before_init_and_defaults():
     res = R.validate(d)
     assert not res and res.field == "dt" and res.status == _core.Status.OutOfRange
     assert (d.n_shapes, d.alpha, d.kernel_slope, d.delta, d.u_min, d.u_max) == (2, 1, 1.0, 1.0, -1.0, 1.0)
-    assert math.isinf(d.integral_limit)
+    assert d.integral_limit == MAX  # no anti-windup bound: the largest finite value (an infinity is NotFinite)
+    assert R(**GOOD).config.integral_limit.tolist() == [MAX] * 3  # the keyword default is the same
     d.dt, d.period, d.kernel_slope = 1e-3, 1.0, 2.0
     assert R.validate(d)
     c = R.__new__(R)
@@ -317,6 +318,7 @@ RLSMC_INVALID = (
     ("u_max", dict(u_max=INF), VALUE, "both"),
     ("integral_limit", dict(integral_limit=0.0), VALUE, "both"),
     ("integral_limit", dict(integral_limit=NAN), VALUE, "both"),
+    ("integral_limit", dict(integral_limit=INF), VALUE, "both"),
     ("K", dict(K=np.ones(4)), SHAPE, "core"),  # Axes = 4 > 3
 )
 

@@ -339,6 +339,7 @@ BAD = [
     ("u_max", dict(u_max=[1.0, math.inf]), "NotFinite"),
     ("u_min", dict(u_min=[50.0, 0.0]), "NotOrdered"),
     ("integral_limit", dict(integral_limit=math.nan), "NotFinite"),
+    ("integral_limit", dict(integral_limit=math.inf), "NotFinite"),  # no bound is the default, the largest float
     ("integral_limit", dict(integral_limit=[1.0, 0.0]), "OutOfRange"),
 ]
 

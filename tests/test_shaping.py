@@ -4,6 +4,7 @@ contract of the reference ImpulseShaper (storable bound, limits, field names).""
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -230,9 +231,18 @@ def test_reference_shaper_limits_must_be_real_numbers(name, junk):
         RefShaper(**dict(SHAPER_GOOD, **{name: junk}))
 
 
-def test_reference_shaper_infinite_limits_are_fine():
-    s = RefShaper(**dict(SHAPER_GOOD, y_min=-math.inf, y_max=math.inf))
-    assert s.step(1.0) == 0.5
+@pytest.mark.parametrize("name,value", [("y_min", -math.inf), ("y_min", math.nan), ("y_max", math.inf),
+                                        ("y_max", math.nan)])
+def test_reference_shaper_infinite_limits_are_refused_naming_the_field(name, value):
+    with pytest.raises(ValueError, match="^" + name + ":") as exc:
+        RefShaper(**dict(SHAPER_GOOD, **{name: value}))
+    assert (exc.value.field, exc.value.status) == (name, "NotFinite")
+
+
+def test_reference_shaper_widest_finite_limits_are_fine():
+    s = RefShaper(**dict(SHAPER_GOOD, y_min=-sys.float_info.max, y_max=sys.float_info.max))
+    assert s.step(1.0) == 0.5 and s.config["y_min"] == -sys.float_info.max
+    assert RefShaper(**SHAPER_GOOD).config["y_max"] == sys.float_info.max  # the default: no limit
 
 
 def test_reference_shaper_storable_bound():

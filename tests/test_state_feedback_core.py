@@ -339,9 +339,11 @@ def test_config_round_trip_and_validate():
     back = sf.config
     for name in ("A", "B", "C", "K", "L"):
         np.testing.assert_array_equal(getattr(back, name), np.asarray(g[name]).reshape(getattr(back, name).shape))
+    for cfg_ in (Core.Config(), Core.Config(**good()), Core(**good()).config):  # the same default by every road
+        assert (cfg_.u_min, cfg_.u_max) == (-MAX, MAX)
     cfg.A = np.full((3, 3), math.nan)
     res = Core.validate(cfg)
-    assert not res and res.field == "A" and res.status == _core.Status.OutOfRange
+    assert not res and res.field == "A" and res.status == _core.Status.NotFinite
     with pytest.raises(ValueError, match="^A: expected shape \\(3, 3\\)"):
         cfg.A = np.eye(4)
     with pytest.raises(ValueError, match="^A:"):

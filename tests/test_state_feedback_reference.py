@@ -20,7 +20,7 @@ from flexctl._contract import COUNT_MAX, ConfigError
 from flexctl.reference import CommandTable, StateFeedback
 from flexctl.reference.state_feedback import BOUND
 
-NAN, INF = math.nan, math.inf
+NAN, INF, MAX = math.nan, math.inf, sys.float_info.max  # MAX: the widest finite limit, "no limit"
 
 # Double integrator at dt = 0.1 (exact ZOH): A = [[1, 0.1], [0, 1]], B = [0.005, 0.1], y = position.
 A2 = np.array([[1.0, 0.1], [0.0, 1.0]])
@@ -76,7 +76,7 @@ def test_hand_computed_first_two_steps():
 
 
 def test_unclamped_step_and_the_feedforward_sign():
-    c = double_integrator(u_min=-INF, u_max=INF)
+    c = double_integrator(u_min=-MAX, u_max=MAX)
     c.reset([1.0, -2.0])
     # d = (1 - 0.5, -2 - 1) = (0.5, -3); K d = 5 - 15 = -10; u = 0.25 + 10 = 10.25
     u = c.step(1.0, [0.5, 1.0], 0.25)
@@ -105,7 +105,7 @@ def test_the_observer_is_fed_the_clamped_input():
 
 
 def test_measured_state_form():
-    c = double_integrator(u_min=-INF, u_max=INF)
+    c = double_integrator(u_min=-MAX, u_max=MAX)
     # d = (0.2, -0.1); K d = 2 - 0.5 = 1.5; u = 1 - 1.5 = -0.5; x_hat = x
     u = c.step_state([0.2, -0.1], [0.0, 0.0], 1.0)
     assert u[0] == pytest.approx(-0.5, rel=1e-15)
@@ -425,13 +425,14 @@ def test_shape_errors_name_the_later_matrix(field, over):
 
 
 @pytest.mark.parametrize("name", ["A", "B", "C", "K", "L"])
-@pytest.mark.parametrize("bad", [NAN, INF, -INF, np.nextafter(BOUND, INF), -1e300])
-def test_entries_out_of_range_name_the_matrix(name, bad):
+@pytest.mark.parametrize("bad,status", [(NAN, "NotFinite"), (INF, "NotFinite"), (-INF, "NotFinite"),
+                                        (np.nextafter(BOUND, INF), "OutOfRange"), (-1e300, "OutOfRange")])
+def test_bad_entries_name_the_matrix(name, bad, status):
     m = np.array(StateFeedback(**GOOD).config[name])
     m.flat[-1] = bad
     with pytest.raises(ConfigError, match=rf"^{name}:") as exc:
         StateFeedback(**dict(GOOD, **{name: m}))
-    assert (exc.value.field, exc.value.status) == (name, "OutOfRange")
+    assert (exc.value.field, exc.value.status) == (name, status)
 
 
 def test_bound_itself_is_accepted_and_is_sqrt_max_over_64():
@@ -444,11 +445,15 @@ def test_entries_are_checked_in_field_order():
         StateFeedback(**dict(GOOD, B=[NAN, 0.0], C=[INF, 0.0], u_min=2.0))
 
 
-@pytest.mark.parametrize("lo,hi", [(1.0, 1.0), (2.0, -2.0), (NAN, 1.0), (-1.0, NAN), (INF, INF), (-INF, -INF)])
-def test_limits_not_ordered_are_reported_for_u_max(lo, hi):
-    with pytest.raises(ConfigError, match=r"^u_max:") as exc:
+@pytest.mark.parametrize("lo,hi,field,status", [
+    (1.0, 1.0, "u_min", "NotOrdered"), (2.0, -2.0, "u_min", "NotOrdered"), (MAX, -MAX, "u_min", "NotOrdered"),
+    (NAN, 1.0, "u_min", "NotFinite"), (-1.0, NAN, "u_max", "NotFinite"), (INF, INF, "u_min", "NotFinite"),
+    (-INF, 1.0, "u_min", "NotFinite"), (-1.0, INF, "u_max", "NotFinite"), (-INF, -INF, "u_min", "NotFinite"),
+])
+def test_bad_limits_name_their_side(lo, hi, field, status):
+    with pytest.raises(ConfigError, match=rf"^{field}:") as exc:
         StateFeedback(**dict(GOOD, u_min=lo, u_max=hi))
-    assert exc.value.status == "NotOrdered"
+    assert (exc.value.field, exc.value.status) == (field, status)
 
 
 @pytest.mark.parametrize("name", ["A", "B", "C", "K", "L", "u_min", "u_max"])
@@ -461,9 +466,9 @@ def test_type_errors_name_the_field(name, odd):
         StateFeedback(**dict(GOOD, **{name: odd}))
 
 
-def test_infinite_limits_and_the_rest_value():
-    c = StateFeedback(**dict(GOOD, u_min=2.0, u_max=INF))
-    np.testing.assert_array_equal(c.u, [2.0])  # clamp(0, 2, inf)
+def test_the_widest_limit_and_the_rest_value():
+    c = StateFeedback(**dict(GOOD, u_min=2.0, u_max=MAX))
+    np.testing.assert_array_equal(c.u, [2.0])  # clamp(0, 2, MAX)
     assert c.step(NAN, [0.0, 0.0], 0.0)[0] == 2.0  # the held rest value before the first good step
     assert c.fault and c.fault_count == 1
 
@@ -514,7 +519,7 @@ def test_a_state_leaving_the_bound_is_a_fault():
 
 
 def test_step_state_faults_on_inputs_only():
-    c = double_integrator(K=[BOUND, BOUND], u_min=-INF, u_max=INF)
+    c = double_integrator(K=[BOUND, BOUND], u_min=-MAX, u_max=MAX)
     out = c.step_state([BOUND, BOUND], [-BOUND, -BOUND], 0.0)  # u = -4 BOUND^2, finite: committed
     assert not c.fault and out[0] == -4.0 * BOUND * BOUND and c.k == 1
     c.step_state([NAN, 0.0], [0.0, 0.0], 0.0)

@@ -29,7 +29,7 @@ if(FLEXCTL_TESTS_UNITY)
   set(_unity_groups
       "test_smcpe test_no_heap test_repetitive_learning_smc"
       "test_state_feedback test_mirror_descent_ism test_soak_determinism"
-      "test_preisach test_command_table test_time_optimal_trajectory test_impulse_shaper")
+      "test_preisach test_cnia test_command_table test_time_optimal_trajectory test_impulse_shaper")
   set(_g 0)
   foreach(_group IN LISTS _unity_groups)
     separate_arguments(_files UNIX_COMMAND "${_group}")

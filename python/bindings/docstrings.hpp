@@ -21,8 +21,9 @@ dt : float
 rounding : {"split", "nearest"}
     A delay between two samples is split linearly between them ("split": linear interpolation of
     the delayed input) or rounded to the nearest sample.
-y_min, y_max : float
-    Output limits.
+y_min, y_max : float, default -max, max (sys.float_info.max: no limit)
+    Output limits: finite (NaN or inf: NotFinite naming the field), ``y_min < y_max`` (else NotOrdered,
+    naming y_min).
 
 Notes
 -----
@@ -304,8 +305,9 @@ eps : float, default 0.0
     Dead zone of the eps loss (>= 0).
 boundary : float, default 0.0
     0: exact ``Sign`` (``sign(0) = 0``); > 0: ``clip(s / boundary, -1, 1)``.
-u_min, u_max : float, default -inf, inf
-    Actuator limits, every axis (``u_min < u_max``, infinite allowed).
+u_min, u_max : float, default -max, max (sys.float_info.max: no limit)
+    Actuator limits, every axis: finite (NaN or inf: NotFinite naming the field), ``u_min < u_max``
+    (else NotOrdered, naming u_min).
 n : int, default 3
     Number of coordinates, 1..3.
 
@@ -367,8 +369,8 @@ delta : float or array_like
     Smoothing of ``sgn(s)`` (> 0).
 u_min, u_max : float or array_like
     Actuator limits, ``u_min < u_max``.
-integral_limit : float or array_like, default inf
-    Anti-windup bound on ``|z|`` (> 0).
+integral_limit : float or array_like, default max (sys.float_info.max: no bound)
+    Anti-windup bound on ``|z|`` (finite, > 0).
 
 Notes
 -----
@@ -417,8 +419,9 @@ K : array_like, (nu, nx) or (nx,)
     State-feedback gain (e.g. ``scipy.signal.place_poles(A, B, poles).gain_matrix``).
 L : array_like, (nx, ny) or (nx,)
     Observer gain (e.g. ``place_poles(A.T, C.T, poles).gain_matrix.T``).
-u_min, u_max : float, default -inf, +inf
-    Limits of every input, u_min < u_max.
+u_min, u_max : float, default -max, max (sys.float_info.max: no limit)
+    Limits of every input: finite (NaN or inf: NotFinite naming the field), u_min < u_max (else NotOrdered,
+    naming u_min).
 
 Notes
 -----

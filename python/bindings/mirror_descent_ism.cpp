@@ -89,16 +89,14 @@ class Ism : public Tuned<SizedOver<kMaxN, CoreAt>, Spec, Any, &n_index> {
   void reset() { visit([](auto& c) { c.reset(); }); }
 };
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 }  // namespace
 
 void bind_mirror_descent_ism(py::module_& m) {
   using C = Config;
   using S = Ism;
   auto cls = bind_class<S>(m, "MirrorDescentIsm", doc::mirror_descent_ism);
-  const auto sig = signature_of<Spec, 7>({py::str("l1"), py::float_(0.0), py::float_(0.0), py::float_(-kInf),
-                                           py::float_(kInf), py::int_(3)});
+  const auto sig = signature_of<Spec, 7>({py::str("l1"), py::float_(0.0), py::float_(0.0), py::float_(CC{}.u_min),
+                                           py::float_(CC{}.u_max), py::int_(3)});
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::mirror_descent_ism_config), sig);
   sig.def_init(cls, &adopting<S>);
   def_contract(cls)

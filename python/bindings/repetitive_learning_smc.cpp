@@ -109,7 +109,7 @@ void bind_repetitive_learning_smc(py::module_& m) {
   using C = Config;
   using S = Smc;
   auto cls = bind_class<S>(m, "RepetitiveLearningSmc", doc::repetitive_learning_smc);
-  const auto sig = signature_of<Spec, 13>({py::float_(std::numeric_limits<double>::infinity())});
+  const auto sig = signature_of<Spec, 13>({py::float_(Spec::Default{}.integral_limit(0))});
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::repetitive_learning_smc_config), sig)
       .def_property_readonly("axes", [](py::handle h) { return axes_index(self<C>(h)) + 1; },
                              "Axes = the longest per-axis parameter.");

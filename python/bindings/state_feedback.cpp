@@ -21,7 +21,6 @@ namespace {
 
 constexpr int kMaxX = 8, kMaxU = 2, kMaxY = 2;
 using Any = flexctl::StateFeedback<double, kMaxX, kMaxU, kMaxY>;  // the padded capacity; kFields as every size
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool a_ok(int nd, py::ssize_t r, py::ssize_t c) { return nd == 2 && r == c && r >= 1 && r <= kMaxX; }
 bool b_ok(int nd, py::ssize_t, py::ssize_t c) { return nd == 1 || (nd == 2 && c >= 1 && c <= kMaxU); }
@@ -188,7 +187,7 @@ void bind_state_feedback(py::module_& m) {
   using C = Config;
   using S = Feedback;
   auto cls = bind_class<S>(m, "StateFeedback", doc::state_feedback);
-  const auto sig = signature_of<Spec, 5>({py::float_(-kInf), py::float_(kInf)});
+  const auto sig = signature_of<Spec, 5>({py::float_(Spec::Default{}.u_min), py::float_(Spec::Default{}.u_max)});
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::state_feedback_config), sig)
       .def_property_readonly("nx", [](py::handle h) { return sizes_of(self<C>(h)).nx; }, "States (from A).")
       .def_property_readonly("nu", [](py::handle h) { return sizes_of(self<C>(h)).nu; }, "Inputs (from B).")

@@ -74,8 +74,8 @@ from .._contract import COUNT_MAX, Faults, largest_power_of_two_at_most, reject
 
 _DBL_MAX = float(np.finfo(np.float64).max)
 
-#: Config field names, in the order the checks are made (the first failure is reported; u_min and u_max are one
-#: check, ``u_min < u_max``, reported for ``u_max``).
+#: Config field names, in the order the checks are made (the first failure is reported; a non-finite limit is
+#: NotFinite naming it, then ``u_min < u_max`` is one check, NotOrdered reported for ``u_min``).
 FIELDS = ("dt", "radius", "theta", "c0", "c1", "c2", "rho", "loss", "eps", "boundary", "u_min", "u_max")
 
 #: The losses of Nazin et al. (2023), eq. 8.
@@ -171,13 +171,14 @@ class MirrorDescentIsm(Faults):
         0 (default): the exact ``Sign(s)`` of eq. 15; > 0: the boundary layer ``clamp(s_i / boundary, -1, 1)``.
         Finite, >= 0.
     u_min, u_max : float
-        Scalar limits applied to every component of ``u``; ``u_min < u_max`` (infinite allowed; a NaN on either side
-        fails the ordering, reported for ``u_max``).
+        Scalar limits applied to every component of ``u``; both finite (a NaN or an infinity is ``NotFinite``
+        naming its side) and ``u_min < u_max`` (else ``NotOrdered``, reported for ``u_min``). Default
+        ``-sys.float_info.max``, ``sys.float_info.max``: no limit.
     n : int
         Dimension ``N`` of ``x1`` (1..3, as the compiled core's size dispatch).
 
-    The values are checked in the order dt, radius, theta, c0, c1, c2, rho, loss, eps, boundary, then
-    ``u_min < u_max``; the first failure is reported.
+    The values are checked in the order dt, radius, theta, c0, c1, c2, rho, loss, eps, boundary, u_min, u_max,
+    then ``u_min < u_max``; the first failure is reported.
 
     Raises
     ------

@@ -146,7 +146,8 @@ class RepetitiveLearningSmc(Faults):
     u_min, u_max : float or array_like, shape (Axes,)
         Actuator limits, finite, ``u_min < u_max``.
     integral_limit : float or array_like, shape (Axes,), optional
-        Anti-windup bound on the error integral ``z`` (> 0; default inf).
+        Anti-windup bound on the error integral ``z`` (finite, > 0; an infinity is ``NotFinite``). Default
+        ``sys.float_info.max``: no bound.
 
     ``Axes`` is the longest of the per-axis parameters (1..3); scalars broadcast.
 

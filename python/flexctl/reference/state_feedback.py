@@ -137,12 +137,14 @@ class StateFeedback(Faults):
         Prediction-observer gain (a 1-D ``L`` is one column); e.g. ``place_poles(A.T, C.T, poles).gain_matrix.T``.
         ``L = 0`` makes the observer a pure model simulation.
     u_min, u_max : float
-        Limits applied to every input component; ``u_min < u_max`` (infinite allowed; a NaN on either side fails
-        the ordering, reported for ``u_max``).
+        Limits applied to every input component; both finite (a NaN or an infinity is ``NotFinite`` naming its
+        side) and ``u_min < u_max`` (else ``NotOrdered``, reported for ``u_min``). Default
+        ``-sys.float_info.max``, ``sys.float_info.max``: no limit.
 
-    Every matrix entry must be finite with ``|a| <= BOUND`` (else ``OutOfRange`` naming the matrix). The shapes are
-    checked first, in the order A, B, C, K, L (an inconsistent one is a ValueError naming the later matrix), then
-    the entries in the same order, then ``u_min < u_max``. The compiled core's binding caps the sizes
+    Every matrix entry must be finite (else ``NotFinite`` naming the matrix) with ``|a| <= BOUND`` (else
+    ``OutOfRange``). The shapes are checked first, in the order A, B, C, K, L (an inconsistent one is a ValueError
+    naming the later matrix), then the entries in the same order, then the limits, u_min, u_max and
+    ``u_min < u_max``. The compiled core's binding caps the sizes
     (``NX <= 8``, ``NU <= 2``, ``NY <= 2``); the reference takes any size.
 
     Raises
