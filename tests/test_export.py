@@ -61,24 +61,29 @@ def test_float_export_configures_and_tracks_the_double_run(package_build, block)
 
 @pytest.mark.slow  # the exported headers compiled (package_build)
 def test_exported_headers_state_what_the_build_compiled(package_build):
-    text = (package_build / "gen" / "double" / "x_smcpe.hpp").read_text()
+    text = (package_build / "gen" / "double" / "x_smcpe_2x3.hpp").read_text()
     assert "flexctl::Smcpe<Scalar, 2, 3>" in text and "using Scalar = double;" in text
-    text = (package_build / "gen" / "float" / "x_shaper.hpp").read_text()
+    text = (package_build / "gen" / "float" / "x_impulse_shaper.hpp").read_text()
     assert "using Scalar = float;" in text and "inline constexpr Controller::Config kConfig" in text
-    text = (package_build / "gen" / "double" / "x_state_feedback.hpp").read_text()
+    text = (package_build / "gen" / "double" / "x_state_feedback_3x2x2.hpp").read_text()
     assert "flexctl::StateFeedback<Scalar, 3, 2, 2>" in text and "inline Controller::Config config()" in text
     assert "kConfig" not in text  # Eigen members: not a literal type
-    text = (package_build / "gen" / "float" / "x_table_repeat.hpp").read_text()
+    text = (package_build / "gen" / "float" / "x_command_table_1_repeat.hpp").read_text()
     assert "flexctl::CommandTable<Scalar, 37, 1>" in text and "c.end = flexctl::End::Repeat;" in text
 
 
 # -- the source itself (no compiler) ------------------------------------------------------------------------------
 
 
-def test_every_core_controller_has_an_entry():
-    """A controller bound in _core (a class with a Config) is exportable: adding one means adding its entry."""
+def test_every_core_controller_is_exported_from_the_registry():
+    """A controller bound in _core (a class with a Config) is in the registry, and so exportable with no entry of
+    its own: its header from its stem, the rest from its binding (every row's header is checked in the build)."""
     bound = sorted(n for n in dir(_core) if isinstance(getattr(_core, n), type) and hasattr(getattr(_core, n), "Config"))
-    assert bound == sorted(export.ENTRIES)
+    assert bound == sorted(cls.__name__ for _, cls in _core.CONTROLLERS)
+    for stem, cls in _core.CONTROLLERS:
+        row = next(r for r in REGISTRY if r.core is cls)
+        text = export.cpp(row.make("core"), "axis1")
+        assert f'#include "flexctl/{stem}.hpp"\n' in text and f"flexctl::{cls.__name__}<Scalar" in text
 
 
 def test_literals_are_exact_hex_floats():
@@ -248,7 +253,7 @@ def _compile_errors(build, headers: dict[str, str], std: str, tmp_path) -> dict[
 def test_every_accepted_name_compiles_and_every_other_is_refused(package_build, std, tmp_path):
     corpus = sorted(set(NAME_CORPUS) | set(_random_names(300)))
     controllers = {"shaper": _core.ImpulseShaper(shaping.zv(5.0, 0.1), dt=1e-3),
-                   "state_feedback": cases.make("state_feedback")}  # without and with <Eigen/Core>
+                   "state_feedback": cases.make("state_feedback_3x2x2")}  # without and with <Eigen/Core>
     accepted = []
     for name in corpus:
         try:
@@ -284,9 +289,10 @@ def test_names_that_cannot_stand_as_a_namespace_are_refused(name):
         export.cpp(s, name)
 
 
-# -- subclasses (second review): an entry is found by the class object, never by the class's name ------------------
+# -- subclasses (second review): a class is found by the class object, never by the class's name -------------------
 
-_ROW_OF_KIND = {r.core.__name__: r for r in REGISTRY if r.core.__name__ in export.ENTRIES}
+_KINDS = [cls.__name__ for _, cls in _core.CONTROLLERS]
+_ROW_OF_KIND = {r.core.__name__: r for r in reversed(REGISTRY)}  # the first row of each class
 
 
 def _subclass_instance(row, cls_name: str):
@@ -298,10 +304,10 @@ def _subclass_instance(row, cls_name: str):
     return sub(_core.Preisach(**CNIA_MODEL), **row.good)
 
 
-@pytest.mark.parametrize("cls_name", ["MyController", *export.ENTRIES])
-@pytest.mark.parametrize("kind", sorted(export.ENTRIES))
+@pytest.mark.parametrize("cls_name", ["MyController", *_KINDS])
+@pytest.mark.parametrize("kind", sorted(_KINDS))
 def test_a_subclass_of_any_controller_is_refused_whatever_its_name(kind, cls_name):
-    """A subclass of each exportable class, named as no entry, as its own base or as another entry (before the fix
+    """A subclass of each exportable class, named as no class, as its own base or as another class (before the fix
     a subclass named like an entry was looked up by that name), is refused naming ``controller``; the base class
     itself exports."""
     row = _ROW_OF_KIND[kind]
@@ -311,7 +317,7 @@ def test_a_subclass_of_any_controller_is_refused_whatever_its_name(kind, cls_nam
         export.cpp(_subclass_instance(row, cls_name), "axis1")
 
 
-@pytest.mark.parametrize("cls_name", ["MyModel", *export.ENTRIES])
+@pytest.mark.parametrize("cls_name", ["MyModel", *_KINDS])
 def test_a_cnia_whose_model_is_a_subclass_is_refused_naming_controller(cls_name):
     """Second review: a Preisach subclass as a Cnia's model gave KeyError 'MyModel'; one named ImpulseShaper got
     the shaper's rules (AttributeError); one named Preisach was exported. Each is now a TypeError naming

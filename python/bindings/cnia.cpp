@@ -100,6 +100,7 @@ void bind_cnia(py::module_& m) {
       .def_property_readonly("iterations", FLEXCTL_CORE(I, c.iterations()), "Model evaluations of the last step.")
       .def_property_readonly("saturated", FLEXCTL_CORE(I, c.saturated()), "Last f_d was out of reach.")
       .def_property_readonly("converged", FLEXCTL_CORE(I, c.converged()), "Last step met the tolerance.");
+  def_cpp(cls, "", {}, "model");
 }
 
 }  // namespace flexctl_py

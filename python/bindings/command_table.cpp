@@ -36,7 +36,7 @@ struct Spec {
   static constexpr std::array<Field, 3> kFields{{
       Field::array("table", "a (T,) or (T, W) array of 1 <= T <= 65536 rows (one per sample), 1 <= W <= 8 columns",
                    table_ok).kept_2d('c'),
-      Field::choice("end", "'hold' or 'repeat'.", {"hold", "repeat"}),
+      Field::choice("end", "'hold' or 'repeat'.", {"hold", "repeat"}).enum_in_cpp("flexctl::End"),
       Field::real("dt", "Sample period, s (t = k dt)."),
   }};
   template <class C>
@@ -106,6 +106,7 @@ void bind_command_table(py::module_& m) {
       .def_property_readonly("end", FLEXCTL_CORE(T, Spec::kFields[kEnd].choices[static_cast<std::size_t>(c.config().end)]),
                              "'hold' or 'repeat'.")
       .def_property_readonly("dt", FLEXCTL_CORE(T, c.config().dt), "Sample period, s.");
+  def_cpp(cls, "{config.rows}, {config.width}", {"width"});  // exported with MaxRows = T
 }
 
 }  // namespace flexctl_py

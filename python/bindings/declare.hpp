@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -184,6 +185,24 @@ py::class_<S>& def_contract(py::class_<S>& cls, const char* then = "then reset()
     cls.def_property_readonly("fault", FLEXCTL_CORE(S, c.fault()), fault)
         .def_property_readonly("fault_count", FLEXCTL_CORE(S, c.fault_count()), "Faulted steps since reset().");
   return cls;
+}
+
+/// What flexctl.export reads of a controller class beyond its Config's fields (Config._cpp, def_fields), as the
+/// class attribute _cpp: "sizes", the C++ template arguments after the Scalar as a str.format of the
+/// controller's attributes ("{M}, {N}", "{config.rows}, {config.width}"; the class is flexctl::<its name>);
+/// "derived", the Config's derived attributes that are such template arguments, not Config members
+/// ("width"; the binding-only fields are so too); "model", an attribute holding a controller this one
+/// needs (Cnia's Preisach), exported alongside it. A controller without one is flexctl::<name><Scalar>.
+template <class Cls>
+void def_cpp(Cls& cls, const char* sizes, std::initializer_list<const char*> derived = {}, const char* model = nullptr) {
+  py::dict d;
+  d["sizes"] = sizes;
+  py::tuple t(derived.size());
+  std::size_t i = 0;
+  for (const char* n : derived) t[i++] = n;
+  d["derived"] = t;
+  d["model"] = model ? py::object(py::str(model)) : py::object(py::none());
+  cls.attr("_cpp") = d;
 }
 
 }  // namespace flexctl_py

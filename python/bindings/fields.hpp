@@ -55,6 +55,7 @@ struct Field {
   double none = 0.0;
   py::ssize_t cap = 0;          ///< Array: at most `cap` rows (0: no bound), the core's TooLong beyond
   const char* cap_rule = "";    ///< ... the core's rule for it
+  const char* cpp_enum = nullptr;  ///< Choice: the core's enum type (its enumerators: the choices capitalised)
 
   /// A float (real()).
   static constexpr Field real(const char* name, const char* doc) { return with(name, Kind::Real, doc); }
@@ -102,6 +103,13 @@ struct Field {
   constexpr Field at_most(py::ssize_t rows, const char* rule) const {
     Field g = *this;
     g.cap = rows, g.cap_rule = rule;
+    return g;
+  }
+  /// Choice: the core member is the enum `type` (e.g. "flexctl::DelayRounding"), whose enumerators are the
+  /// choices capitalised ("split" -> Split): how flexctl.export spells the value in C++.
+  constexpr Field enum_in_cpp(const char* type) const {
+    Field g = *this;
+    g.cpp_enum = type;
     return g;
   }
   /// A field of the binding only (a size the core has as a template parameter), `init` by default.
@@ -466,6 +474,63 @@ struct Tuned : Base {
   }
 };
 
+template <class M>
+struct Padded;
+
+namespace detail {
+/// A core Config member's C++ layout for flexctl.export when its Python shape is not its type's: a proxy's
+/// kCppLayout ("rows": member[i][j]; "square:<count>": a (G, G) table at member[i * G + j], G in <count>), ""
+/// for a plain member.
+template <class T, class = void>
+constexpr const char* kCppLayout = "";
+template <class T>
+constexpr const char* kCppLayout<T, std::void_t<decltype(T::kCppLayout)>> = T::kCppLayout;
+/// The member is an Eigen matrix (or a Padded one): a Config holding one is not a literal type.
+template <class T>
+constexpr bool kEigen = std::is_base_of_v<Eigen::EigenBase<T>, T>;
+template <class M>
+constexpr bool kEigen<Padded<M>> = true;
+constexpr const char* kKindNames[] = {"real", "count", "array", "choice"};
+
+template <class Spec, std::size_t... I>
+py::dict cpp_form(std::index_sequence<I...>) {
+  using Members = decltype(Spec::members(std::declval<typename Spec::Default&>()));
+  const char* layouts[] = {kCppLayout<std::decay_t<std::tuple_element_t<I, Members>>>..., ""};
+  constexpr bool literal = !(kEigen<std::decay_t<std::tuple_element_t<I, Members>>> || ...);
+  py::dict fields;
+  for (std::size_t i = 0; i < Spec::kFields.size(); ++i) {
+    const Field& f = Spec::kFields[i];
+    py::dict d;
+    d["kind"] = kKindNames[static_cast<int>(f.kind)];
+    d["own"] = f.own;
+    d["layout"] = i < sizeof...(I) ? layouts[i] : "";
+    d["enum"] = f.cpp_enum ? py::object(py::str(f.cpp_enum)) : py::object(py::none());
+    d["none"] = f.nullable ? py::object(py::float_(f.none)) : py::object(py::none());
+    d["none_back"] = f.none_back;
+    py::list choices;
+    for (const char* c : f.choices)
+      if (c) choices.append(c);
+    d["choices"] = py::tuple(choices);
+    fields[f.name] = d;
+  }
+  py::dict out;
+  out["literal"] = literal;
+  out["fields"] = fields;
+  return out;
+}
+}  // namespace detail
+
+/// Config._cpp, what flexctl.export (and the stub writer) read of a Python Config: "literal" (the core Config
+/// holds no Eigen matrix, so it is a literal type) and "fields", name -> {"kind": "real" / "count" / "array" /
+/// "choice", "own" (binding-only: a template parameter in C++), "layout" (detail::kCppLayout), "enum" (the
+/// core's enum type of a Choice), "choices" (its names), "none" (the value None stands for, or None),
+/// "none_back" (that value reads back as None)}.
+template <class Spec>
+py::dict cpp_form() {
+  using Members = decltype(Spec::members(std::declval<typename Spec::Default&>()));
+  return detail::cpp_form<Spec>(std::make_index_sequence<std::tuple_size_v<Members>>{});
+}
+
 /// Config.__repr__, the one of every Config: "Smcpe.Config(dt=0.001, surface=array(...), ...)", the core's
 /// kFields the Python Config has as attributes (a derived one such as the shaper's count included), then its
 /// binding-only fields, so that a retuned Config can be read (and pasted) at a glance.
@@ -495,6 +560,7 @@ py::class_<Mirror<Spec>> def_fields(py::class_<Mirror<Spec>> cls, const Sig& sig
     (void)self<M>(h);
     return repr_of<Spec>(h);
   });
+  cls.attr("_cpp") = cpp_form<Spec>();
   for (int i = 0; i < M::K; ++i) {
     const Field& f = Spec::kFields[i];
     auto set = [i](py::handle h, py::handle v) { self<M>(h).set(i, v); };
@@ -562,6 +628,10 @@ struct Counted {
     else
       return e;
   }
+
+ public:
+  /// flexctl.export: rows of W are a std::array of rows in C++ (member[i][j]); 1-D entries are member[i].
+  static constexpr const char* kCppLayout = kRows ? "rows" : "";
 };
 template <class A, class N>
 Counted<A, N> counted(A& a, N& n, const char* same_as = nullptr) {

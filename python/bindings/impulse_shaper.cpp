@@ -30,7 +30,8 @@ struct Spec {  // count = len(amplitudes); times must have as many
       Field::array("amplitudes", "a 1-D array of 1 to 128 amplitudes A_i", impulses_ok),
       Field::array("times", "a 1-D array of 1 to 128 impulse times t_i, s, as many as amplitudes", impulses_ok),
       Field::real("dt", "Sample period, s."),
-      Field::choice("rounding", "'split' or 'nearest'.", {"split", "nearest"}).alias_for("round", 1),
+      Field::choice("rounding", "'split' or 'nearest'.", {"split", "nearest"}).alias_for("round", 1).enum_in_cpp(
+          "flexctl::DelayRounding"),
       Field::real("y_min", "Lower output limit."),
       Field::real("y_max", "Upper output limit."),
   }};
@@ -139,7 +140,10 @@ void bind_impulse_shaper(py::module_& m) {
       .def_property_readonly("taps", guard(&S::taps), "(delays in samples, weights) of the realised FIR.")
       .def_property_readonly("delay_samples", FLEXCTL_CORE(S, c.delay_samples()), "Longest delay in samples.")
       .def_property_readonly("input_bound", FLEXCTL_CORE(S, c.input_bound()),
-                             "Largest storable |input| (a power of two): larger inputs fault.");
+                             "Largest storable |input| (a power of two): larger inputs fault.")
+      // the exported Capacity: the longest realised delay <= Capacity - 1, a sample more for float's rounding
+      .def_property_readonly("_capacity", FLEXCTL_CORE(S, std::max(2, c.delay_samples() + 2)));
+  def_cpp(cls, "{config.count}, {_capacity}");
 }
 
 }  // namespace flexctl_py

@@ -35,7 +35,7 @@ struct Spec {
       Field::real("c1", rule_of<Any>("c1")),
       Field::real("c2", rule_of<Any>("c2")),
       Field::real("rho", rule_of<Any>("rho")),
-      Field::choice("loss", "'l1' or 'eps' (eq. 8).", {"l1", "eps"}),
+      Field::choice("loss", "'l1' or 'eps' (eq. 8).", {"l1", "eps"}).enum_in_cpp("flexctl::Loss"),
       Field::real("eps", rule_of<Any>("eps")),
       Field::real("boundary", rule_of<Any>("boundary")),
       Field::real("u_min", rule_of<Any>("u_min")),
@@ -118,6 +118,7 @@ void bind_mirror_descent_ism(py::module_& m) {
                              "Status.OutOfRange (field radius) when the first step had ||eta|| > radius (eq. 19).")
       .def_property_readonly("input_bound", FLEXCTL_CORE(S, c.input_bound()), "Largest |input| a step accepts.")
       .def_property_readonly("n", guard(&S::n), "Number of coordinates.");
+  def_cpp(cls, "{config.n}");
 }
 
 }  // namespace flexctl_py

@@ -26,7 +26,9 @@ void bind_preisach(py::module_& m) {
       .def_property_readonly("merges", FLEXCTL_CORE(P, c.merges()), "Inner loops merged away by a full memory.")
       .def_property_readonly("span", FLEXCTL_CORE(P, c.span()), "E_T = E(u_max, u_min): outputs in [-span, span].")
       .def_property_readonly("u_min", FLEXCTL_CORE(P, c.u_min()), "Lower end of the input range.")
-      .def_property_readonly("u_max", FLEXCTL_CORE(P, c.u_max()), "Upper end of the input range.");
+      .def_property_readonly("u_max", FLEXCTL_CORE(P, c.u_max()), "Upper end of the input range.")
+      .def_property_readonly("_max_memory", FLEXCTL_CORE(P, std::max(2, c.config().max_memory)));  // MaxMemory >= 2
+  def_cpp(cls, "{config.everett.shape[0]}, {_max_memory}");  // exported with MaxGrid = G
 
 }
 

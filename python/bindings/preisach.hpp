@@ -25,6 +25,7 @@ struct Square {
   using FieldProxy = void;
   A& e;  // std::array<double, kMaxGrid * kMaxGrid>, const when read back
   G& grid;
+  static constexpr const char* kCppLayout = "square:grid";  // flexctl.export, with MaxGrid = G
 
   void put_from(const Value& x, const Field&, const char*) const {
     grid = static_cast<G>(x.rows());

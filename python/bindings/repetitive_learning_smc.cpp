@@ -137,6 +137,7 @@ void bind_repetitive_learning_smc(py::module_& m) {
       .def_property_readonly("support_points", FLEXCTL_CORE(S, c.support_points()),
                              "Grid points with K_j > 0 around a learning point (the trapezoid's support).")
       .def_property_readonly("axes", guard(&S::axes), "Number of axes.");
+  def_cpp(cls, "{axes}, {config.n_shapes}, {grid_points}", {"axes"});
 }
 
 }  // namespace flexctl_py

@@ -170,6 +170,7 @@ void bind_smcpe(py::module_& m) {
       .def_property_readonly("input_bound", FLEXCTL_CORE(S, c.input_bound()), "Largest |x^(N-1)| a step accepts.")
       .def_property_readonly("M", guard(&S::m), "Number of coordinates.")
       .def_property_readonly("N", guard(&S::n), "Order of each coordinate.");
+  def_cpp(cls, "{M}, {N}");
 }
 
 }  // namespace flexctl_py

@@ -212,6 +212,7 @@ void bind_state_feedback(py::module_& m) {
       .def_property_readonly("nx", guard(&S::nx), "States.")
       .def_property_readonly("nu", guard(&S::nu), "Inputs.")
       .def_property_readonly("ny", guard(&S::ny), "Measured outputs.");
+  def_cpp(cls, "{nx}, {nu}, {ny}", {"nx", "nu", "ny"});
 }
 
 }  // namespace flexctl_py

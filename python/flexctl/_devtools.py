@@ -82,28 +82,38 @@ def _run(cmd: list[str], env: dict[str, str]) -> None:
 #
 # pybind11 documents every argument as `object` (the bindings take handles and convert them themselves), so the
 # stub takes the structure (classes, methods, overloads, argument names, defaults, properties, return types) from the
-# runtime and the argument types from the tables below, keyed by (class, name) or by name; an argument not in them is
-# array-like (a float, a sequence or an ndarray: what the converters accept). A new controller needs entries only for
-# its scalar, integer or string arguments. Regenerate:  python -m flexctl._devtools stub
+# runtime and the argument types of a Config's fields from the binding's own field table (Config._cpp, which
+# python/bindings/fields.hpp writes: each field's kind, its choices, whether None is accepted and read back), for the
+# Config and its controller alike; the few method arguments that are not fields are in the tables below, by name
+# (or by (class, name)). Any other argument is array-like (a float, a sequence or an ndarray: what the converters
+# accept). A new controller needs no entry. Regenerate:  python -m flexctl._devtools stub
 
 _ARG_TYPES = {
-    **dict.fromkeys(("dt", "radius", "theta", "c0", "c1", "c2", "rho", "boundary", "distance", "inertia", "gamma",
-                     "period", "kernel_slope", "f_d", "v", "x0", "state_bound", "tolerance"), "float"),
-    **dict.fromkeys(("count", "n", "n_shapes", "alpha", "max_iterations", "index"), "int"),
-    "jerk_max": "float | None", "max_memory": "int | None", "keep_learning": "bool", "u0": "float",
-    "out": "NDArray[np.float64]", ("RepetitiveLearningSmc", "k"): "int", ("Smcpe", "x0"): "ArrayLike | None",
-    "rounding": 'Literal["split", "nearest"]', "loss": 'Literal["l1", "eps"]',
+    **dict.fromkeys(("f_d", "v", "x0", "state_bound", "tolerance", "u0"), "float"),
+    **dict.fromkeys(("index", "k", "steps", "n"), "int"),
+    ("ImpulseShaper", "x"): "float", ("Preisach", "u"): "float", ("Preisach", "x"): "float",
+    "keep_learning": "bool", "out": "NDArray[np.float64]", ("Smcpe", "x0"): "ArrayLike | None",
     "shaper": "Shaper", "model": "Preisach", "value": "SupportsInt | SupportsIndex",
-    ("ImpulseShaper", "x"): "float", ("ImpulseShaper", "x0"): "float", ("Preisach", "u"): "float",
-    ("TimeOptimalTrajectory", "k"): "int", ("TimeOptimalTrajectory", "u_max"): "float",
-    ("MirrorDescentIsm", "u_min"): "float", ("MirrorDescentIsm", "u_max"): "float",
-    ("MirrorDescentIsm", "eps"): "float", ("Cnia", "eps"): "float | None", ("Cnia", "rel_eps"): "float | None",
-    ("ImpulseShaper", "y_min"): "float", ("ImpulseShaper", "y_max"): "float",
-    ("Preisach", "u_min"): "float", ("Preisach", "u_max"): "float", ("Preisach", "x"): "float",
 }
-# what a getter or method documented as returning `object` returns (default: a float64 array)
-_RETURN_TYPES = {"model": "Preisach", "taps": "tuple[NDArray[np.int64], NDArray[np.float64]]", "max_memory": "int", "jerk_max": "float | None", "eps": "float",
-                 "rel_eps": "float", "max_iterations": "int", ("Cnia", "eps"): "float"}
+# what a getter or method documented as returning `object` returns, beyond the fields (default: a float64 array)
+_RETURN_TYPES = {"model": "Preisach", "taps": "tuple[NDArray[np.int64], NDArray[np.float64]]"}
+
+
+def _field_types(owner: str) -> tuple[dict, dict]:
+    """(argument types, return types) of the Config fields of ``flexctl._core.<owner>``, from its Config._cpp."""
+    from flexctl import _core
+
+    fields = getattr(getattr(getattr(_core, owner, None), "Config", None), "_cpp", {"fields": {}})["fields"]
+    args, rets = {}, {}
+    for name, f in fields.items():
+        base = {"real": "float", "count": "int", "array": "ArrayLike",
+                "choice": "Literal[" + ", ".join(f'"{c}"' for c in f["choices"]) + "]"}[f["kind"]]
+        out = {"real": "float", "count": "int", "array": "NDArray[np.float64]", "choice": "str"}[f["kind"]]
+        args[name] = base + (" | None" if f["none"] is not None and f["kind"] != "array" else "")
+        rets[name] = out + (" | None" if f["none_back"] else "")
+    return args, rets
+
+
 _DOC_TYPES = {"object": None, "numpy.ndarray": "NDArray[np.float64]", "tuple": "tuple[Any, ...]",
               "flexctl.shaping.Shaper": "Shaper", "typing.SupportsInt | typing.SupportsIndex": "SupportsInt | SupportsIndex"}
 
@@ -128,11 +138,14 @@ def _doc_type(t: str, owner: str, name: str, table: dict, method: str = "") -> s
     if t == "object":
         if table is _ARG_TYPES and name == "config":
             return f"{owner}.Config"
-        if (owner, method, name) in table:
-            return table[(owner, method, name)]
         if method == "run" and table is _ARG_TYPES:  # batch runs take a record of samples
-            return table.get((owner, name), table.get(name, "ArrayLike")) if name in ("steps", "n", "count") else "ArrayLike"
-        return table.get((owner, name), table.get(name, "ArrayLike" if table is _ARG_TYPES else "NDArray[np.float64]"))
+            return table.get(name, "ArrayLike") if name in ("steps", "n", "count") else "ArrayLike"
+        own = _field_types(owner)[0 if table is _ARG_TYPES else 1]
+        if (owner, name) in table:
+            return table[(owner, name)]
+        if name in own and method in ("__init__", ""):  # a Config field: as the constructors and properties take it
+            return own[name]
+        return table.get(name, "ArrayLike" if table is _ARG_TYPES else "NDArray[np.float64]")
     if t.startswith("flexctl._core."):
         return t[len("flexctl._core."):]
     return t
@@ -182,7 +195,7 @@ def _class_stub(cls: type, ind: str = "", outer: str | None = None) -> list[str]
     body = []
     for key, raw in cls.__dict__.items():
         if key in ("__doc__", "__module__", "__dict__", "__weakref__", "_pybind11_conduit_v1_") or \
-                key.startswith(f"_{name}__") or key == "__entries":
+                key.startswith(f"_{name}__") or key == "__entries" or re.match(r"_[a-z]", key):  # private
             continue
         if isinstance(raw, type):
             body += _class_stub(raw, ind + "    ", owner)
@@ -196,7 +209,7 @@ def _class_stub(cls: type, ind: str = "", outer: str | None = None) -> list[str]
             rtype = _doc_type(m.group(2), owner, key, _RETURN_TYPES) if m else "Any"
             body += [f"{ind}    @property", f"{ind}    def {key}(self) -> {rtype}: ..."]
             if raw.fset is not None:
-                vt = _ARG_TYPES.get((owner, key), _ARG_TYPES.get(key, "ArrayLike"))
+                vt = _doc_type("object", owner, key, _ARG_TYPES)
                 body += [f"{ind}    @{key}.setter", f"{ind}    def {key}(self, value: {vt}) -> None: ..."]
         elif callable(raw) or isinstance(raw, staticmethod):
             static = isinstance(raw, staticmethod) or isinstance(inspect.getattr_static(cls, key), staticmethod)

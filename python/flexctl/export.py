@@ -25,20 +25,22 @@ matrix); an impulse shaper adds the FIR taps ``_core`` realised (``kTapCount``, 
 is exported with ``MaxRows`` = its rows ``T`` (and ``Width`` = its columns), a ``StateFeedback`` with the
 ``NX, NU, NY`` of its matrices.
 
-A controller is one entry of :data:`ENTRIES`: its header, its C++ type from the bound object, and how the
-few fields that are not plain numbers or arrays map to C++ (enums, ``None``, template parameters).
+Every class of the registry ``flexctl._core.CONTROLLERS`` is exported, with no list of its own here: the header
+is ``flexctl/<stem>.hpp``; what only the binding knows (the C++ template arguments spelled from the configuration,
+each field's kind, layout, enum type and ``None`` value, which Config attributes are template parameters, a model
+exported alongside) the binding states as the classes' ``_cpp`` attributes (python/bindings/fields.hpp,
+declare.hpp).
 """
 
 from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
-from typing import Any, Callable
+from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["cpp", "ENTRIES", "Entry", "literal"]
+__all__ = ["cpp", "literal"]
 
 _SCALARS = {"double": np.float64, "float": np.float32}
 _CPP_KEYWORDS = frozenset(
@@ -171,45 +173,6 @@ def _name_problem(name) -> str | None:
     return None
 
 
-@dataclass(frozen=True)
-class Entry:
-    """How one bound controller class becomes C++.
-
-    Attributes
-    ----------
-    header : str
-        The flexctl header that declares the class.
-    cpp_type : callable
-        ``cpp_type(controller, scalar) -> str``: the C++ class, with the compile-time sizes the configuration
-        needs (``scalar`` is ``"double"`` or ``"float"``).
-    literal_config : bool
-        The Config holds no Eigen matrix, so it is a literal type: ``constexpr kConfig`` is emitted too.
-    template_fields : tuple of str
-        Python Config attributes that are template parameters in C++ (not members).
-    enums : dict
-        field -> {Python value: C++ enumerator}.
-    none : dict
-        field -> the C++ value that Python's ``None`` stands for.
-    special : dict
-        field -> ``f(value, controller) -> list of (member expression, value)`` for a field whose C++
-        layout differs from its Python shape (the Preisach table, the command table).
-    extra : callable or None
-        ``extra(controller, scalar) -> str``: more declarations after ``config()`` (the shaper's taps).
-    model : str or None
-        Attribute holding a controller this one needs (Cnia's Preisach model), exported alongside it.
-    """
-
-    header: str
-    cpp_type: Callable[[Any, str], str]
-    literal_config: bool = False
-    template_fields: tuple = ()
-    enums: dict = field(default_factory=dict)
-    none: dict = field(default_factory=dict)
-    special: dict = field(default_factory=dict)
-    extra: Callable[[Any, str], str] | None = None
-    model: str | None = None
-
-
 def literal(value: float, scalar: str = "double", what: str = "value") -> str:
     """The C++ literal of ``value`` as ``scalar``: a hex float holding exactly the (rounded) value.
 
@@ -259,16 +222,63 @@ def _hex(v: float, suffix: str) -> str:
     return f"{m.group(1)}.{frac}p{m.group(3)}{suffix}"
 
 
-# -- the entries ---------------------------------------------------------------------------------------------------
+# -- what the binding says of each class ---------------------------------------------------------------------------
+# The registry (flexctl._core.CONTROLLERS) gives each class its stem, hence its header flexctl/<stem>.hpp; the
+# binding gives the rest (python/bindings/fields.hpp and declare.hpp): Config._cpp, each field's kind, C++ layout,
+# enum type and None value, and whether the Config is a literal type; the class's _cpp, its template arguments as a
+# str.format of its attributes, the Config's derived attributes that are template arguments, and a model attribute.
 
 
-def _shaper_type(s, scalar):
-    cfg = s.config
-    # the longest realised delay must be <= Capacity - 1; float may round a fractional delay one sample up
-    return f"flexctl::ImpulseShaper<{scalar}, {int(cfg.count)}, {max(2, int(s.delay_samples) + 2)}>"
+@dataclass(frozen=True)
+class _Form:
+    """How one bound controller class becomes C++ (read from the binding by :func:`_form`)."""
+
+    cls: type
+    header: str
+    sizes: str
+    fields: dict
+    literal_config: bool
+    template_fields: frozenset
+    model: str | None
+
+    def cpp_type(self, controller) -> str:
+        args = self.sizes.format_map(_Attributes(controller))
+        return f"flexctl::{self.cls.__name__}<Scalar{', ' + args if args else ''}>"
 
 
-def _shaper_taps(s, scalar):
+class _Attributes(dict):
+    """str.format_map's view of a controller: ``{M}``, ``{config.rows}``, ``{config.everett.shape[0]}``."""
+
+    def __init__(self, controller):
+        super().__init__()
+        self.controller = controller
+
+    def __missing__(self, key):
+        return getattr(self.controller, key)
+
+
+def _forms() -> dict[type, _Form]:
+    """Every registry class's :class:`_Form`, by class object (made once)."""
+    global _FORMS
+    if _FORMS is None:
+        from flexctl import _core
+
+        forms = {}
+        for stem, cls in _core.CONTROLLERS:
+            own = getattr(cls, "_cpp", {})
+            conf = cls.Config._cpp
+            template = {n for n, f in conf["fields"].items() if f["own"]} | set(own.get("derived", ()))
+            forms[cls] = _Form(cls, f"flexctl/{stem}.hpp", own.get("sizes", ""), conf["fields"], conf["literal"],
+                               frozenset(template), own.get("model"))
+        _FORMS = forms
+    return _FORMS
+
+
+_FORMS: dict[type, _Form] | None = None
+
+
+def _taps(s, scalar):
+    """The FIR taps of a controller that realises them (a ``taps`` property: the impulse shaper)."""
     delays, weights = s.taps
     d = ", ".join(str(int(x)) for x in delays)
     w = ",\n    ".join(literal(x, scalar, "taps") for x in weights)
@@ -281,63 +291,23 @@ def _shaper_taps(s, scalar):
             f"constexpr int kDelaySamples = {int(s.delay_samples)};\n")
 
 
-def _preisach_type(p, scalar):
-    cfg = p.config
-    return f"flexctl::Preisach<{scalar}, {cfg.everett.shape[0]}, {max(2, int(cfg.max_memory))}>"
+def _nonzero(a) -> list[tuple]:
+    """(index, value) of the entries Config{} does not already hold: +0.0 need not be written (-0.0 is, to keep
+    the bits)."""
+    return [(k, float(v)) for k, v in np.ndenumerate(a) if v != 0.0 or math.copysign(1.0, v) < 0]
 
 
-def _everett(table, p):
-    # C++ stores E(u_i, u_j) at [i * MaxGrid + j]; the exported MaxGrid is the table size G
+def _square(name, table, count):
+    # the layout "square:<count>": C++ stores E(u_i, u_j) at [i * MaxGrid + j]; the exported MaxGrid is the size G
     t = np.asarray(table, dtype=np.float64)
     g = t.shape[0]
-    out = [("grid", int(g))]
-    # Config{} zero-initialises the table: +0.0 need not be written (-0.0 is, to keep the bits)
-    out += [(f"everett[{i * g + j}]", float(t[i, j])) for i in range(g) for j in range(g)
-            if t[i, j] != 0.0 or math.copysign(1.0, t[i, j]) < 0]
-    return out
+    return [(count, int(g))] + [(f"{name}[{i * g + j}]", v) for (i, j), v in _nonzero(t)]
 
 
-def _table_type(t, scalar):
-    cfg = t.config
-    return f"flexctl::CommandTable<{scalar}, {int(cfg.rows)}, {int(cfg.width)}>"
-
-
-def _table(table, t):
-    # C++ stores row i at table[i] (std::array rows of Width); MaxRows is exported as T, so every row is used.
-    # Config{} zero-initialises the table: +0.0 need not be written (-0.0 is, to keep the bits)
-    a = np.asarray(table, dtype=np.float64).reshape(int(t.config.rows), -1)
-    return [(f"table[{i}][{j}]", float(a[i, j])) for i in range(a.shape[0]) for j in range(a.shape[1])
-            if a[i, j] != 0.0 or math.copysign(1.0, a[i, j]) < 0]
-
-
-ENTRIES: dict[str, Entry] = {
-    "ImpulseShaper": Entry(
-        "flexctl/impulse_shaper.hpp", _shaper_type, literal_config=True,
-        enums={"rounding": {"split": "flexctl::DelayRounding::Split", "nearest": "flexctl::DelayRounding::Nearest"}},
-        extra=_shaper_taps),
-    "Smcpe": Entry("flexctl/smcpe.hpp", lambda c, s: f"flexctl::Smcpe<{s}, {c.M}, {c.N}>"),
-    "TimeOptimalTrajectory": Entry(
-        "flexctl/time_optimal_trajectory.hpp", lambda c, s: f"flexctl::TimeOptimalTrajectory<{s}>",
-        literal_config=True, none={"jerk_max": 0.0}),
-    "MirrorDescentIsm": Entry(
-        "flexctl/mirror_descent_ism.hpp", lambda c, s: f"flexctl::MirrorDescentIsm<{s}, {c.config.n}>",
-        literal_config=True, template_fields=("n",),
-        enums={"loss": {"l1": "flexctl::Loss::L1", "eps": "flexctl::Loss::Eps"}}),
-    "RepetitiveLearningSmc": Entry(
-        "flexctl/repetitive_learning_smc.hpp",
-        lambda c, s: f"flexctl::RepetitiveLearningSmc<{s}, {c.axes}, {int(c.config.n_shapes)}, {int(c.grid_points)}>",
-        template_fields=("axes",)),
-    "Preisach": Entry("flexctl/preisach.hpp", _preisach_type, literal_config=True,
-                      special={"everett": _everett}),
-    "Cnia": Entry("flexctl/cnia.hpp", lambda c, s: f"flexctl::Cnia<{s}>", literal_config=True,
-                  model="model"),
-    "StateFeedback": Entry(
-        "flexctl/state_feedback.hpp",
-        lambda c, s: f"flexctl::StateFeedback<{s}, {c.nx}, {c.nu}, {c.ny}>", template_fields=("nx", "nu", "ny")),
-    "CommandTable": Entry(
-        "flexctl/command_table.hpp", _table_type, literal_config=True, template_fields=("width",),
-        enums={"end": {"hold": "flexctl::End::Hold", "repeat": "flexctl::End::Repeat"}}, special={"table": _table}),
-}
+def _rows(name, table, rows):
+    # the layout "rows": C++ stores row i at name[i] (std::array rows of Width); MaxRows is exported as the rows T
+    a = np.asarray(table, dtype=np.float64).reshape(int(rows), -1)
+    return [(f"{name}[{i}][{j}]", v) for (i, j), v in _nonzero(a)]
 
 
 # -- emission ------------------------------------------------------------------------------------------------------
@@ -357,24 +327,27 @@ def _fields(config) -> list[str]:
     return sorted(names, key=lambda a: (pos(a), a))
 
 
-def _assignments(entry: Entry, controller, scalar: str) -> list[str]:
+def _assignments(form: _Form, controller, scalar: str) -> list[str]:
     cfg = controller.config
     lines = []
     for name in _fields(cfg):
-        if name in entry.template_fields:
+        if name in form.template_fields:
             continue
         value = getattr(cfg, name)
-        if name in entry.special:
-            pairs = entry.special[name](value, controller)
+        spec = form.fields.get(name, {})
+        layout = spec.get("layout", "")
+        if layout.startswith("square:"):
+            pairs = _square(name, value, layout.partition(":")[2])
+        elif layout == "rows":
+            pairs = _rows(name, value, np.shape(value)[0])
         elif value is None:
-            if name not in entry.none:
+            if spec.get("none") is None:
                 raise ValueError(f"{name}: None has no C++ value in {type(controller).__name__}")
-            pairs = [(name, entry.none[name])]
+            pairs = [(name, int(spec["none"]) if spec["kind"] == "count" else spec["none"])]
         elif isinstance(value, str):
-            try:
-                pairs = [(name, _Raw(entry.enums[name][value]))]
-            except KeyError:
-                raise ValueError(f"{name}: no C++ enumerator for {value!r}") from None
+            if spec.get("enum") is None:
+                raise ValueError(f"{name}: no C++ enumerator for {value!r}")
+            pairs = [(name, _Raw(f"{spec['enum']}::{value.capitalize()}"))]
         elif isinstance(value, np.ndarray):
             a = np.asarray(value, dtype=np.float64)
             if a.ndim == 1:
@@ -402,39 +375,31 @@ class _Raw(str):
     """A C++ expression written as is (an enumerator)."""
 
 
-def _part(entry: Entry, controller, scalar: str, alias: str, fn: str) -> str:
-    ctype = entry.cpp_type(controller, scalar).replace(f"<{scalar}", "<Scalar", 1)
-    body = "\n".join(_assignments(entry, controller, scalar))
-    spec = "constexpr" if entry.literal_config else "inline"
-    out = (f"using {alias} = {ctype};\n\n"
+def _part(form: _Form, controller, scalar: str, alias: str, fn: str) -> str:
+    body = "\n".join(_assignments(form, controller, scalar))
+    spec = "constexpr" if form.literal_config else "inline"
+    out = (f"using {alias} = {form.cpp_type(controller)};\n\n"
            f"/// The tuned {type(controller).__name__} Config (configure a static {alias} from it once).\n"
            f"{spec} {alias}::Config {fn}() noexcept {{\n"
            f"  {alias}::Config c{{}};\n{body}\n  return c;\n}}\n")
-    if entry.literal_config:
+    if form.literal_config:
         const = "kConfig" if fn == "config" else "k" + "".join(w.title() for w in fn.split("_"))
         out += f"/// The same Config as a constant (it can live in flash).\ninline constexpr {alias}::Config {const} = {fn}();\n"
-    if entry.extra is not None:
-        out += "\n" + entry.extra(controller, scalar)
+    if hasattr(controller, "taps"):
+        out += "\n" + _taps(controller, scalar)
     return out
 
 
-def _kind(obj) -> str | None:
-    """The key of ``obj``'s entry in :data:`ENTRIES` when its type is exactly that ``flexctl._core`` class (looked
-    up by the class object, not its name), else None."""
-    from flexctl import _core
-
-    for kind in ENTRIES:
-        if type(obj) is getattr(_core, kind, None):
-            return kind
-    return None
+def _form(obj) -> _Form | None:
+    """The :class:`_Form` of ``obj``'s class when it is exactly a registry class of ``flexctl._core`` (looked up by
+    the class object, not its name), else None."""
+    return _forms().get(type(obj))
 
 
 def _described(obj) -> str:
     """``obj``'s class for a message, with the ``flexctl._core`` class it derives from, if any."""
-    from flexctl import _core
-
     t = type(obj)
-    base = next((b for b in t.__mro__[1:] if b.__module__ == _core.__name__ and b.__name__ in ENTRIES), None)
+    base = next((b for b in t.__mro__[1:] if b in _forms()), None)
     text = f"{t.__module__}.{t.__qualname__}"
     if base is None:
         return text
@@ -447,7 +412,7 @@ def cpp(controller, name: str, scalar: str = "double") -> str:
     Parameters
     ----------
     controller : flexctl._core controller
-        A configured instance of one of the classes in :data:`ENTRIES` (``ImpulseShaper``, ``Smcpe``,
+        A configured instance of one of the classes of ``flexctl._core.CONTROLLERS`` (``ImpulseShaper``, ``Smcpe``,
         ``TimeOptimalTrajectory``, ``MirrorDescentIsm``, ``RepetitiveLearningSmc``, ``Preisach``, ``Cnia``,
         ``StateFeedback``, ``CommandTable``), of that exact class: a Python subclass is refused (its overrides
         have no C++ form), and so is a ``Cnia`` whose model is a subclass of ``Preisach``.
@@ -483,29 +448,28 @@ def cpp(controller, name: str, scalar: str = "double") -> str:
     problem = _name_problem(name)
     if problem is not None:
         raise ValueError(f"name: {name!r} cannot name the header's namespace: {problem}")
-    kind = _kind(controller)
-    if kind is None:
-        raise TypeError(f"controller: expected one of flexctl._core.{', '.join(ENTRIES)} (the class itself), got "
+    form = _form(controller)
+    if form is None:
+        names = ", ".join(c.__name__ for c in _forms())
+        raise TypeError(f"controller: expected one of flexctl._core.{names} (the class itself), got "
                         f"{_described(controller)}")
-    entry = ENTRIES[kind]
     if hasattr(controller, "configured") and not controller.configured:
         raise ValueError("controller: not configured")
     parts = []
-    headers = [entry.header]
-    if entry.model is not None:
-        model = getattr(controller, entry.model)
-        mkind = _kind(model)
-        if mkind is None:
-            raise TypeError(f"controller: its {entry.model} must be a flexctl._core class itself, got "
+    headers = [form.header]
+    if form.model is not None:
+        model = getattr(controller, form.model)
+        mform = _form(model)
+        if mform is None:
+            raise TypeError(f"controller: its {form.model} must be a flexctl._core class itself, got "
                             f"{_described(model)}")
-        mentry = ENTRIES[mkind]
-        headers.insert(0, mentry.header)
-        parts.append(_part(mentry, model, scalar, "Model", "model_config"))
-    parts.append(_part(entry, controller, scalar, "Controller", "config"))
+        headers.insert(0, mform.header)
+        parts.append(_part(mform, model, scalar, "Model", "model_config"))
+    parts.append(_part(form, controller, scalar, "Controller", "config"))
     from flexctl import __version__
 
     includes = "".join(f'#include "{h}"\n' for h in headers)
-    return (f"// {name}: a {kind} configuration exported by flexctl {__version__} (flexctl.export.cpp, "
+    return (f"// {name}: a {form.cls.__name__} configuration exported by flexctl {__version__} (flexctl.export.cpp, "
             f"scalar={scalar}).\n"
             "// Every number is a hex float: exactly the value tuned in Python"
             + (" (rounded to the nearest float).\n" if scalar == "float" else ".\n")

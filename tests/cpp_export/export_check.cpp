@@ -2,44 +2,39 @@
 //
 //   export_check <block> <steps>   (inputs on stdin: the step arguments, flattened row-major, as %a / decimal)
 //
-// Each block is a static instance configured once from its exported config(); the program prints the bits of
-// every output (as a double) of every step, one hex word per line, so the test can compare them with _core's
-// bit for bit. Exit status 2: the exported Config was rejected; 3: bad arguments or input.
+// One block per contract-registry row, written by tests/_export_cases.py into blocks.inc next to the headers: a
+// static instance configured once from its exported config() (kConfig when the Config is a literal type; its model
+// first, when it has one), then drive()n here. The program prints the bits of every output (as a double) of every
+// step, one hex word per line, so the test can compare them with _core's bit for bit. Exit status 2: the exported
+// Config was rejected; 3: bad arguments or input; 4: the realised taps differ from the header's.
 #include <cinttypes>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <tuple>
+#include <type_traits>
 
-#include "x_cnia.hpp"
-#include "x_mirror.hpp"
-#include "x_preisach.hpp"
-#include "x_rlsmc.hpp"
-#include "x_shaper.hpp"
-#include "x_smcpe.hpp"
-#include "x_state_feedback.hpp"
-#include "x_state_feedback_clamped.hpp"
-#include "x_table.hpp"
-#include "x_table_repeat.hpp"
-#include "x_trajectory.hpp"
+#include <Eigen/Core>
+
+#include "flexctl/status.hpp"
 
 namespace {
 
 bool read(double& v) { return std::scanf("%lf", &v) == 1; }
 
 template <class S>
-bool read_scalar(S& s) {
+bool read_arg(S& s) {
   double v;
   if (!read(v)) return false;
   s = static_cast<S>(v);
   return true;
 }
-
-template <class M>  // an Eigen matrix or vector, row-major order of the Python array
-bool read_matrix(M& m) {
-  for (int i = 0; i < m.rows(); ++i)
-    for (int j = 0; j < m.cols(); ++j)
-      if (!read_scalar(m(i, j))) return false;
+template <class S, int R, int C>  // an Eigen matrix or vector, row-major order of the Python array
+bool read_arg(Eigen::Matrix<S, R, C>& m) {
+  for (int i = 0; i < R; ++i)
+    for (int j = 0; j < C; ++j)
+      if (!read_arg(m(i, j))) return false;
   return true;
 }
 
@@ -48,9 +43,12 @@ void put(double v) {
   std::memcpy(&b, &v, sizeof b);
   std::printf("%016" PRIx64 "\n", b);
 }
-template <class M>
+template <class M>  // a scalar, or every entry of an Eigen vector
 void put_all(const M& m) {
-  for (int i = 0; i < m.size(); ++i) put(static_cast<double>(m(i)));
+  if constexpr (std::is_arithmetic_v<M>)
+    put(static_cast<double>(m));
+  else
+    for (int i = 0; i < m.size(); ++i) put(static_cast<double>(m(i)));
 }
 
 template <class Ctl, class Cfg>
@@ -60,143 +58,59 @@ bool configure(Ctl& c, const Cfg& cfg) {
   return r.ok();
 }
 
-int shaper(long steps) {
-  static x_shaper::Controller c;
-  static_assert(x_shaper::kConfig.count == x_shaper::config().count, "kConfig is config()");
-  if (!configure(c, x_shaper::kConfig)) return 2;
-  if (c.tap_count() != x_shaper::kTapCount) return 4;
-  for (int j = 0; j < c.tap_count(); ++j) {  // the taps the header states are the ones this core realised
-    if (c.tap_delay(j) != x_shaper::kTapDelays[j]) return 4;
-    put(static_cast<double>(c.tap_weight(j)));
-  }
+/// The taps the header states are the ones this core realised; their weights are printed (the first outputs).
+template <class Ctl, int N>
+bool taps_match(const Ctl& c, int count, const int (&delays)[N]) {
+  if (c.tap_count() != count) return false;
+  for (int j = 0; j < count; ++j)
+    if (c.tap_delay(j) != delays[j]) return false;
+  for (int j = 0; j < count; ++j) put(static_cast<double>(c.tap_weight(j)));
+  return true;
+}
+
+/// A step() argument of shape (R, C) (a vector (R,): C = 1); Arg<0, 0>: a scalar.
+template <int R, int C>
+struct Arg {};
+template <class S, class A>
+struct value_of;
+template <class S>
+struct value_of<S, Arg<0, 0>> {
+  using type = S;
+};
+template <class S, int R, int C>
+struct value_of<S, Arg<R, C>> {
+  using type = Eigen::Matrix<S, R, C>;
+};
+
+/// `steps` steps of c, each on the arguments A... read from stdin (after *model, when c inverts one).
+template <class S, class... A, class Ctl, class Model>
+int drive(Ctl& c, Model model, long steps) {  // Model: a pointer, or std::nullptr_t
+  static std::tuple<typename value_of<S, A>::type...> args;
   for (long k = 0; k < steps; ++k) {
-    x_shaper::Scalar x;
-    if (!read_scalar(x)) return 3;
-    put(static_cast<double>(c.step(x)));
+    const bool ok = std::apply([](auto&... a) { return (read_arg(a) && ... && true); }, args);
+    if (!ok) return 3;
+    std::apply([&](const auto&... a) {
+      if constexpr (std::is_same_v<Model, std::nullptr_t>)
+        put_all(c.step(a...));
+      else
+        put_all(c.step(*model, a...));
+    }, args);
   }
   return 0;
 }
 
-int smcpe(long steps) {
-  using C = x_smcpe::Controller;
-  static C c;
-  if (!configure(c, x_smcpe::config())) return 2;
-  static C::Measured x;
-  static C::Desired xd;
-  for (long k = 0; k < steps; ++k) {
-    if (!read_matrix(x) || !read_matrix(xd)) return 3;
-    put_all(c.step(x, xd));
-  }
-  return 0;
-}
-
-int trajectory(long steps) {
-  static x_trajectory::Controller c;
-  if (!configure(c, x_trajectory::kConfig)) return 2;
-  for (long k = 0; k < steps; ++k) put_all(c.step());
-  return 0;
-}
-
-int mirror(long steps) {
-  using C = x_mirror::Controller;
-  static C c;
-  if (!configure(c, x_mirror::kConfig)) return 2;
-  static typename C::Vector v[5];
-  for (long k = 0; k < steps; ++k) {
-    for (auto& a : v)
-      if (!read_matrix(a)) return 3;
-    put_all(c.step(v[0], v[1], v[2], v[3], v[4]));
-  }
-  return 0;
-}
-
-int rlsmc(long steps) {
-  using C = x_rlsmc::Controller;
-  static C c;
-  if (!configure(c, x_rlsmc::config())) return 2;
-  static typename C::Vector e, e_dot;
-  for (long k = 0; k < steps; ++k) {
-    if (!read_matrix(e) || !read_matrix(e_dot)) return 3;
-    put_all(c.step(e, e_dot));
-  }
-  return 0;
-}
-
-int preisach(long steps) {
-  static x_preisach::Controller c;
-  if (!configure(c, x_preisach::kConfig)) return 2;
-  for (long k = 0; k < steps; ++k) {
-    x_preisach::Scalar u;
-    if (!read_scalar(u)) return 3;
-    put(static_cast<double>(c.step(u)));
-  }
-  return 0;
-}
-
-int cnia(long steps) {
-  static x_cnia::Model model;
-  static x_cnia::Controller c;
-  if (!configure(model, x_cnia::kModelConfig) || !configure(c, x_cnia::kConfig)) return 2;
-  for (long k = 0; k < steps; ++k) {
-    x_cnia::Scalar f;
-    if (!read_scalar(f)) return 3;
-    put(static_cast<double>(c.step(model, f)));
-  }
-  return 0;
-}
-
-template <class C>  // observer form: y, x_ref, u_ff per step
-int run_observer(C& c, const typename C::Config& cfg, long steps) {
-  if (!configure(c, cfg)) return 2;
-  static typename C::Output y;
-  static typename C::State x_ref;
-  static typename C::Input u_ff;
-  for (long k = 0; k < steps; ++k) {
-    if (!read_matrix(y) || !read_matrix(x_ref) || !read_matrix(u_ff)) return 3;
-    put_all(c.step(y, x_ref, u_ff));
-  }
-  return 0;
-}
-int state_feedback(long steps) {
-  static x_state_feedback::Controller c;
-  return run_observer(c, x_state_feedback::config(), steps);
-}
-int state_feedback_clamped(long steps) {
-  static x_state_feedback_clamped::Controller c;
-  return run_observer(c, x_state_feedback_clamped::config(), steps);
-}
-
-template <class C>
-int play(C& c, const typename C::Config& cfg, long steps) {
-  if (!configure(c, cfg)) return 2;
-  for (long k = 0; k < steps; ++k) put_all(c.step());
-  return 0;
-}
-int table(long steps) {
-  static x_table::Controller c;
-  static_assert(x_table::kConfig.rows == 300 && x_table::Controller::width() == 5, "MaxRows x Width = the table");
-  return play(c, x_table::kConfig, steps);
-}
-int table_repeat(long steps) {
-  static x_table_repeat::Controller c;
-  static_assert(x_table_repeat::kConfig.end == flexctl::End::Repeat, "the enum is exported");
-  return play(c, x_table_repeat::kConfig, steps);
-}
+struct Block {
+  const char* name;
+  int (*run)(long);
+};
 
 }  // namespace
+
+#include "blocks.inc"
 
 int main(int argc, char** argv) {
   if (argc != 3) return 3;
   const long steps = std::strtol(argv[2], nullptr, 10);
-  struct Block {
-    const char* name;
-    int (*run)(long);
-  };
-  static constexpr Block kBlocks[] = {{"shaper", shaper},   {"smcpe", smcpe},       {"trajectory", trajectory},
-                                      {"mirror", mirror},   {"rlsmc", rlsmc},       {"preisach", preisach},
-                                      {"cnia", cnia},       {"state_feedback", state_feedback},
-                                      {"state_feedback_clamped", state_feedback_clamped},
-                                      {"table", table},     {"table_repeat", table_repeat}};
   for (const Block& b : kBlocks)
     if (std::strcmp(argv[1], b.name) == 0) {
       const int rc = b.run(steps);
