@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -210,6 +211,37 @@ def test_invalid_tables_produce_every_status():
                 seen.add(row.core.validate(row.core.Config(**dict(row.good, **over))).status)
     every = set(_core.Status.__members__.values())
     assert every - seen == {_core.Status.Ok}
+
+
+def keyword_defaults(cls) -> dict[str, str]:
+    """parameter -> its default as the constructor's signature shows it, over every overload of ``__init__``."""
+    out = {}
+    for line in (cls.__init__.__doc__ or "").splitlines():
+        if "__init__(self" in line:
+            out.update(re.findall(r"(\w+): object = ([^,)]+)", line))
+    return out
+
+
+def defaults_cases():
+    for row in REGISTRY:
+        if row.factory is None:
+            for name in keyword_defaults(row.core):
+                if name in row.good and hasattr(row.core.Config(), name):
+                    yield pytest.param(row, name, id=f"{row.id}-{name}")
+
+
+@pytest.mark.parametrize("row,name", list(defaults_cases()))
+def test_an_omitted_keyword_is_the_configs_default(row, name):
+    """A keyword left out of the constructor takes the core Config's own default (never a second copy of it)."""
+    kw = {k: v for k, v in row.good.items() if k != name}
+    got, want = getattr(row.core(**kw).config, name), getattr(row.core.Config(), name)
+    assert np.array_equal(np.asarray(got), np.broadcast_to(want, np.shape(got))), (name, got, want)  # per axis
+
+
+def test_the_defaults_cases_cover_every_class_with_defaults():
+    covered = {p.values[0].core for p in defaults_cases()}
+    assert covered == {r.core for r in REGISTRY if r.factory is None and keyword_defaults(r.core).keys() & r.good.keys()}
+    assert _core.MirrorDescentIsm in covered and _core.StateFeedback in covered and _core.RepetitiveLearningSmc in covered
 
 
 @pytest.mark.parametrize("row", [r for r in REGISTRY if r.invalid], ids=ids([r for r in REGISTRY if r.invalid]))

@@ -75,9 +75,9 @@ void bind_time_optimal_trajectory(py::module_& m) {
   using C = Config;
   using T = Trajectory;
   auto cls = bind_class<T>(m, "TimeOptimalTrajectory", doc::trajectory);
-  // dt before jerk_max, as the Python twin flexctl.trajectory.TimeOptimal takes them
+  // dt before jerk_max (the keyword order of the reference twin too); the defaults are the core Config{}'s
   const auto sig = signature_of<Spec, 3>({"distance", "inertia", "u_max", "gamma", "dt", "jerk_max"},
-                                         {py::float_(1.0), py::float_(1e-3), py::none()});
+                                         {py::float_(Spec::Default{}.gamma), py::float_(Spec::Default{}.dt), py::none()});
   def_fields<Spec>(bind_class<C>(cls, "Config", doc::trajectory_config), sig);
   sig.def_init(cls, &adopting<T>);
   def_contract<false>(cls)  // no run-time input: no fault

@@ -99,7 +99,7 @@ class TimeOptimalTrajectory {
     Scalar u_max = Scalar(0);     ///< actuator bound M, > 0
     Scalar gamma = Scalar(1);     ///< inertia scaling of eq. 24, >= 0 (0: raw step / pure-jerk profile)
     Scalar jerk_max = Scalar(0);  ///< jerk bound J, > 0; 0 = no jerk limit (bang-bang)
-    Scalar dt = Scalar(0);        ///< sample period, s, > 0
+    Scalar dt = Scalar(1e-3);     ///< sample period, s, > 0 (1 ms unless given)
   };
 
   /// Check a configuration without touching the instance.
