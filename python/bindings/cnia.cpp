@@ -3,7 +3,6 @@
 
 #include "common.hpp"
 #include "declare.hpp"
-#include "docstrings.hpp"
 #include "fields.hpp"
 #include "flexctl/cnia.hpp"
 #include "preisach.hpp"
@@ -82,6 +81,50 @@ class Cnia : public Tuned<Single<Core>, Spec, Core> {
 };
 
 }  // namespace
+
+// Docstrings (numpy style).
+namespace doc {
+
+inline constexpr const char* cnia = R"doc(
+Continuous numerical inversion (CNIA) of a :class:`Preisach` model.
+
+Finds ``u`` in ``[u_min, u_max]`` with ``|Gamma(u) - f_d| <= tol`` (Xu & Meckl [1]_, eq. 2) from the
+model's current memory, by Illinois regula falsi (bisection when the secant point leaves the bracket)
+on the monotone reversal branch ``[u0, u_max]`` (``f_d`` above the output) or ``[u_min, u0]``, at most
+``max_iterations`` model evaluations; then commits ``u`` to the model (``model.output`` follows).
+
+Parameters
+----------
+model : Preisach
+    The model inverted; kept alive and written by every step.
+eps : float, optional
+    Absolute tolerance in output units (> 0).
+rel_eps : float, optional
+    Tolerance as a fraction of the output span ``2 E_T`` (default 0.002, the 0.2 % of the paper).
+    Give ``eps`` or ``rel_eps``, not both.
+max_iterations : int
+    Cap on model evaluations per step, 1..200.
+
+Notes
+-----
+A desired output beyond the reachable range returns u_max or u_min with ``saturated`` set. A
+non-finite ``f_d`` commits nothing, returns ``model.input`` and sets ``fault``. With a full memory the
+next reversal merges an inner loop, so the branch may jump at u0 and miss ``f_d``: the search then ends
+at the cap with ``converged`` False. ``reset(u0)`` resets the model too.
+
+References
+----------
+.. [1] Y. Xu, P. H. Meckl, robust time-optimal command shaping of piezoelectric actuators for STM
+   scanning, with the continuous numerical inversion algorithm (CNIA), eq. 2.
+)doc";
+
+inline constexpr const char* cnia_config = R"doc(
+Cnia configuration: ``Config(eps=None, rel_eps=None, max_iterations=60)`` as the constructor.
+
+Fields read and write: ``eps`` (0: use ``rel_eps``), ``rel_eps``, ``max_iterations``.
+)doc";
+
+}  // namespace doc
 
 void bind_cnia(py::module_& m) {
   using C = Config;

@@ -6,7 +6,6 @@
 
 #include "common.hpp"
 #include "declare.hpp"
-#include "docstrings.hpp"
 #include "fields.hpp"
 #include "flexctl/command_table.hpp"
 #include "sized.hpp"
@@ -81,6 +80,35 @@ class Table : public Tuned<SizedOver<kMaxW, CoreAt>, Spec, Any, &width_index, tr
 };
 
 }  // namespace
+
+// Docstrings (numpy style).
+namespace doc {
+
+inline constexpr const char* command_table = R"doc(
+A fixed table of command rows played one per sample: the shaped feedforward u_ff(k) and the nominal
+reference (x_ref(k), y_d(k)) of the closed loop of Xu & Meckl (Fig. 8), designed offline
+(:mod:`flexctl.shaping`). No run-time input.
+
+Parameters
+----------
+table : array_like, (T, W) or (T,)
+    1 <= T <= 65536 rows of 1 <= W <= 8 finite values (a 1-D table is one column).
+dt : float
+    Sample period, s (> 0; only for ``t = k dt``).
+end : {'hold', 'repeat'}, default 'hold'
+    After the last row: hold it (index = min(k, T - 1)) or start again (index = k mod T).
+
+Notes
+-----
+``step()`` returns row ``index`` then k += 1; ``run(n)`` is n steps, shape (n, W). ``done`` is
+``end == 'hold' and k >= T``. Same definition as :class:`flexctl.reference.CommandTable`.
+)doc";
+
+inline constexpr const char* command_table_config = R"doc(
+CommandTable configuration; same arguments as the constructor. ``table`` reads back as (T, W).
+)doc";
+
+}  // namespace doc
 
 void bind_command_table(py::module_& m) {
   using C = Config;

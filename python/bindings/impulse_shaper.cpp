@@ -5,7 +5,6 @@
 
 #include "common.hpp"
 #include "declare.hpp"
-#include "docstrings.hpp"
 #include "fields.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "sized.hpp"
@@ -119,6 +118,54 @@ struct type_caster<flexctl_py::ShaperArg> {
 }  // namespace pybind11::detail
 
 namespace flexctl_py {
+
+// Docstrings (numpy style).
+namespace doc {
+
+inline constexpr const char* impulse_shaper = R"doc(
+Runtime impulse-train shaper, a sparse FIR on a bounded delay line.
+
+.. math:: y_k = \sum_i A_i \, x(t_k - t_i), \qquad \sum_i A_i = 1
+
+(Jalili & Olgac 1998 [1]_, eq. 7; the designs of :mod:`flexctl.shaping` follow Singhose et al. 1994/1997
+and Singhose, Derezinski & Singer 1996).
+
+Parameters
+----------
+amplitudes, times : array_like
+    Impulse amplitudes (normalised by their sum) and times in s (>= 0, ascending), at most 128.
+    Or ``ImpulseShaper(shaper, dt, ...)`` with a :class:`flexctl.shaping.Shaper`.
+dt : float
+    Sample period, s.
+rounding : {"split", "nearest"}
+    A delay between two samples is split linearly between them ("split": linear interpolation of
+    the delayed input) or rounded to the nearest sample.
+y_min, y_max : float, default -max, max (sys.float_info.max: no limit)
+    Output limits: finite (NaN or inf: NotFinite naming the field), ``y_min < y_max`` (else NotOrdered,
+    naming y_min).
+
+Notes
+-----
+Capacity: 128 impulses, 65535 samples of delay. An input with ``|x| > input_bound`` (NaN and Inf
+included) is not stored: the last output is held, ``fault`` is set and ``fault_count`` counts it.
+The constructor is ``ImpulseShaper.Config(...)`` followed by ``configure()``; retune in place with
+``configure(cfg)`` (when it raises, the old configuration stays in force).
+
+References
+----------
+.. [1] N. Jalili, N. Olgac (1998), "Time-optimal/sliding mode control implementation for robust
+   tracking of uncertain flexible structures", Mechatronics 8, 121-142.
+)doc";
+
+inline constexpr const char* impulse_shaper_config = R"doc(
+ImpulseShaper configuration; same arguments as the ImpulseShaper constructor.
+
+``Config()`` holds the C++ defaults (no impulses, dt = 0). Fields read and write; ``amplitudes`` and
+``times`` are float64 arrays of at most 128 entries, ``count`` follows ``amplitudes``. Shapes are
+checked on assignment and by validate()/configure(), values by the core only.
+)doc";
+
+}  // namespace doc
 
 void bind_impulse_shaper(py::module_& m) {
   using C = Config;

@@ -8,7 +8,6 @@
 
 #include "common.hpp"
 #include "declare.hpp"
-#include "docstrings.hpp"
 #include "fields.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
 #include "sized.hpp"
@@ -90,6 +89,77 @@ class Ism : public Tuned<SizedOver<kMaxN, CoreAt>, Spec, Any, &n_index> {
 };
 
 }  // namespace
+
+// Docstrings (numpy style).
+namespace doc {
+
+inline constexpr const char* mirror_descent_ism = R"doc(
+Mirror-descent (average subgradient) integral sliding mode control, double precision.
+
+Nazin, Alazki & Poznyak (2023) [1]_, eq. 8-24, for ``x1' = x2``, ``x2' = f + u`` with
+``||f|| <= c0 + c1 ||x1|| + c2 ||x2||`` (eq. 4). Per step (``t = k dt``, ``d1 = x1 - x1_ref``,
+``d2 = x2 - x2_ref``, ``w = eta - zeta``):
+
+.. math::
+
+   s = (t + \theta) d_2 + d_1 - P(w), \qquad
+   u = -\frac{2 d_2}{t + \theta} + \dot x_2^{ref} - \frac{H(w)\, a(d_1)}{t + \theta} - k_t \,\mathrm{Sign}(s)
+
+(sec. 4.1, eq. 17), ``k_t = c0 + c1 ||x1|| + c2 ||x2|| + rho`` (sec. 4.2), then ``zeta += dt a(d1)`` (eq. 11).
+``P`` projects onto the ball ``||d1|| <= radius`` and ``H`` is its Jacobian (eq. 20, 23).
+``eta = theta d2 + d1`` is fixed by the first good step after ``reset()``; with ``||eta|| <= radius``
+(eq. 19) ``s`` starts at exactly 0 and stays near it (``s' = (t + theta)(f - k_t Sign(s))``), so there
+is no reaching phase; otherwise the controller still runs and ``initial_status`` is
+``Status.OutOfRange`` (field ``radius``). Signs: they are not legible in the paper (eq. 11, 14, 17); this is the reading
+with ``w = eta - zeta`` and ``zeta' = +a`` under which ``s(0) = 0`` and the loss descends.
+
+Parameters
+----------
+dt : float
+    Sample period, s.
+radius : float
+    Radius r of the admissible ball (> 0).
+theta : float
+    Regulariser (> 0). Small theta tightens Theorem 2's bound but makes the first ``|u|`` of order 1/theta.
+c0, c1, c2, rho : float
+    Bound on ``f`` (eq. 4) and the margin rho (>= 0).
+loss : {"l1", "eps"}
+    ``sum |d1_i|`` (subgradient ``sign(d1)``, ``sign(0) = 0``) or the eps-insensitive
+    ``sum max(|d1_i| - eps, 0)`` of eq. 8 (subgradient 0 for ``|d1_i| <= eps``).
+eps : float, default 0.0
+    Dead zone of the eps loss (>= 0).
+boundary : float, default 0.0
+    0: exact ``Sign`` (``sign(0) = 0``); > 0: ``clip(s / boundary, -1, 1)``.
+u_min, u_max : float, default -max, max (sys.float_info.max: no limit)
+    Actuator limits, every axis: finite (NaN or inf: NotFinite naming the field), ``u_min < u_max``
+    (else NotOrdered, naming u_min).
+n : int, default 3
+    Number of coordinates, 1..3.
+
+Notes
+-----
+``step(x1, x2, x1_ref, x2_ref, x2_ref_dot)`` takes (n,) arrays; ``run`` takes (T, n) arrays.
+A step with a NaN/Inf component, or one above ``input_bound`` in magnitude
+(``min(P2(sqrt(MAX) / (4 n (1 + theta))), P2(MAX / (2 (4/theta + 1 + n (c1 + c2)))))``, P2 the largest power
+of two below), or whose ``s`` or unclamped ``u`` would not be finite, holds the last output, sets
+``fault`` and advances nothing (k, zeta, eta, s); the next good step resumes.
+
+References
+----------
+.. [1] A. Nazin, H. Alazki, A. Poznyak (2023), "Robust tracking as constrained optimization by uncertain
+   dynamic plant: mirror descent method and ASG-version of integral sliding mode control",
+   Mathematics 11(19), 4112.
+)doc";
+
+inline constexpr const char* mirror_descent_ism_config = R"doc(
+MirrorDescentIsm configuration; same arguments as the constructor.
+
+``Config()`` holds the C++ defaults (dt = 0: not valid; radius = theta = 1; gains 0; u limits the
+largest doubles). Fields read and write; ``loss`` is 'l1' or 'eps', ``n`` 1..3. Types and ``loss``/``n``
+are checked on assignment, values by the core only (validate/configure).
+)doc";
+
+}  // namespace doc
 
 void bind_mirror_descent_ism(py::module_& m) {
   using C = Config;

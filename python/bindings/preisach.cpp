@@ -1,9 +1,57 @@
 // Binding of flexctl::Preisach<double, 128, 64> (its Config and class: preisach.hpp).
 #include "preisach.hpp"
 
-#include "docstrings.hpp"
 
 namespace flexctl_py {
+
+// Docstrings (numpy style).
+namespace doc {
+
+inline constexpr const char* preisach = R"doc(
+Classical Preisach hysteresis operator from a tabulated Everett function, double precision.
+
+.. math:: y = 2 P - E_T, \quad P = \sum_{k} [E(M_k, m_{k-1}) - E(M_k, m_k)] + \text{(last term)}
+
+(Mayergoyz 1991 [1]_, the Everett representation over the memory of alternating dominant extrema; the
+hysteresis H of the PZT actuator model of Xu & Meckl [2]_, Fig. 1). Classical +/-1 relays: outputs span
+``[-span, span]``, ``span = E_T = E(u_max, u_min)``; a new model and ``reset()`` start in negative
+saturation (the state after applying u_min); ``y(alpha) - y(alpha, beta) = 2 E(alpha, beta)`` on
+first-order reversal curves.
+
+Parameters
+----------
+everett : array_like, shape (G, G)
+    ``everett[i, j] = E(u_i, u_j)``, the density's mass over ``u_j <= beta <= alpha <= u_i`` on the
+    uniform grid ``u_i = u_min + i (u_max - u_min) / (G - 1)``, for ``i >= j``; entries above the
+    diagonal are ignored, the diagonal must be 0, every cell mass >= 0 (to 64 eps E_T). 2 <= G <= 128.
+u_min, u_max : float
+    Input range; inputs are clamped into it (not a fault).
+max_memory : int or None
+    Stored extrema (2..64, default 64). When full, a reversal first merges away the innermost loop
+    (``merges`` counts it).
+
+Notes
+-----
+Between nodes E is bilinear on the square grid cells and linear on the diagonal half-cells; on the
+nodes the model is exact. ``apply(u)`` (alias ``step``) costs one evaluation of E along a branch,
+two at a reversal, plus the wiped-out extrema. A non-finite input holds the output and sets
+``fault``. ``trial(u)`` gives apply's output without committing (what :class:`Cnia` searches with).
+
+References
+----------
+.. [1] I. D. Mayergoyz (1991), "Mathematical Models of Hysteresis", Springer.
+.. [2] Y. Xu, P. H. Meckl, robust time-optimal command shaping of piezoelectric actuators for STM
+   scanning, with the continuous numerical inversion algorithm (CNIA), eq. 1-2, Table I.
+)doc";
+
+inline constexpr const char* preisach_config = R"doc(
+Preisach configuration; same arguments as the Preisach constructor.
+
+``everett`` reads back as a (G, G) float64 array (shape checked on assignment: square, G <= 128);
+``max_memory`` None means the capacity, 64. Values are checked by validate()/configure() only.
+)doc";
+
+}  // namespace doc
 
 void bind_preisach(py::module_& m) {
   using preisach::Spec;

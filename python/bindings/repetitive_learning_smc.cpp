@@ -9,7 +9,6 @@
 
 #include "common.hpp"
 #include "declare.hpp"
-#include "docstrings.hpp"
 #include "fields.hpp"
 #include "flexctl/repetitive_learning_smc.hpp"
 #include "sized.hpp"
@@ -104,6 +103,74 @@ class Smc : public Tuned<SizedOver<kMaxAxes, CoreAt>, Spec, Any, &axes_index> {
 };
 
 }  // namespace
+
+// Docstrings (numpy style).
+namespace doc {
+
+inline constexpr const char* repetitive_learning_smc = R"doc(
+Sliding-mode repetitive learning control with a trapezoidal kernel transform, double precision.
+
+Per axis, with ``e = q - q_d`` and the step counter ``k`` (phase ``i = k mod P``, ``P = period / dt``):
+
+.. math::
+   s = \dot e + \Lambda e + \Gamma z, \quad z = \mathrm{clip}(z + e\,dt, \pm L_z) \qquad \text{(eq. 46)}
+
+   u = \mathrm{clip}\big(\hat w - Q s / (|s| + \delta) - K s,\ u_{min}, u_{max}\big) \qquad \text{(eq. 36)}
+
+   \hat w(t) = h \sum_j K(t, \tau_j) \hat I(\tau_j), \quad \tau_j = j h, \ h = \alpha\,dt \qquad \text{(eq. 43)}
+
+with the periodic triangular kernel ``K = max(0, 1 - m |tau - t|)`` of span ``2/m`` (eq. 40-42) and
+``I_hat`` on ``n_shapes`` periodic hat functions (eq. 44). Every ``alpha`` steps the two coefficients
+active at ``t`` learn, ``C_n -= K_L Phi_n(t) s alpha dt`` (eq. 45, ``K(t, t) = 1``), after ``u`` used the
+old ones. With ``e = q - q_d`` the minus sign is the one that learns (flipped, the error grows).
+
+Parameters
+----------
+dt : float
+    Sample period, s.
+period : float
+    Period T of the reference, s; ``T / dt`` must be a whole number P of steps.
+n_shapes : int
+    Number N of hat shape functions (nodes at ``n T / N``), 2..512.
+alpha : int
+    Learning every ``alpha`` steps; must divide P, and ``P / alpha <= 8192`` grid points.
+kernel_slope : float
+    Slope m of the kernel (> 0), span ``2 / m <= period``.
+Lambda, Gamma, Q, K, K_L : float or array_like, shape (Axes,)
+    Gains (>= 0) of eq. 46, 36 and 45. Axes (1..3) is the longest per-axis parameter; scalars broadcast.
+delta : float or array_like
+    Smoothing of ``sgn(s)`` (> 0).
+u_min, u_max : float or array_like
+    Actuator limits, ``u_min < u_max``.
+integral_limit : float or array_like, default max (sys.float_info.max: no bound)
+    Anti-windup bound on ``|z|`` (finite, > 0).
+
+Notes
+-----
+The trapezoid visits only the learning-grid points with ``K_j > 0`` (exact), and ``I_hat`` is cached on
+the grid (two coefficients change per learning step). Every index is an integer, so the phase at which
+the learning writes never drifts. An input with ``|e|`` or ``|e_dot|`` above ``input_bound`` (NaN and Inf
+included) faults: ``u`` is held, ``fault`` set, nothing is learned, but ``k`` advances, so the learning
+stays locked to the periodic reference. ``input_bound`` is the largest power of two ``X`` with
+``2 S X <= max``, ``S = (1 + Lambda + Gamma)(1 + Q + K + K_L alpha) + period + 1``; ``|z|`` and ``|C|``
+saturate at ``X``, so every accepted step is finite. Retune with ``configure(cfg)``.
+
+References
+----------
+.. [1] "A Repetitive Learning Method Based on Sliding Mode for Robot Control" (a direct-drive R-theta-Z
+   robot), ASME J. Dynamic Systems, Measurement, and Control 122(1), p. 40 (March 2000), sec. 2.2,
+   eq. 36-46.
+)doc";
+
+inline constexpr const char* repetitive_learning_smc_config = R"doc(
+RepetitiveLearningSmc configuration; same arguments as the constructor.
+
+``Config()`` holds the C++ defaults (dt = period = 0: not valid). Fields read and write; the per-axis
+fields are floats or 1-D arrays of 1..3 entries (their lengths are checked against each other by
+validate()/configure(), values by the core only); ``n_shapes`` and ``alpha`` are integers.
+)doc";
+
+}  // namespace doc
 
 void bind_repetitive_learning_smc(py::module_& m) {
   using C = Config;

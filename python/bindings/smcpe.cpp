@@ -6,7 +6,6 @@
 
 #include "common.hpp"
 #include "declare.hpp"
-#include "docstrings.hpp"
 #include "fields.hpp"
 #include "flexctl/smcpe.hpp"
 #include "linear_plant.hpp"
@@ -142,6 +141,108 @@ class Smcpe : public Tuned<SizedOver<kMaxM * kMaxN, SmcpeAt>, Spec, Any, &instan
 };
 
 }  // namespace
+
+// Docstrings (numpy style).
+namespace doc {
+
+inline constexpr const char* smcpe = R"doc(
+Sliding mode control with perturbation estimation (SMCPE), double precision.
+
+Jalili & Olgac (1998) [1]_, sec. 3, eq. 9-15, after Elmali & Olgac (1992) [2]_. Per step
+``u = clip(u_prev + B^-1 [w - xhat^(N)], u_min, u_max)`` with ``w = -P s - k sat(s/eps) + xd^(N) - xi``
+(eq. 12 with the estimate of eq. 9/15 substituted, f cancels) and ``xhat^(N)`` the backward difference
+of ``x^(N-1)``; with no previous sample the stored estimate is reused (0 after ``reset()``).
+
+Parameters
+----------
+dt : float
+    Sample period, s.
+surface : array_like, shape (N-1,) or (M, N-1)
+    Coefficients C_0..C_{N-2} of each Hurwitz surface row (C_{N-1} = 1 implied); N <= 4.
+P, k, eps : float or array_like, shape (M,)
+    Linear reaching gain, switching gain, boundary-layer width.
+B : float or array_like, shape (M, M)
+    Nominal input matrix (M <= 3), invertible.
+u_min, u_max : float or array_like, shape (M,)
+    Actuator limits.
+
+Notes
+-----
+The estimator loop needs every eigenvalue of B_true B^-1 in (0, 2). A step whose input is not finite,
+or too large to difference (``|x^(N-1)| > input_bound``), or whose law overflows, holds u and faults.
+The constructor is ``Smcpe.Config(...)`` followed by ``configure()``; a Config of another shape
+re-instantiates the controller.
+
+References
+----------
+.. [1] N. Jalili, N. Olgac (1998), "Time-optimal/sliding mode control implementation for robust
+   tracking of uncertain flexible structures", Mechatronics 8, 121-142.
+.. [2] H. Elmali, N. Olgac (1992), "Sliding mode control with perturbation estimation (SMCPE): a new
+   approach", International Journal of Control.
+)doc";
+
+inline constexpr const char* smcpe_config = R"doc(
+Smcpe configuration; same arguments as the Smcpe constructor.
+
+Fields read and write. Scalars broadcast over the M axes (read back as float, arrays as float64
+arrays of the shape given). M comes from B, N from surface; per-field shapes are checked on
+assignment, their agreement by validate()/configure(), values by the core. ``Config()`` holds the
+C++ defaults (M = N = 1, dt = 0).
+)doc";
+
+inline constexpr const char* smcpe_run_linear_plant = R"doc(
+Closed loop of this SMCPE with a discrete LTI plant, the whole run in C++ (for fast parameter sweeps).
+
+SMCPE of Jalili & Olgac (1998) [1]_, sec. 3; the plant is linear, time-invariant and discrete
+(for example the ZOH discretisation of a continuous model). Per step k = 0..T-1::
+
+    y   = C x_k                      # reshaped to the (M, N) measured derivatives
+    u_k = step(y, XD[k])             # this controller's own step(): state, fault, fault_count
+    x_{k+1} = A x_k + B u_k
+
+The same as that loop written in Python with :meth:`step` (``flexctl.sim.run_closed_loop``), up to the
+rounding of the matrix products (summed in index order here). The GIL is released for long runs; the
+controller's state carries over as with :meth:`run`.
+
+Parameters
+----------
+A : array_like, shape (nx, nx)
+    Discrete state matrix (float64; other real dtypes are converted).
+B : array_like, shape (nx, M) (or (nx,) when M = 1)
+    Discrete input matrix.
+C : array_like, shape (M*N, nx)
+    Measurement: row ``j*N + i`` gives derivative i of coordinate j (row-major (M, N) order).
+XD : array_like, shape (T, M, N+1) (or (T, N+1) when M = 1)
+    Desired derivatives 0..N at each step.
+x0 : array_like, shape (nx,), optional
+    Initial state (zeros by default).
+state_bound : float, default inf
+    Divergence bound (>= 0): when some ``|x_{k+1}|`` exceeds it or is not finite, the run stops and
+    ``states[k+1:]`` and ``U[k+1:]`` are NaN (``U[k]`` is the input that was applied).
+
+Returns
+-------
+states : numpy.ndarray, shape (T+1, nx)
+    x_0 .. x_T.
+U : numpy.ndarray, shape (T, M)
+    The applied inputs u_0 .. u_{T-1}.
+
+Raises
+------
+TypeError
+    A parameter that is not real numbers or is missing (A, B, C and XD are required; their None defaults
+    only let an object whose ``__init__`` never ran report that first), naming it.
+ValueError
+    A shape that does not fit (A square, B (nx, M), C (M*N, nx), XD (T, M, N+1), x0 (nx,)) or a negative or
+    NaN ``state_bound``, naming the parameter.
+
+References
+----------
+.. [1] N. Jalili, N. Olgac (1998), "Time-optimal/sliding mode control implementation for robust
+   tracking of uncertain flexible structures", Mechatronics 8, 121-142.
+)doc";
+
+}  // namespace doc
 
 void bind_smcpe(py::module_& m) {
   using C = Config;

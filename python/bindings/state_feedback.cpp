@@ -11,7 +11,6 @@
 
 #include "common.hpp"
 #include "declare.hpp"
-#include "docstrings.hpp"
 #include "fields.hpp"
 #include "flexctl/state_feedback.hpp"
 #include "sized.hpp"
@@ -182,6 +181,59 @@ class Feedback : public SizedOver<kMaxX + 1, CoreAt> {
 };
 
 }  // namespace
+
+// Docstrings (numpy style).
+namespace doc {
+
+inline constexpr const char* state_feedback = R"doc(
+Discrete state feedback with a prediction observer: the feedback block of the PZT scanner's closed loop
+(Xu & Meckl, robust time-optimal command shaping for STM scanning, Fig. 8 [1]_), observer after Franklin,
+Powell & Workman [2]_.
+
+Observer form (``step``): ``u = clamp(u_ff - K (x_hat - x_ref), u_min, u_max)``, then
+``x_hat = A x_hat + B u + L (y - C x_hat)`` with the clamped u (the observer sees what was applied).
+Measured-state form (``step_state``): ``u = clamp(u_ff - K (x - x_ref))``, ``x_hat = x``.
+Same definition as :class:`flexctl.reference.StateFeedback`.
+
+Parameters
+----------
+A : array_like, (nx, nx)
+    Discrete model x(k+1) = A x(k) + B u(k), y = C x; 1 <= nx <= 8.
+B : array_like, (nx, nu) or (nx,)
+    Input matrix; 1 <= nu <= 2 (a 1-D B is one input).
+C : array_like, (ny, nx) or (nx,)
+    Output matrix; 1 <= ny <= 2 (a 1-D C is one output).
+K : array_like, (nu, nx) or (nx,)
+    State-feedback gain (e.g. ``scipy.signal.place_poles(A, B, poles).gain_matrix``).
+L : array_like, (nx, ny) or (nx,)
+    Observer gain (e.g. ``place_poles(A.T, C.T, poles).gain_matrix.T``).
+u_min, u_max : float, default -max, max (sys.float_info.max: no limit)
+    Limits of every input: finite (NaN or inf: NotFinite naming the field), u_min < u_max (else NotOrdered,
+    naming u_min).
+
+Notes
+-----
+Every matrix entry, input and state component must be finite with magnitude <= ``bound`` =
+sqrt(max) / 64. A step whose inputs (or, observer form, whose next estimate) break that faults: u is
+held (clamp(0, u_min, u_max) before the first good step), x_hat and k do not change, ``fault`` is set
+and ``fault_count`` counts it; the next good step resumes. Products are index-order sums.
+
+References
+----------
+.. [1] Xu & Meckl, robust time-optimal and time-energy-optimal command shaping of piezoelectric
+   actuators for scanning tunneling microscopy (Fig. 8: closed loop with the shaped command).
+.. [2] G. F. Franklin, J. D. Powell, M. L. Workman, "Digital Control of Dynamic Systems" (prediction
+   estimator).
+)doc";
+
+inline constexpr const char* state_feedback_config = R"doc(
+StateFeedback configuration; same arguments as the constructor.
+
+The sizes nx, nu, ny are taken from A, B and C when the Config is made; a matrix assigned later must
+keep its shape. ``Config()`` is the 1-state zero model (valid, but inert).
+)doc";
+
+}  // namespace doc
 
 void bind_state_feedback(py::module_& m) {
   using C = Config;

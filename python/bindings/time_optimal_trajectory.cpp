@@ -1,7 +1,6 @@
 // Binding of flexctl::TimeOptimalTrajectory<double>.
 #include "common.hpp"
 #include "declare.hpp"
-#include "docstrings.hpp"
 #include "fields.hpp"
 #include "flexctl/time_optimal_trajectory.hpp"
 #include "sized.hpp"
@@ -70,6 +69,53 @@ class Trajectory : public Tuned<Single<Core>, Spec, Core> {
 };
 
 }  // namespace
+
+// Docstrings (numpy style).
+namespace doc {
+
+inline constexpr const char* trajectory = R"doc(
+Time-optimal rest-to-rest profile of the rigidised plant, optionally jerk-limited, sampled at t = k dt.
+
+Bang-bang (Jalili & Olgac 1998 [1]_, eq. 23-25): theta'' = u / (gamma I), |u| <= u_max, duration
+``2 sqrt(gamma I |D| / u_max)``; gamma = 0 is the raw step. With ``jerk_max`` the time-optimal profile
+under |x''| <= u_max / (gamma I) and |x'''| <= jerk_max. Same profile as
+:class:`flexctl.trajectory.TimeOptimal`.
+
+Parameters
+----------
+distance : float
+    Move D (negative moves backwards).
+inertia : float
+    Rigid-body inertia I (> 0).
+u_max : float
+    Actuator bound (> 0).
+gamma : float, default 1.0
+    Inertia scaling of eq. 24 (>= 0).
+dt : float, default 1e-3
+    Sample period, s.
+jerk_max : float or None, default None
+    Jerk bound (> 0); None: no jerk limit.
+
+Notes
+-----
+Rows are derivatives 0..4 (position, velocity, acceleration, jerk, snap; impulses are omitted, so the
+bang-bang jerk and every snap are 0), right-continuous at phase boundaries; t = k dt from an integer
+counter. The constructor is ``TimeOptimalTrajectory.Config(...)`` followed by ``configure()``.
+
+References
+----------
+.. [1] N. Jalili, N. Olgac (1998), "Time-optimal/sliding mode control implementation for robust
+   tracking of uncertain flexible structures", Mechatronics 8, 121-142.
+)doc";
+
+inline constexpr const char* trajectory_config = R"doc(
+TimeOptimalTrajectory configuration; same arguments as the constructor.
+
+Fields read and write as floats; ``jerk_max`` is None for no jerk limit (0 in the C++ Config, so an
+explicit 0 is refused). ``Config()`` holds the C++ defaults (inertia = u_max = dt = 0: not valid).
+)doc";
+
+}  // namespace doc
 
 void bind_time_optimal_trajectory(py::module_& m) {
   using C = Config;
