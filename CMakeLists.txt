@@ -12,6 +12,8 @@ add_subdirectory(cpp)
 file(GLOB FLEXCTL_BINDINGS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/bindings/*.cpp)
 pybind11_add_module(_core MODULE ${FLEXCTL_BINDINGS})
 target_link_libraries(_core PRIVATE flexctl::flexctl)
+# pybind11 and Eigen parsed once for the 12 binding files (about 2 CPU s less per file; the code is the same).
+target_precompile_headers(_core PRIVATE <pybind11/numpy.h> <pybind11/pybind11.h> <Eigen/Core>)
 # No fused multiply-add: the core and the Python references make the same roundings, hence the same discrete
 # decisions (merge, branch, saturation), on every CPU (GCC contracts by default where the ISA has FMA).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -27,8 +27,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "flexctl/flexctl.hpp"
-#include "flexctl/status.hpp"
+#include "flexctl/status.hpp"  // only the shared contract: each binding includes its own controller's header
 
 namespace flexctl_py {
 
@@ -453,10 +452,8 @@ decltype(auto) dispatch_size(int m, int n, F&& f) {
 /// Every pybind11 function of module m checks its keyword names before pybind11's dispatcher (common.cpp).
 void check_keyword_names(py::module_& m);
 void bind_status(py::module_& m);
-/// bind_<stem>(m) of every controller (python/bindings/<stem>.cpp), from the registry.
-#define FLEXCTL_PY_DECLARE_BIND(stem, Class) void bind_##stem(py::module_& m);
-FLEXCTL_CONTROLLERS(FLEXCTL_PY_DECLARE_BIND)
-#undef FLEXCTL_PY_DECLARE_BIND
+/// bind_<stem>(m) of every controller (python/bindings/<stem>.cpp) is declared from the registry in module.cpp,
+/// the one file that includes flexctl/flexctl.hpp (every other file parses only its own controller's header).
 void bind_bench_floor(py::module_& m);  // bench/run.py's floor_ns (bench_floor.cpp)
 
 }  // namespace flexctl_py

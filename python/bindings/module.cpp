@@ -2,6 +2,13 @@
 #include "common.hpp"
 #include "flexctl/flexctl.hpp"
 
+namespace flexctl_py {
+/// bind_<stem>(m) of every controller (python/bindings/<stem>.cpp), from the registry.
+#define FLEXCTL_PY_DECLARE_BIND(stem, Class) void bind_##stem(py::module_& m);
+FLEXCTL_CONTROLLERS(FLEXCTL_PY_DECLARE_BIND)
+#undef FLEXCTL_PY_DECLARE_BIND
+}  // namespace flexctl_py
+
 PYBIND11_MODULE(_core, m) {
   m.doc() = R"doc(
 flexctl C++ core (header-only C++17/Eigen), double precision, bound with pybind11.
