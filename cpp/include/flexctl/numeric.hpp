@@ -130,8 +130,19 @@ using Step = std::uint64_t;
 /// to 0), and step_time() relies on it (the signed conversion below).
 inline constexpr Step kStepMax = static_cast<Step>(std::numeric_limits<std::int64_t>::max());
 
-/// k += 1, saturating at kStepMax (branch-free: compare and add-with-carry): a counter never wraps to 0.
-inline void advance(Step& k) noexcept { k += k < kStepMax ? 1u : 0u; }
+/// k += 1, saturating at kStepMax, for every k <= kStepMax (every Step a controller holds: advance()
+/// and the clamps of seek() / sample() keep it there): a counter never wraps to 0. Branch-free either way:
+/// on a 64-bit core a compare and a subtract-with-borrow (cmp + sbb on x86-64); on a 32-bit core, where
+/// that compare is two words wide, n = k + 1 minus bit 63 of n (set only when k was kStepMax: n = 2^63),
+/// five instructions on the Cortex-M4F (adds, adc, lsr, subs, sbc) where the compare form takes seven.
+inline void advance(Step& k) noexcept {
+  if constexpr (sizeof(void*) >= sizeof(std::int64_t)) {
+    k += k < kStepMax ? 1u : 0u;
+  } else {
+    const Step n = k + 1u;
+    k = n - (static_cast<std::uint32_t>(n >> 32) >> 31);
+  }
+}
 
 /// t = k dt for k <= kStepMax (advance() keeps a counter there; a k from outside, e.g. sample(k), is
 /// clamped to kStepMax first): the one rule for turning a Step into time. The product of the counter
@@ -142,8 +153,11 @@ inline void advance(Step& k) noexcept { k += k < kStepMax ? 1u : 0u; }
 /// while k fits (2^32 steps: 49 days at 1 kHz) and pays the 64-bit conversion only beyond. Every path
 /// rounds the same integer to the nearest Scalar: the same t on every core. With float, k is exact only
 /// below 2^24 (double: 2^53).
+// (dt by reference: inlined, dt is then read where it is multiplied, after the conversion; by value, GCC
+// loads it first and keeps it in a callee-saved FPU register across the __aeabi_ul2f call of the rare
+// branch, a push and a pop on every step of the Cortex-M4F.)
 template <typename Scalar>
-inline Scalar step_time(Step k, Scalar dt) noexcept {
+inline Scalar step_time(Step k, const Scalar& dt) noexcept {
   if constexpr (sizeof(void*) >= sizeof(std::int64_t)) {
     return static_cast<Scalar>(static_cast<std::int64_t>(k)) * dt;
   } else {

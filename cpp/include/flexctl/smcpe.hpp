@@ -198,8 +198,7 @@ class Smcpe {
     // d * 0 and du * 0 are 0 when finite and NaN otherwise: one sum decides, and cannot
     // overflow. NaN fails the storable comparison too.
     const bool finite = all_finite(Vector(d * Scalar(0) + du * Scalar(0)));
-    bool storable = true;
-    for (int j = 0; j < M; ++j) storable = storable & within(x(j, N - 1), x_bound_);
+    const bool storable = (x.col(N - 1).cwiseAbs().array() <= x_bound_).all();  // within() per entry
     if (!(finite && storable)) return hold();
     if (primed) {
       st_.xhat_e = xhat;

@@ -192,14 +192,15 @@ class StateFeedback {
     bool fault = false;
   };
 
-  // Every entry finite (NotFinite), then every |entry| <= b (OutOfRange).
+  // Every entry finite (NotFinite), then every |entry| <= b (OutOfRange). One pass (StorableGuard): a
+  // NaN/Inf shows in finite(), and once every entry is finite, max |entry| is exact (two loops,
+  // check_finite() then within(), made validate() 364 bytes larger on the Cortex-M4F).
   template <class M>
   static Result entries_within(const M& m, Scalar b, std::uint8_t f) noexcept {
-    const Result r = check_finite(m, f);
-    if (!r.ok()) return r;
-    bool ok = true;
-    for (int i = 0; i < m.size(); ++i) ok = ok & within(m.data()[i], b);
-    return ok ? Result{} : reject(Status::OutOfRange, f);
+    StorableGuard<Scalar> g;
+    for (int i = 0; i < m.size(); ++i) g.add(m.data()[i]);
+    if (!(g.bad == g.bad)) return reject(Status::NotFinite, f);
+    return g.big <= b ? Result{} : reject(Status::OutOfRange, f);
   }
   template <class M>
   static Scalar dot_row(const M& m, int i, const StateVector& v) noexcept {

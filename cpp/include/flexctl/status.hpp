@@ -97,12 +97,15 @@ constexpr auto entry(const F& v, std::size_t i) noexcept {
   }
 }
 
-/// NotFinite unless every entry of v is finite.
+/// NotFinite unless every entry of v is finite: the sum of e * 0 over the entries is 0 when all are
+/// finite and NaN otherwise (StorableGuard::finite's test; a multiply-add per entry where is_finite()
+/// is three comparisons, which kept every validate() of a matrix field larger).
 template <class F>
 constexpr Result check_finite(const F& v, std::uint8_t f) noexcept {
-  bool ok = true;
-  for (std::size_t i = 0; i < entry_count(v); ++i) ok = ok & is_finite(entry(v, i));
-  return ok ? Result{} : reject(Status::NotFinite, f);
+  using S = decltype(entry(v, 0));
+  S bad = S(0);
+  for (std::size_t i = 0; i < entry_count(v); ++i) bad += entry(v, i) * S(0);
+  return bad == bad ? Result{} : reject(Status::NotFinite, f);
 }
 
 /// Finite (NotFinite), and every entry >= 0 (OutOfRange).
