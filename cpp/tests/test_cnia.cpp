@@ -1,9 +1,19 @@
 // Cnia (Xu & Meckl, eq. 2): inversion within the tolerance on random models, saturation at the range ends, the
 // iteration cap, faults that commit nothing, the merge gap decided exactly, rejected configs.
+
+// Its explicit instantiations for Scalar S, compiled with the strict flags by strict_instantiations.cpp (which
+// includes this file with FLEXCTL_STRICT_ONLY defined: only these lines).
+#define FLEXCTL_STRICT_cnia(S)                                                                   \
+  template class flexctl::Cnia<S>;                                                               \
+  template S flexctl::Cnia<S>::step(flexctl::Preisach<S, 16, 8>&, S) noexcept;                   \
+  template void flexctl::Cnia<S>::run(flexctl::Preisach<S, 16, 8>&, const S*, S*, int) noexcept;
+
+#ifndef FLEXCTL_STRICT_ONLY
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
+#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/cnia.hpp"
 #include "flexctl/preisach.hpp"
@@ -147,4 +157,38 @@ FLEXCTL_TEST(cnia_rejected_configs) {
   CHECK(inv.step(m, 0.5) == m.input() && inv.fault());
 }
 
+using flexctl_test::allocations_of;
+
+template <typename Scalar>
+void cnia_no_heap() {  // step, run, on the Preisach model of the no-heap cases (preisach_tables.hpp)
+  using P = Model<Scalar, 8>;
+  static P p;
+  const auto& pc = flexctl_test::no_heap_model_config<Scalar>();
+  CHECK(P::validate(pc).ok());
+  CHECK(p.configure(pc).ok());
+  using C = flexctl::Cnia<Scalar>;
+  C inv;
+  CHECK(allocations_of("Cnia", inv, [&](C& o) {
+          typename C::Config c;
+          CHECK(C::validate(c).ok());
+          CHECK(o.configure(c).ok());
+          p.reset();
+          static Scalar buf[1000];
+          Scalar acc = 0;
+          for (int k = 0; k < 10000; ++k) acc += o.step(p, Scalar(((k * 53) % 199) - 99) * Scalar(0.5));
+          for (int k = 0; k < 1000; ++k) buf[k] = Scalar(k % 11) * Scalar(3) - Scalar(15);
+          o.run(p, buf, buf, 1000);
+          CHECK(std::isfinite(static_cast<double>(acc + buf[999])));
+        }) == 0u);
+}
+
 }  // namespace
+
+// The no-heap case, float and double (test_no_heap.cpp runs one per controller of FLEXCTL_CONTROLLERS).
+namespace flexctl_test {
+void no_heap_cnia() {
+  cnia_no_heap<double>();
+  cnia_no_heap<float>();
+}
+}  // namespace flexctl_test
+#endif  // FLEXCTL_STRICT_ONLY

@@ -2,7 +2,15 @@
 // done, reset, (status, field) of every invalid field,
 // configure keeping the old table, zeros before configure(), in float and double; the Borrowed storage
 // (a caller-owned table read in place: a static const one, bitwise the Held form over a long run, its
-// null / short views refused). (No-heap: test_no_heap.cpp.)
+// null / short views refused). (No-heap: the case at the end, run by test_no_heap.cpp.)
+
+// Its explicit instantiations for Scalar S, compiled with the strict flags by strict_instantiations.cpp (which
+// includes this file with FLEXCTL_STRICT_ONLY defined: only these lines).
+#define FLEXCTL_STRICT_command_table(S)            \
+  template class flexctl::CommandTable<S, 100, 5>; \
+  template class flexctl::CommandTable<S, 1, 1>;
+
+#ifndef FLEXCTL_STRICT_ONLY
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -10,6 +18,7 @@
 #include <limits>
 #include <string_view>
 
+#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/command_table.hpp"
 #include "random.hpp"
@@ -203,4 +212,37 @@ FLEXCTL_TEST(command_table_borrowed_equals_held) {
   borrowed_equals_held<float>();
 }
 
+using flexctl_test::allocations_of;
+
+template <typename Scalar>
+void command_table_no_heap() {  // CommandTable 256 x 5 (the bench width), hold then repeat
+  using T = flexctl::CommandTable<Scalar, 256, 5>;
+  static T t;
+  CHECK(allocations_of("CommandTable", t, [](T& o) {
+          static typename T::Config c;
+          c.rows = 200;
+          for (int i = 0; i < 200; ++i)
+            for (int j = 0; j < 5; ++j) c.table[i][j] = Scalar(i % 7) * Scalar(j + 1);
+          c.dt = Scalar(2e-4);
+          CHECK(T::validate(c).ok());
+          CHECK(o.configure(c).ok());
+          Scalar acc = 0;
+          for (int k = 0; k < 1000; ++k) acc += o.step()(4) + o.t();
+          c.end = flexctl::End::Repeat;
+          CHECK(o.configure(c).ok());
+          for (int k = 0; k < 1000; ++k) acc += o.step()(2);
+          o.reset();
+          CHECK(std::isfinite(static_cast<double>(acc)));
+        }) == 0u);
+}
+
 }  // namespace
+
+// The no-heap case, float and double (test_no_heap.cpp runs one per controller of FLEXCTL_CONTROLLERS).
+namespace flexctl_test {
+void no_heap_command_table() {
+  command_table_no_heap<double>();
+  command_table_no_heap<float>();
+}
+}  // namespace flexctl_test
+#endif  // FLEXCTL_STRICT_ONLY

@@ -1,5 +1,11 @@
 // ImpulseShaper: eq. 7 on known inputs, (status, field) of rejected configs, the storable
-// bound and its faults, run() against step(). (No-heap: test_soak_determinism.cpp.)
+// bound and its faults, run() against step(). (No-heap: the case at the end, run by test_no_heap.cpp.)
+
+// Its explicit instantiations for Scalar S, compiled with the strict flags by strict_instantiations.cpp (which
+// includes this file with FLEXCTL_STRICT_ONLY defined: only these lines).
+#define FLEXCTL_STRICT_impulse_shaper(S) template class flexctl::ImpulseShaper<S, 8, 1024>;
+
+#ifndef FLEXCTL_STRICT_ONLY
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -8,6 +14,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/impulse_shaper.hpp"
 #include "random.hpp"
@@ -388,4 +395,37 @@ FLEXCTL_TEST(shaper_run_matches_step_bitwise) {
   run_matches_step<float>();
 }
 
+using flexctl_test::allocations_of;
+
+template <typename Scalar>
+void impulse_shaper_no_heap() {  // ImpulseShaper: ZVD with split delays, step() and run()
+  using S = flexctl::ImpulseShaper<Scalar, 8, 4096>;
+  static S s;
+  CHECK(allocations_of("ImpulseShaper", s, [](S& o) {
+          typename S::Config c;
+          c.count = 3;
+          c.amplitudes = {Scalar(0.25), Scalar(0.5), Scalar(0.25)};
+          c.times = {Scalar(0), Scalar(0.2503), Scalar(0.5006)};
+          c.dt = Scalar(1e-3);
+          CHECK(S::validate(c).ok());
+          CHECK(o.configure(c).ok());
+          o.reset(Scalar(0.5));
+          static Scalar buf[1000];
+          Scalar acc = 0;
+          for (int k = 0; k < 10000; ++k) acc += o.step(Scalar(k % 7));
+          for (int k = 0; k < 1000; ++k) buf[k] = Scalar(k % 5);
+          o.run(buf, buf, 1000);
+          CHECK(std::isfinite(static_cast<double>(acc + buf[999])));
+        }) == 0u);
+}
+
 }  // namespace
+
+// The no-heap case, float and double (test_no_heap.cpp runs one per controller of FLEXCTL_CONTROLLERS).
+namespace flexctl_test {
+void no_heap_impulse_shaper() {
+  impulse_shaper_no_heap<double>();
+  impulse_shaper_no_heap<float>();
+}
+}  // namespace flexctl_test
+#endif  // FLEXCTL_STRICT_ONLY

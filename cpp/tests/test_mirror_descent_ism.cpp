@@ -1,10 +1,21 @@
 // MirrorDescentIsm: s(0) = 0 inside the ball, the projection/Hessian closed forms outside it, the
 // sliding band in closed loop, fault semantics, clamping, loss policies, bad configurations.
+
+// Its explicit instantiations for Scalar S, compiled with the strict flags by strict_instantiations.cpp (which
+// includes this file with FLEXCTL_STRICT_ONLY defined: only these lines).
+#define FLEXCTL_STRICT_mirror_descent_ism(S)                        \
+  template class flexctl::MirrorDescentIsm<S, 1>;                   \
+  template class flexctl::MirrorDescentIsm<S, 3>;                   \
+  template class flexctl::MirrorDescentIsm<S, 3, flexctl::LossEps>; \
+  template class flexctl::MirrorDescentIsm<S, 2, flexctl::LossL1>;
+
+#ifndef FLEXCTL_STRICT_ONLY
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
 
+#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/mirror_descent_ism.hpp"
 #include "random.hpp"
@@ -368,4 +379,45 @@ FLEXCTL_TEST(mdism_rejects_bad_configs) {
   CHECK(m.config().theta == 0.5 && m.configured());
 }
 
+using flexctl_test::allocations_of;
+
+template <typename Scalar>
+void mirror_descent_ism_no_heap() {  // MirrorDescentIsm 3 axes: l1 exact Sign, then eps loss with a boundary layer
+  using D = flexctl::MirrorDescentIsm<Scalar, 3>;
+  D d;
+  CHECK(allocations_of("MirrorDescentIsm", d, [](D& o) {
+          typename D::Config c;
+          c.dt = Scalar(1e-3);
+          c.radius = Scalar(0.6);
+          c.theta = Scalar(0.1);
+          c.c0 = Scalar(0.8);
+          c.rho = Scalar(0.2);
+          CHECK(D::validate(c).ok());
+          CHECK(o.configure(c).ok());
+          typename D::Vector x1 = D::Vector::Constant(Scalar(0.1));
+          const typename D::Vector z = D::Vector::Zero();
+          Scalar acc = 0;
+          for (int k = 0; k < 10000; ++k) {
+            x1(0) = Scalar(k % 3) * Scalar(0.01);
+            acc += o.step(x1, z, z, z, z)(0);
+          }
+          c.loss = flexctl::Loss::Eps;
+          c.eps = Scalar(0.01);
+          c.boundary = Scalar(0.05);
+          CHECK(o.configure(c).ok());
+          o.reset();
+          for (int k = 0; k < 1000; ++k) acc += o.step(x1, z, z, z, z)(1);
+          CHECK(std::isfinite(static_cast<double>(acc)));
+        }) == 0u);
+}
+
 }  // namespace
+
+// The no-heap case, float and double (test_no_heap.cpp runs one per controller of FLEXCTL_CONTROLLERS).
+namespace flexctl_test {
+void no_heap_mirror_descent_ism() {
+  mirror_descent_ism_no_heap<double>();
+  mirror_descent_ism_no_heap<float>();
+}
+}  // namespace flexctl_test
+#endif  // FLEXCTL_STRICT_ONLY

@@ -3,6 +3,14 @@
 // and its merges, trial() == apply(), faults, rejected configs (Cnia's own tests: test_cnia.cpp); the Borrowed
 // storage (a caller-owned Everett table read in place: a static const one, bitwise the Held form over a
 // long run, CNIA included; its null / short views refused).
+
+// Its explicit instantiations for Scalar S, compiled with the strict flags by strict_instantiations.cpp (which
+// includes this file with FLEXCTL_STRICT_ONLY defined: only these lines).
+#define FLEXCTL_STRICT_preisach(S)              \
+  template class flexctl::Preisach<S, 16, 8>;   \
+  template class flexctl::Preisach<S, 128, 64>;
+
+#ifndef FLEXCTL_STRICT_ONLY
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -10,6 +18,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/cnia.hpp"
 #include "flexctl/preisach.hpp"
@@ -487,4 +496,38 @@ FLEXCTL_TEST(preisach_borrowed_equals_held) {
   preisach_borrowed_equals_held<float>();
 }
 
+using flexctl_test::allocations_of;
+
+template <typename Scalar>
+void preisach_no_heap() {  // apply, trial, run, wipe-outs and merges
+  using P = Model<Scalar, 8>;
+  static P p;
+  CHECK(allocations_of("Preisach", p, [](P& o) {
+          const auto& c = flexctl_test::no_heap_model_config<Scalar>();
+          CHECK(P::validate(c).ok());
+          CHECK(o.configure(c).ok());
+          o.reset(Scalar(0.25));
+          static Scalar buf[1000];
+          Scalar acc = 0;
+          for (int k = 0; k < 10000; ++k) {
+            const Scalar v = Scalar(((k * 37) % 201) - 100) / Scalar(90);
+            acc += o.apply(v) + o.trial(-v);
+          }
+          for (int k = 0; k < 1000; ++k) buf[k] = Scalar(k % 9) / Scalar(5) - Scalar(0.8);
+          o.run(buf, buf, 1000);
+          for (int k = 0; k < 12; ++k) acc += o.apply(Scalar(k % 2 ? -1 : 1) * (Scalar(0.9) - Scalar(0.05) * Scalar(k)));
+          CHECK(o.merges() > 0u);  // nested extrema: the memory of 4 merged
+          CHECK(std::isfinite(static_cast<double>(acc + buf[999])));
+        }) == 0u);
+}
+
 }  // namespace
+
+// The no-heap case, float and double (test_no_heap.cpp runs one per controller of FLEXCTL_CONTROLLERS).
+namespace flexctl_test {
+void no_heap_preisach() {
+  preisach_no_heap<double>();
+  preisach_no_heap<float>();
+}
+}  // namespace flexctl_test
+#endif  // FLEXCTL_STRICT_ONLY

@@ -1,11 +1,22 @@
 // RepetitiveLearningSmc: kernel, hats and one learning step in closed form, a periodic disturbance
 // learned away, the fault path (phase kept), statuses of bad configs, and a 1e8-step soak of the
 // period index.
+
+// Its explicit instantiations for Scalar S, compiled with the strict flags by strict_instantiations.cpp (which
+// includes this file with FLEXCTL_STRICT_ONLY defined: only these lines).
+#define FLEXCTL_STRICT_repetitive_learning_smc(S)                 \
+  template class flexctl::RepetitiveLearningSmc<S, 1, 16, 128>;   \
+  template class flexctl::RepetitiveLearningSmc<S, 3, 100, 400>;  \
+  template class flexctl::RepetitiveLearningSmc<S, 3, 512, 8192>;
+
+#ifndef FLEXCTL_STRICT_ONLY
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
 
+#include "alloc_counter.hpp"
+#include "bench_cases.hpp"
 #include "check.hpp"
 #include "flexctl/repetitive_learning_smc.hpp"
 
@@ -330,4 +341,35 @@ FLEXCTL_TEST(repetitive_learning_soak_period_index) {
   }
 }
 
+using flexctl_test::allocations_of;
+
+template <typename Scalar>
+void repetitive_learning_smc_no_heap() {  // RepetitiveLearningSmc 3 axes, N = 100, alpha = 5, T = 10 s (the bench shape)
+  using R = flexctl::RepetitiveLearningSmc<Scalar, 3, 128, 2048>;
+  static R r;
+  CHECK(allocations_of("RepetitiveLearningSmc", r, [](R& o) {
+          const auto c = flexctl_bench::repetitive_learning_config<typename R::Config>();
+          CHECK(R::validate(c).ok());
+          CHECK(o.configure(c).ok());
+          o.reset(true);
+          Scalar acc = 0;
+          typename R::Vector e, ed;
+          for (int k = 0; k < 10000; ++k) {
+            e.setConstant(Scalar(1e-3) * Scalar(k % 7));
+            ed.setConstant(Scalar(1e-2) * Scalar(k % 5));
+            acc += o.step(e, ed)(2);
+          }
+          CHECK(std::isfinite(static_cast<double>(acc)));
+        }) == 0u);
+}
+
 }  // namespace
+
+// The no-heap case, float and double (test_no_heap.cpp runs one per controller of FLEXCTL_CONTROLLERS).
+namespace flexctl_test {
+void no_heap_repetitive_learning_smc() {
+  repetitive_learning_smc_no_heap<double>();
+  repetitive_learning_smc_no_heap<float>();
+}
+}  // namespace flexctl_test
+#endif  // FLEXCTL_STRICT_ONLY

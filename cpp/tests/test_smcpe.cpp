@@ -1,9 +1,21 @@
 // Smcpe: the law on hand-computed steps, statuses, fault path, no heap.
+
+// Its explicit instantiations for Scalar S, compiled with the strict flags by strict_instantiations.cpp (which
+// includes this file with FLEXCTL_STRICT_ONLY defined: only these lines).
+#define FLEXCTL_STRICT_smcpe(S)           \
+  template class flexctl::Smcpe<S, 1, 1>; \
+  template class flexctl::Smcpe<S, 1, 4>; \
+  template class flexctl::Smcpe<S, 3, 2>; \
+  template class flexctl::Smcpe<S, 2, 3>;
+
+#ifndef FLEXCTL_STRICT_ONLY
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
 
+#include "alloc_counter.hpp"
+#include "bench_cases.hpp"
 #include "check.hpp"
 #include "flexctl/smcpe.hpp"
 #include "random.hpp"
@@ -272,4 +284,52 @@ FLEXCTL_TEST(smcpe_fault_holds_and_recovers) {
   fault_path<float>();
 }
 
+using flexctl_test::allocations_of;
+
+template <typename Scalar>
+void smcpe_no_heap() {  // Smcpe 1x4 and 3x2
+  using S = flexctl::Smcpe<Scalar, 1, 4>;
+  S s;
+  CHECK(allocations_of("Smcpe", s, [](S& o) {
+          const auto c = flexctl_bench::smcpe_1x4_config<typename S::Config>();
+          CHECK(S::validate(c).ok());
+          CHECK(o.configure(c).ok());
+          o.reset();
+          typename S::Measured x = S::Measured::Constant(Scalar(0.1));
+          const typename S::Desired xd = S::Desired::Constant(Scalar(0.2));
+          Scalar acc = 0;
+          for (int k = 0; k < 10000; ++k) {
+            x(0, 0) = Scalar(k % 3) * Scalar(0.01);
+            acc += o.step(x, xd)(0);
+          }
+          CHECK(std::isfinite(static_cast<double>(acc)));
+        }) == 0u);
+  using S3 = flexctl::Smcpe<Scalar, 3, 2>;
+  S3 s3;
+  CHECK(allocations_of("Smcpe", s3, [](S3& o) {
+          typename S3::Config c;
+          c.dt = Scalar(1e-3);
+          c.surface.setConstant(Scalar(30));
+          c.P.setConstant(Scalar(10));
+          c.k << Scalar(1), Scalar(2), Scalar(3);
+          c.eps.setConstant(Scalar(0.05));
+          c.B << Scalar(2), Scalar(0.1), Scalar(0), Scalar(0.1), Scalar(1.5), Scalar(0.2), Scalar(0), Scalar(0.2), Scalar(1);
+          CHECK(o.configure(c).ok());
+          const typename S3::Measured x = S3::Measured::Constant(Scalar(0.1));
+          const typename S3::Desired xd = S3::Desired::Constant(Scalar(0.2));
+          Scalar acc = 0;
+          for (int k = 0; k < 10000; ++k) acc += o.step(x, xd)(1);
+          CHECK(std::isfinite(static_cast<double>(acc)));
+        }) == 0u);
+}
+
 }  // namespace
+
+// The no-heap case, float and double (test_no_heap.cpp runs one per controller of FLEXCTL_CONTROLLERS).
+namespace flexctl_test {
+void no_heap_smcpe() {
+  smcpe_no_heap<double>();
+  smcpe_no_heap<float>();
+}
+}  // namespace flexctl_test
+#endif  // FLEXCTL_STRICT_ONLY

@@ -2,13 +2,23 @@
 // recursion e(k+1) = (A - L C) e(k) on a simulated plant (deadbeat: exact after nx steps), clamping and
 // the observer seeing the clamped u, (status, field) of every invalid field, the storable bound, the
 // fault rule (held output, state and k unchanged, resume), reset(x0), in float and double.
-// (No-heap: test_no_heap.cpp.)
+// (No-heap: the case at the end, run by test_no_heap.cpp.)
+
+// Its explicit instantiations for Scalar S, compiled with the strict flags by strict_instantiations.cpp (which
+// includes this file with FLEXCTL_STRICT_ONLY defined: only these lines).
+#define FLEXCTL_STRICT_state_feedback(S)             \
+  template class flexctl::StateFeedback<S, 4, 1, 1>; \
+  template class flexctl::StateFeedback<S, 3, 2, 2>; \
+  template class flexctl::StateFeedback<S, 8, 2, 2>;
+
+#ifndef FLEXCTL_STRICT_ONLY
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string_view>
 #include <type_traits>
 
+#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/state_feedback.hpp"
 #include "random.hpp"
@@ -312,4 +322,43 @@ FLEXCTL_TEST(state_feedback_index_order_4x2x2) {
   }
 }
 
+using flexctl_test::allocations_of;
+
+template <typename Scalar>
+void state_feedback_no_heap() {  // StateFeedback 4 states, 1 input, 1 output (the bench shape): observer and measured-state forms, reset(x0)
+  using F = flexctl::StateFeedback<Scalar, 4, 1, 1>;
+  F f;
+  CHECK(allocations_of("StateFeedback", f, [](F& o) {
+          typename F::Config c;
+          c.A = F::MatA::Identity() * Scalar(0.9);
+          c.B.setConstant(Scalar(0.1));
+          c.C.setConstant(Scalar(0.5));
+          c.K.setConstant(Scalar(0.3));
+          c.L.setConstant(Scalar(0.2));
+          c.u_min = Scalar(-1);
+          c.u_max = Scalar(1);
+          CHECK(F::validate(c).ok());
+          CHECK(o.configure(c).ok());
+          CHECK(o.reset(F::StateVector::Constant(Scalar(0.1))));
+          typename F::Output y;
+          const typename F::StateVector xr = F::StateVector::Constant(Scalar(0.05));
+          const typename F::Input uff = F::Input::Constant(Scalar(0.2));
+          Scalar acc = 0;
+          for (int k = 0; k < 10000; ++k) {
+            y(0) = Scalar(k % 5) * Scalar(0.1);
+            acc += o.step(y, xr, uff)(0) + o.step_state(xr, xr, uff)(0);
+          }
+          CHECK(std::isfinite(static_cast<double>(acc)));
+        }) == 0u);
+}
+
 }  // namespace
+
+// The no-heap case, float and double (test_no_heap.cpp runs one per controller of FLEXCTL_CONTROLLERS).
+namespace flexctl_test {
+void no_heap_state_feedback() {
+  state_feedback_no_heap<double>();
+  state_feedback_no_heap<float>();
+}
+}  // namespace flexctl_test
+#endif  // FLEXCTL_STRICT_ONLY

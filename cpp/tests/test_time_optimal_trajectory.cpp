@@ -1,6 +1,12 @@
 // TimeOptimalTrajectory: eq. 23-25 in closed form, the jerk-limited profile,
 // (status, field) for every invalid field, plans that cannot reproduce the move, and the
-// cached-phase step() against random access. (No-heap: test_soak_determinism.cpp.)
+// cached-phase step() against random access. (No-heap: the case at the end, run by test_no_heap.cpp.)
+
+// Its explicit instantiations for Scalar S, compiled with the strict flags by strict_instantiations.cpp (which
+// includes this file with FLEXCTL_STRICT_ONLY defined: only these lines).
+#define FLEXCTL_STRICT_time_optimal_trajectory(S) template class flexctl::TimeOptimalTrajectory<S>;
+
+#ifndef FLEXCTL_STRICT_ONLY
 #include <cmath>
 #include <cstring>
 #include <cstdint>
@@ -8,6 +14,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "alloc_counter.hpp"
 #include "check.hpp"
 #include "flexctl/time_optimal_trajectory.hpp"
 #include "random.hpp"
@@ -482,4 +489,36 @@ FLEXCTL_TEST(step_counter_saturates_and_converts_at_its_boundaries) {
   step_counter_boundaries<float>();
 }
 
+using flexctl_test::allocations_of;
+
+template <typename Scalar>
+void time_optimal_trajectory_no_heap() {  // TimeOptimalTrajectory: jerk-limited, step(), sample(), at()
+  using T = flexctl::TimeOptimalTrajectory<Scalar>;
+  T t;
+  CHECK(allocations_of("TimeOptimalTrajectory", t, [](T& o) {
+          typename T::Config c;
+          c.distance = Scalar(1.5707963267948966);
+          c.inertia = Scalar(4.075e-3);
+          c.u_max = Scalar(1);
+          c.jerk_max = Scalar(500);
+          c.dt = Scalar(1e-3);
+          CHECK(T::validate(c).ok());
+          CHECK(o.configure(c).ok());
+          o.reset();
+          Scalar acc = 0;
+          for (int k = 0; k < 10000; ++k) acc += o.step()(0) + o.sample(static_cast<std::uint64_t>(k))(1);
+          acc += o.at(Scalar(0.01))(2);
+          CHECK(std::isfinite(static_cast<double>(acc)));
+        }) == 0u);
+}
+
 }  // namespace
+
+// The no-heap case, float and double (test_no_heap.cpp runs one per controller of FLEXCTL_CONTROLLERS).
+namespace flexctl_test {
+void no_heap_time_optimal_trajectory() {
+  time_optimal_trajectory_no_heap<double>();
+  time_optimal_trajectory_no_heap<float>();
+}
+}  // namespace flexctl_test
+#endif  // FLEXCTL_STRICT_ONLY

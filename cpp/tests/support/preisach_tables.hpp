@@ -48,4 +48,18 @@ typename M::Config random_table(flexctl_test::Rng& r, int g = kG) {
   return c;
 }
 
+// The Preisach model of the no-heap cases (test_preisach.cpp, test_cnia.cpp), Model<Scalar, 8>: 16 nodes on
+// [-1, 1], max_memory = 4, E_ij = (i - j)^2. Filled in place each call, a function static (no heap, no large frame).
+template <typename Scalar>
+const typename Model<Scalar, 8>::Config& no_heap_model_config() {
+  static typename Model<Scalar, 8>::Config c;
+  c.grid = kG;
+  c.u_min = Scalar(-1);
+  c.u_max = Scalar(1);
+  c.max_memory = 4;
+  for (int i = 0; i < kG; ++i)
+    for (int j = 0; j < i; ++j) c.everett[i * kG + j] = Scalar((i - j) * (i - j));
+  return c;
+}
+
 }  // namespace flexctl_test
