@@ -184,12 +184,20 @@ CITED = re.compile(r"(?<![\w./<>{}*$-])((?:[\w-]+/)*[\w-]+\.(?:md|hpp|cpp|py))(?
 PLACEHOLDERS = {"NAME", "NN_name"}  # examples/NN_name.cpp, python/bindings/NAME.cpp: one per example, per controller
 
 
+def generated_names(files) -> set[str]:
+    """The names of the files a CMake script of the checkout writes into its build tree (file(WRITE ...),
+    file(CONFIGURE OUTPUT ...)): a comment may cite them by name."""
+    pattern = re.compile(r"file\(\s*(?:WRITE|CONFIGURE\s+OUTPUT)\s+\S*?([\w.-]+\.(?:hpp|cpp|h|py|md))\b")
+    return {m.group(1) for p in files if p.name == "CMakeLists.txt" or p.suffix == ".cmake"
+            for m in pattern.finditer(p.read_text(errors="replace"))}
+
+
 def test_every_cited_file_exists(root):
     """A path named in a comment, docstring or doc names a file of the checkout (relative to the root, to the
     citing file, or the tail of a path in the checkout: flexctl/status.hpp); a bare file name, a file somewhere in
     it (status.hpp)."""
     files = checkout_files(root)
-    names = {p.name for p in files}
+    names = {p.name for p in files} | generated_names(files)
     paths = {p.relative_to(root).as_posix() for p in files}
     found, checked = [], 0
     for path in source_files(root):
